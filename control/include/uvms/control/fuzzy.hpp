@@ -1,0 +1,91 @@
+#pragma once
+/// @file Two-input Mamdani fuzzy engine and the per-axis fuzzy compensator (paper
+/// eqs. 42-45, Table 2, Fig. 3).
+#include <array>
+#include <uvms/control/types.hpp>
+
+namespace uvms::fuzzy {
+
+using control::Vec4;
+
+inline constexpr int kTerms = 7;
+enum Term : int { kNB = 0, kNM, kNS, kZE, kPS, kPM, kPB };
+inline constexpr const char* kTermNames[kTerms] = {"NB", "NM", "NS", "ZE", "PS", "PM", "PB"};
+
+/// Triangular membership function: 0 at a and c, 1 at b (a <= b <= c; a == b or b == c
+/// gives a vertical edge).
+struct Triangle {
+  double a;
+  double b;
+  double c;
+  double operator()(double x) const;
+};
+
+using TermSet = std::array<Triangle, kTerms>;
+/// rules[i][j]: output term for (edot term i, e term j) - Table 2's rows are edot, columns e.
+using RuleTable = std::array<std::array<int, kTerms>, kTerms>;
+
+struct EngineConfig {
+  TermSet e_terms;       ///< input 1 (scaled error), universe [-1, 1]
+  TermSet edot_terms;    ///< input 2 (scaled error rate), universe [-1, 1]
+  TermSet output_terms;  ///< rho
+  double output_min = -1.0;  ///< centroid integration range of rho
+  double output_max = 1.0;
+  RuleTable rules;
+  /// Seven evenly spaced triangles on [-1, 1] (peaks at k/3), neighbours crossing at 0.5,
+  /// the outer ones extending past the universe: our reading of Fig. 3.
+  static TermSet uniformTerms();
+  /// Table 2 exactly as printed in the paper.
+  static RuleTable paperRules();
+  static EngineConfig paperDefault();
+};
+
+/// Mamdani inference: min conjunction, min implication, max aggregation, centre of gravity
+/// over [output_min, output_max]. The centroid is computed exactly (the aggregated set is
+/// piecewise linear), not by sampling. Allocates nothing.
+class MamdaniEngine {
+ public:
+  /// Throws std::invalid_argument on malformed terms, range or rule indices.
+  explicit MamdaniEngine(const EngineConfig& config);
+  const EngineConfig& config() const { return config_; }
+  /// e, edot: scaled inputs, clamped to [-1, 1]. Returns rho; 0 when no rule fires.
+  double evaluate(double e, double edot) const;
+
+ private:
+  EngineConfig config_;
+};
+
+/// How rho turns into a generalised force (docs/control.md discusses the choice).
+enum class ScaleMode {
+  kEstimateMagnitude,  ///< u_fuzzy_i = rho_i |delta_est_i| (default)
+  kEstimate,           ///< u_fuzzy_i = rho_i delta_est_i (eq. 44 read literally)
+  kFixed,              ///< u_fuzzy_i = rho_i gain_i
+};
+
+struct CompensatorConfig {
+  EngineConfig engine = EngineConfig::paperDefault();
+  /// Input scaling: engine input = e_i / e_range_i, size 4 [m, m, rad, rad], > 0.
+  Vec4 e_range = Vec4::Constant(0.5);
+  /// engine input = edot_i / edot_range_i, size 4 [m/s, m/s, rad/s, rad/s], > 0.
+  Vec4 edot_range = Vec4::Constant(1.0);
+  ScaleMode scale_mode = ScaleMode::kEstimateMagnitude;
+  /// Used with ScaleMode::kFixed: size 4 [N, N, N m, N m].
+  Vec4 gain = Vec4::Zero();
+};
+
+/// One engine per axis (same rules, per-axis scaling).
+class FuzzyCompensator {
+ public:
+  explicit FuzzyCompensator(const CompensatorConfig& config);
+  const CompensatorConfig& config() const { return config_; }
+  /// e = q - q_d, edot = qd - qd_d, delta_est: size 4. Writes rho (dimensionless) and
+  /// u_fuzzy [N, N, N m, N m]. Allocates nothing.
+  void compute(const Vec4& e, const Vec4& edot, const Vec4& delta_est, Vec4& rho,
+               Vec4& u_fuzzy) const;
+
+ private:
+  CompensatorConfig config_;
+  MamdaniEngine engine_;
+};
+
+}  // namespace uvms::fuzzy

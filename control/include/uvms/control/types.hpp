@@ -1,0 +1,27 @@
+#pragma once
+/// @file Types shared by the controller cores.
+#include <uvms/plant/model.hpp>
+
+namespace uvms::control {
+
+using plant::Mat4;
+using plant::Vec4;
+
+/// Desired trajectory sample (paper eq. 22, Q_d = [q_d, qd_d, qdd_d]); size 4 each,
+/// generalised coordinates [X m, Z m, pitch rad, link rad] and their derivatives.
+struct Reference {
+  Vec4 q = Vec4::Zero();
+  Vec4 qd = Vec4::Zero();
+  Vec4 qdd = Vec4::Zero();
+};
+
+/// What the controller believes about the plant: a parameter set (possibly wrong) and
+/// which terms it models. The nominal link mass is constant (params.link_mass); the
+/// amplitude/frequency of the true variation are ignored.
+struct NominalModel {
+  plant::Params params;
+  bool drag = true;     ///< controller models D(qd) (scaled by params.drag)
+  bool gravity = true;  ///< controller models h(q)
+};
+
+}  // namespace uvms::control

@@ -1,0 +1,5 @@
+add_library(uvms_plant src/model.cpp)
+add_library(uvms::plant ALIAS uvms_plant)
+target_include_directories(uvms_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(uvms_plant PUBLIC Eigen3::Eigen)
+uvms_set_warnings(uvms_plant)

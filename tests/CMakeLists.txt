@@ -1,0 +1,7 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+add_subdirectory(unit)
+add_subdirectory(integration)
+if(UVMS_BUILD_DDS)
+  add_subdirectory(system)
+endif()

@@ -1,0 +1,4 @@
+add_subdirectory(plant)
+add_subdirectory(control)
+add_subdirectory(fuzzy)
+add_subdirectory(sim)
