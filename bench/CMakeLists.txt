@@ -5,3 +5,17 @@ function(uvms_add_bench name)
   target_link_libraries(${name} PRIVATE benchmark::benchmark)
   uvms_set_warnings(${name})
 endfunction()
+
+uvms_add_bench(uvms_bench_plant plant_bench.cpp)
+target_link_libraries(uvms_bench_plant PRIVATE benchmark::benchmark_main uvms::plant)
+
+include(UvmsFuzzylite)
+uvms_add_bench(uvms_bench_fuzzy fuzzy_bench.cpp)
+target_link_libraries(uvms_bench_fuzzy PRIVATE benchmark::benchmark_main uvms::fuzzy PkgConfig::fuzzylite)
+
+uvms_add_bench(uvms_bench_control control_bench.cpp)
+target_link_libraries(uvms_bench_control PRIVATE benchmark::benchmark_main uvms::rmpf)
+
+# The scenario bench links the sim library once it exists (owner adds it).
+uvms_add_bench(uvms_bench_scenario scenario_bench.cpp)
+target_link_libraries(uvms_bench_scenario PRIVATE benchmark::benchmark_main uvms::rmpf)

@@ -1,1 +1,2 @@
-# (filled by the component's owner)
+add_subdirectory(control)
+add_subdirectory(scenario)

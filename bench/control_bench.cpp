@@ -1,0 +1,1 @@
+// Benchmarks of the control area (filled by its owner).

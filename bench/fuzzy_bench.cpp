@@ -1,0 +1,1 @@
+// Benchmarks of the fuzzy area (filled by its owner).

@@ -1,0 +1,1 @@
+// Benchmarks of the plant area (filled by its owner).

@@ -1,0 +1,1 @@
+// Benchmarks of the scenario area (filled by its owner).

@@ -1,0 +1,1 @@
+// Implementation pending; see the header for the contract.
