@@ -1,1 +1,8 @@
-# (filled by the component's owner)
+# Unit tests of the MPC law, the perturbation estimator and the RMPF combination.
+add_executable(uvms_test_control
+  mpc_test.cpp
+  estimator_test.cpp
+  rmpf_test.cpp)
+target_link_libraries(uvms_test_control PRIVATE uvms::rmpf GTest::gtest_main)
+uvms_set_warnings(uvms_test_control)
+gtest_discover_tests(uvms_test_control)

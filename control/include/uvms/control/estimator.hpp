@@ -15,7 +15,8 @@ struct Config {
   Vec4 phi_e = Vec4::Ones();
   Vec4 phi_ed = Vec4::Ones();
   /// xi of eq. 37 = diag(xi), size 4, positive; smaller xi = faster estimate.
-  /// Units [kg^-1 s^-3]^-1 per axis (see docs/control.md for the design rule).
+  /// Per axis [s^3 kg^-2] (phi read as plain numbers); designXi() gives the documented default
+  /// (docs/control.md, "Estimator gain design rule").
   Vec4 xi = Vec4::Constant(1e-3);
   /// |delta_est_i| <= limit_i [N, N, N m, N m]; a safety clamp against wind-up.
   Vec4 limit = Vec4::Constant(1e6);
@@ -23,6 +24,15 @@ struct Config {
   /// so the estimate stays correct (no wind-up) while MPC runs alone (docs/control.md).
   bool shadow_error = true;
 };
+
+/// gamma [s^-3] of the default xi design rule (docs/control.md).
+inline constexpr double kDefaultXiGamma = 50.0;
+
+/// xi design rule: xi_i = 1 / (gamma M^_ii(q = 0)^2), size 4, with M^ the nominal mass
+/// matrix at q = 0 and the nominal (constant) link mass. Makes each decoupled axis' loop
+/// s^3 + K2 s^2 + (K1 + gamma c) s + gamma b (b, c: entries of the axis' 2x2 psi).
+/// Throws std::invalid_argument unless gamma > 0.
+Vec4 designXi(const control::NominalModel& nominal, double gamma = kDefaultXiGamma);
 
 /// delta_est' = xi^-1 M^-T beta^T psi e~ (eq. 40), psi from alpha^T psi + psi alpha = -phi
 /// (eq. 36). Integrated with explicit Euler, one step per control period.
