@@ -1,1 +1,4 @@
-# (filled by the component's owner)
+# Command-line tools. uvms-sim: the in-process paper comparison.
+add_executable(uvms-sim sim/main.cpp)
+target_link_libraries(uvms-sim PRIVATE uvms::sim uvms::config uvms::io spdlog::spdlog CLI11::CLI11)
+uvms_set_warnings(uvms-sim)

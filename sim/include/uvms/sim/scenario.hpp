@@ -1,0 +1,70 @@
+#pragma once
+/// @file A complete simulation scenario: what to run, against which plant, with which
+/// controller configuration and which disturbances (see docs/scenario.md).
+#include <string>
+#include <vector>
+
+#include <uvms/control/rmpf.hpp>
+#include <uvms/sim/disturbance.hpp>
+#include <uvms/sim/reference.hpp>
+
+namespace uvms::sim {
+
+enum class Mode { kMpc, kRmpf };
+const char* modeName(Mode mode);
+bool parseMode(std::string_view name, Mode& mode);
+
+/// From `time` on, the loop runs `mode` (weight 0 for MPC, 1 for RMPF).
+struct ModeSwitch {
+  double time = 0.0;  ///< [s] >= 0
+  Mode mode = Mode::kRmpf;
+};
+
+/// Mode plan: switches in non-decreasing time. Before the first switch the loop runs MPC.
+/// A switch at step 0 sets the initial weight directly; later switches ramp the weight
+/// linearly over round(blend_time / dt) steps (rmpf::BlendRamp).
+struct ModePlan {
+  std::vector<ModeSwitch> switches;
+  static ModePlan constant(Mode mode) { return ModePlan{{ModeSwitch{0.0, mode}}}; }
+};
+
+/// Pass/fail thresholds of the paper's claims, fixed in the scenario file before results.
+struct ClaimThresholds {
+  double c1_rmpf_link_rmse_max = 0.05;  ///< [rad] C1: RMPF link RMSE after switch <= this
+  double c1_mpc_link_rmse_min = 0.10;   ///< [rad] C1: MPC link RMSE after switch >= this
+  double c2_rmpf_peak_ratio_max = 0.02; ///< C2: RMPF pitch peak ratio <= this
+  double c2_mpc_peak_ratio_min = 0.02;  ///< C2: MPC pitch peak ratio > this
+};
+
+struct Scenario {
+  std::string name = "scenario";
+  double duration = 20.0;  ///< [s] > 0
+  double dt = 0.001;       ///< control and integration period [s] > 0
+  plant::State initial;
+  ReferenceSpec reference = ReferenceSpec::paper();
+  plant::Params plant;  ///< the true plant
+  plant::PlantOptions plant_options;
+  rmpf::CompensationConfig controller;
+  double blend_time = 0.5;  ///< [s] >= 0, mode-switch ramp length
+  std::vector<DisturbanceSpec> disturbances;
+  ModePlan mode_plan = ModePlan::constant(Mode::kRmpf);
+  ClaimThresholds claims;
+  double link_switch_time = 10.0;  ///< [s] start of the link RMSE window (C1)
+  double pitch_window = 10.0;      ///< [s] end of the pitch peak-ratio window (C2)
+
+  /// Number of steps N = round(duration / dt).
+  long steps() const;
+  /// Schedule built from `disturbances`; empty string on success, else the first error.
+  std::string buildSchedule(DisturbanceSchedule& schedule) const;
+};
+
+/// Design rule for the estimator gain: xi_i = 1 / (gamma * M_hat_ii(q = 0)) with the
+/// nominal model at its constant link mass (docs/control.md). Size 4.
+Vec4 estimatorXiFromRule(const control::NominalModel& nominal, double gamma);
+
+/// Variant for the robustness table: every disturbance amplitude and offset scaled by
+/// disturbance_scale; the nominal masses, inertia, added mass, drag and displaced masses
+/// scaled by nominal_scale (the true plant and the controller gains stay unchanged).
+Scenario scaledVariant(const Scenario& base, double disturbance_scale, double nominal_scale);
+
+}  // namespace uvms::sim
