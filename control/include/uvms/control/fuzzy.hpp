@@ -24,6 +24,8 @@ struct Triangle {
 using TermSet = std::array<Triangle, kTerms>;
 /// rules[i][j]: output term for (edot term i, e term j) - Table 2's rows are edot, columns e.
 using RuleTable = std::array<std::array<int, kTerms>, kTerms>;
+/// Firing strength per output term (index = Term), each in [0, 1].
+using Strengths = std::array<double, kTerms>;
 
 struct EngineConfig {
   TermSet e_terms;       ///< input 1 (scaled error), universe [-1, 1]
@@ -48,8 +50,15 @@ class MamdaniEngine {
   /// Throws std::invalid_argument on malformed terms, range or rule indices.
   explicit MamdaniEngine(const EngineConfig& config);
   const EngineConfig& config() const { return config_; }
-  /// e, edot: scaled inputs, clamped to [-1, 1]. Returns rho; 0 when no rule fires.
+  /// e, edot: scaled inputs, clamped to [-1, 1] (a NaN input gives NaN). Returns rho in
+  /// [output_min, output_max]; 0 when no rule fires.
   double evaluate(double e, double edot) const;
+  /// Rule firing: strength of each output term, max over its rules of min(mu_e, mu_edot).
+  /// Inputs clamped as in evaluate(); a NaN input gives all zero.
+  Strengths strengths(double e, double edot) const;
+  /// Exact centre of gravity over [output_min, output_max] of max_k min(w_k, T_k(y)).
+  /// w: size kTerms, each in [0, 1]. Returns 0 when the aggregated set has no area.
+  double centroid(const Strengths& w) const;
 
  private:
   EngineConfig config_;
