@@ -168,6 +168,46 @@ TEST(PlantIntegration, OptionsSwitchTermsAndMass) {
   EXPECT_GT((qdd_bare - qdd_full).cwiseAbs().maxCoeff(), 1e-3);
 }
 
+// With m_l(t) varying (no drag, no input) the equations carry no mdot terms, so the
+// energy changes only by mdot (dT/dm_l + dU/dm_l) (docs/model.md section 7). A
+// formulation with d/dt(M qd) including mdot would fail this. T and U are linear in m_l,
+// so the central differences in m_l are exact; the work integral uses the trapezoid rule.
+TEST(PlantIntegration, VaryingMassChangesEnergyOnlyByMassPower) {
+  PlantOptions o;
+  o.drag = false;
+  Plant plant(Params(), o);
+  const Model& model = plant.model();
+  const Params& p = model.params();
+  Sampler rng(18);
+  State x;
+  x.q = rng.configuration();
+  x.qd = rng.vector(1.0);
+  auto power = [&](const State& s, double t) {
+    const double m = plant.linkMass(t);
+    const double mdot = -p.link_mass_amplitude * p.link_mass_frequency *
+                        std::sin(p.link_mass_frequency * t);
+    const double dT = 0.5 * (model.kineticEnergy(s.q, s.qd, m + 1.0) -
+                             model.kineticEnergy(s.q, s.qd, m - 1.0));
+    const double dU = 0.5 * (model.potentialEnergy(s.q, m + 1.0) - model.potentialEnergy(s.q, m - 1.0));
+    return mdot * (dT + dU);
+  };
+  const double dt = 1e-3;
+  const double e0 = plant.energy(x, 0.0);
+  double work = 0.0, max_abs_work = 0.0;
+  for (int k = 0; k < 10000; ++k) {
+    const double t = k * dt;
+    const double p0 = power(x, t);
+    plant.step(x, t, dt, Vec4::Zero(), Vec4::Zero());
+    work += 0.5 * dt * (p0 + power(x, t + dt));
+    max_abs_work = std::max(max_abs_work, std::abs(work));
+  }
+  const double de = plant.energy(x, 10000 * dt) - e0;
+  std::cout << "energy change " << de << " J, mass-power work " << work << " J, mismatch "
+            << de - work << " J\n";
+  EXPECT_GT(max_abs_work, 1.0);  // the exchange is substantial, so the check is not vacuous
+  EXPECT_NEAR(de, work, 1e-7 * (std::abs(e0) + max_abs_work));  // trapezoid error ~1e-9
+}
+
 // RK4 with time-varying mass and inputs must converge at 4th order: halving dt divides
 // the error at t = 2 s by ~16 (reference: dt / 64).
 TEST(PlantIntegration, Rk4ConvergesAtFourthOrderWithVaryingMass) {
