@@ -141,7 +141,13 @@ EngineConfig EngineConfig::paperDefault() {
   return c;
 }
 
-MamdaniEngine::MamdaniEngine(const EngineConfig& config) : config_(validated(config)) {}
+MamdaniEngine::MamdaniEngine(const EngineConfig& config) : config_(validated(config)) {
+  for (int k = 0; k < kTerms; ++k) {
+    const Triangle& t = config_.output_terms[k];
+    inv_rise_[k] = t.b > t.a ? 1.0 / (t.b - t.a) : 0.0;
+    inv_fall_[k] = t.c > t.b ? 1.0 / (t.c - t.b) : 0.0;
+  }
+}
 
 Strengths MamdaniEngine::strengths(double e, double edot) const {
   Strengths w{};
@@ -211,18 +217,19 @@ double MamdaniEngine::centroid(const Strengths& w) const {
     const double xm = 0.5 * (x0 + x1);
     int n_l = 0;
     for (int n = 0; n < n_act; ++n) {
-      const Triangle& t = config_.output_terms[act[n]];
+      const int k = act[n];
+      const Triangle& t = config_.output_terms[k];
       const double wk = wa[n];
       if (xm <= t.a || xm >= t.c) continue;
       if (xm < t.a + wk * (t.b - t.a)) {  // rising edge (b > a here)
-        const double inv = 1.0 / (t.b - t.a);
+        const double inv = inv_rise_[k];
         v0[n_l] = (x0 - t.a) * inv;
         v1[n_l] = (x1 - t.a) * inv;
       } else if (xm <= t.c - wk * (t.c - t.b)) {  // clipped plateau
         v0[n_l] = wk;
         v1[n_l] = wk;
       } else {  // falling edge (c > b here)
-        const double inv = 1.0 / (t.c - t.b);
+        const double inv = inv_fall_[k];
         v0[n_l] = (t.c - x0) * inv;
         v1[n_l] = (t.c - x1) * inv;
       }

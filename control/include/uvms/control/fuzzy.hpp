@@ -62,6 +62,10 @@ class MamdaniEngine {
 
  private:
   EngineConfig config_;
+  // 1 / (b - a) and 1 / (c - b) of each output term (0 for a vertical edge), so the
+  // centroid divides only once.
+  std::array<double, kTerms> inv_rise_{};
+  std::array<double, kTerms> inv_fall_{};
 };
 
 /// How rho turns into a generalised force (docs/control.md discusses the choice).
