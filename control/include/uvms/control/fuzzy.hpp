@@ -63,7 +63,7 @@ class MamdaniEngine {
  private:
   EngineConfig config_;
   // 1 / (b - a) and 1 / (c - b) of each output term (0 for a vertical edge), so the
-  // centroid divides only once.
+  // centroid's inner loop never divides.
   std::array<double, kTerms> inv_rise_{};
   std::array<double, kTerms> inv_fall_{};
 };
