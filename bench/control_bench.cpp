@@ -1,1 +1,102 @@
-// Benchmarks of the control area (filled by its owner).
+// Benchmarks of the control hot path: the MPC law, one estimator update, one compensator
+// step (estimator + fuzzy) and the whole control step (Controller::step).
+#include <benchmark/benchmark.h>
+
+#include <uvms/control/rmpf.hpp>
+
+namespace {
+
+using uvms::control::Reference;
+using uvms::plant::State;
+using uvms::plant::Vec4;
+
+// A generic non-degenerate state [m, m, rad, rad] / [m/s, m/s, rad/s, rad/s] and a reference
+// near it, so the fuzzy engine fires several rules.
+State sampleState() {
+  State x;
+  x.q << 0.3, -1.2, 0.4, 1.1;
+  x.qd << 0.2, -0.1, 0.3, -0.5;
+  return x;
+}
+
+Reference sampleReference() {
+  Reference r;
+  r.q << 0.4, -1.0, 0.5, 0.9;
+  r.qd << 0.1, 0.1, 0.2, -0.2;
+  r.qdd << 0.05, -0.02, 0.1, 0.0;
+  return r;
+}
+
+uvms::rmpf::CompensationConfig sampleConfig() {
+  uvms::rmpf::CompensationConfig c;
+  c.estimator.xi = uvms::estimator::designXi(c.nominal);
+  return c;
+}
+
+void BM_MpcLaw(benchmark::State& st) {
+  const auto config = sampleConfig();
+  const uvms::mpc::MpcLaw law(config.nominal, config.prediction_time);
+  uvms::mpc::Workspace ws;
+  State x = sampleState();
+  const Reference r = sampleReference();
+  Vec4 tau;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(x.q.data());
+    law.compute(x, r, tau, ws);
+    benchmark::DoNotOptimize(tau.data());
+  }
+}
+BENCHMARK(BM_MpcLaw);
+
+void BM_EstimatorUpdate(benchmark::State& st) {
+  const auto config = sampleConfig();
+  const uvms::mpc::MpcLaw law(config.nominal, config.prediction_time);
+  uvms::estimator::PerturbationEstimator est(config.estimator, law.k1(), law.k2());
+  uvms::mpc::Workspace ws;
+  const State x = sampleState();
+  const Reference r = sampleReference();
+  Vec4 tau;
+  law.compute(x, r, tau, ws);  // M^ factorised once, as the control step hands it over
+  Vec4 e = x.q - r.q;
+  const Vec4 ed = x.qd - r.qd;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(e.data());
+    est.update(e, ed, ws.model.llt, 0.5, 1e-3);  // w < 1: shadow state active too
+    benchmark::DoNotOptimize(est.estimate().data());
+  }
+}
+BENCHMARK(BM_EstimatorUpdate);
+
+void BM_CompensatorStep(benchmark::State& st) {
+  const auto config = sampleConfig();
+  const uvms::mpc::MpcLaw law(config.nominal, config.prediction_time);
+  uvms::rmpf::Compensator comp(config);
+  comp.reset();
+  uvms::mpc::Workspace ws;
+  State x = sampleState();
+  const Reference r = sampleReference();
+  Vec4 tau;
+  law.compute(x, r, tau, ws);
+  uvms::rmpf::Compensation out;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(x.q.data());
+    comp.step(x, r, ws.model.llt, 1.0, 1e-3, out);
+    benchmark::DoNotOptimize(out.total.data());
+  }
+}
+BENCHMARK(BM_CompensatorStep);
+
+void BM_ControlStep(benchmark::State& st) {
+  uvms::rmpf::Controller controller(sampleConfig());
+  State x = sampleState();
+  const Reference r = sampleReference();
+  uvms::rmpf::ControlOutput out;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(x.q.data());
+    controller.step(x, r, 1.0, 1e-3, out);
+    benchmark::DoNotOptimize(out.tau.data());
+  }
+}
+BENCHMARK(BM_ControlStep);
+
+}  // namespace
