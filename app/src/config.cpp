@@ -14,7 +14,6 @@ namespace {
 
 using nlohmann::json;
 using Pred = std::function<bool(double)>;
-using plant::Vec4;
 
 const Pred kAny = [](double) { return true; };
 const Pred kPositive = [](double v) { return v > 0.0; };

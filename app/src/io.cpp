@@ -13,7 +13,6 @@
 namespace uvms::io {
 
 namespace fs = std::filesystem;
-using plant::Vec4;
 
 namespace {
 constexpr const char* kGroups[] = {"q", "qd", "ref", "refd", "tau", "tau_mpc",

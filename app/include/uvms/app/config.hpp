@@ -8,6 +8,8 @@
 
 namespace uvms::config {
 
+using plant::Vec4;
+
 /// A one-line error naming the source, the key path and what is allowed, e.g.
 /// "config/paper.json: plant.link_mass: must be a number > 0 (got -3)".
 class ConfigError : public std::runtime_error {

@@ -10,6 +10,8 @@
 
 namespace uvms::io {
 
+using plant::Vec4;
+
 /// "step,t,mode,weight,q_x,..,q_link,qd_*,ref_*,refd_*,tau_*,tau_mpc_*,dest_*,rho_*,ufz_*,dist_*"
 /// (ref = q_d, refd = qd_d, dest = delta_est, ufz = u_fuzzy, dist = disturbance).
 std::string csvHeader();

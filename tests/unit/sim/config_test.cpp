@@ -1,0 +1,128 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+#include <uvms/app/config.hpp>
+
+namespace uvms::config {
+namespace {
+
+const std::string kPaper = std::string(UVMS_SOURCE_DIR) + "/config/paper.json";
+
+nlohmann::json paperJson() {
+  std::ifstream in(kPaper);
+  return nlohmann::json::parse(in);
+}
+
+// Parses a mutated paper file and returns the error message ("" if it parsed).
+std::string errorOf(const nlohmann::json& j) {
+  try {
+    (void)parseScenario(j.dump(), "test.json");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Config, PaperFileParses) {
+  const sim::Scenario s = loadScenarioFile(kPaper);
+  EXPECT_EQ(s.name, "paper_fig6");
+  EXPECT_EQ(s.steps(), 20000);
+  EXPECT_DOUBLE_EQ(s.dt, 0.001);
+  EXPECT_EQ(s.disturbances.size(), 5u);
+  EXPECT_EQ(s.disturbances[4].shape, sim::DisturbanceShape::kSquare);
+  EXPECT_DOUBLE_EQ(s.disturbances[4].frequency, 0.25);
+  EXPECT_DOUBLE_EQ(s.disturbances[3].duration, 10.0);
+  EXPECT_DOUBLE_EQ(s.plant.link_mass_amplitude, 10.0);
+  EXPECT_TRUE(s.plant_options.mass_variation);
+  EXPECT_DOUBLE_EQ(s.controller.nominal.params.link_mass, 20.0);
+  EXPECT_EQ(s.controller.fuzzy.scale_mode, fuzzy::ScaleMode::kEstimateMagnitude);
+  EXPECT_DOUBLE_EQ(s.blend_time, 0.5);
+  EXPECT_DOUBLE_EQ(s.link_switch_time, 10.0);
+  EXPECT_DOUBLE_EQ(s.claims.c1_mpc_link_rmse_min, 0.10);
+}
+
+// The xi written into the file must be the documented rule's output (gamma = 50).
+TEST(Config, PaperXiFollowsTheDesignRule) {
+  const sim::Scenario s = loadScenarioFile(kPaper);
+  const Vec4 xi = sim::estimatorXiFromRule(s.controller.nominal, 50.0);
+  for (int i = 0; i < 4; ++i)
+    EXPECT_NEAR(s.controller.estimator.xi[i], xi[i], 1e-15 * xi[i] + 1e-20) << i;
+}
+
+TEST(Config, OneLineErrorsNameTheKey) {
+  struct Case {
+    const char* what;
+    std::function<void(nlohmann::json&)> mutate;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {"negative mass", [](auto& j) { j["plant"]["link_mass"] = -3; },
+       "test.json: plant.link_mass: must be a number > 0 (got -3)"},
+      {"wrong type", [](auto& j) { j["duration"] = "twenty"; }, "test.json: duration: must be a number"},
+      {"negative dt", [](auto& j) { j["dt"] = -0.001; }, "test.json: dt: must be a number > 0"},
+      {"unknown key", [](auto& j) { j["controller"]["estimator"]["gamma"] = 50; },
+       "test.json: controller.estimator.gamma: unknown key"},
+      {"missing key", [](auto& j) { j["reference"].erase("pitch"); },
+       "test.json: reference.pitch: missing required key"},
+      {"NaN string", [](auto& j) { j["disturbances"][0]["amplitude"] = "NaN"; },
+       "test.json: disturbances[0].amplitude: must be a number"},
+      {"vector size", [](auto& j) { j["plant"]["drag"] = {1, 2, 3}; },
+       "test.json: plant.drag: must be an array of 4 numbers"},
+      {"vector element", [](auto& j) { j["controller"]["fuzzy"]["e_range"][2] = 0; },
+       "test.json: controller.fuzzy.e_range[2]: must be a number > 0 (got 0)"},
+      {"bad axis", [](auto& j) { j["disturbances"][1]["axis"] = "yaw"; },
+       "test.json: disturbances[1].axis: must be one of x, z, pitch, link"},
+      {"bad shape", [](auto& j) { j["disturbances"][1]["shape"] = "tri"; },
+       "test.json: disturbances[1].shape: must be one of"},
+      {"zero duration", [](auto& j) { j["disturbances"][3]["duration"] = 0; },
+       "test.json: disturbances[3].duration: must be a number > 0"},
+      {"sine without frequency", [](auto& j) { j["disturbances"][0].erase("frequency"); },
+       "test.json: disturbances[0].frequency: must be a finite number > 0"},
+      {"duplicate id", [](auto& j) { j["disturbances"][1]["id"] = "x_sine"; },
+       "test.json: disturbances[1].id: must be unique"},
+      {"bad mode", [](auto& j) { j["mode_plan"][0]["mode"] = "pid"; },
+       "test.json: mode_plan[0].mode: must be mpc or rmpf"},
+      {"bad bool", [](auto& j) { j["plant"]["options"]["drag"] = 1; },
+       "test.json: plant.options.drag: must be true or false"},
+      {"bad rule term", [](auto& j) { j["controller"]["fuzzy"]["rules"] = "mine"; },
+       "test.json: controller.fuzzy.rules: must be \"paper\""},
+  };
+  for (const auto& c : cases) {
+    nlohmann::json j = paperJson();
+    c.mutate(j);
+    const std::string err = errorOf(j);
+    EXPECT_EQ(err.rfind(c.expected, 0), 0u) << c.what << ": got \"" << err << "\"";
+    EXPECT_EQ(err.find('\n'), std::string::npos) << c.what;
+  }
+}
+
+TEST(Config, InvalidJsonAndMissingFile) {
+  try {
+    (void)parseScenario("{\"name\": ", "broken.json");
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("broken.json: invalid JSON", 0), 0u) << e.what();
+  }
+  EXPECT_THROW((void)loadScenarioFile("/nonexistent/paper.json"), ConfigError);
+}
+
+TEST(Config, OptionalKeysTakeDefaults) {
+  const std::string text = R"({"name": "min", "duration": 1, "dt": 0.01,
+    "reference": {"x": {"kind": "constant"}, "z": {"kind": "constant"},
+                  "pitch": {"kind": "constant"}, "link": {"kind": "constant", "offset": 0.5}}})";
+  const sim::Scenario s = parseScenario(text, "min.json");
+  EXPECT_EQ(s.steps(), 100);
+  EXPECT_TRUE(s.disturbances.empty());
+  EXPECT_DOUBLE_EQ(s.reference.axes[3].offset, 0.5);
+  EXPECT_DOUBLE_EQ(s.plant.link_mass, plant::Params().link_mass);
+  EXPECT_DOUBLE_EQ(s.controller.prediction_time, 1.0);
+  ASSERT_EQ(s.mode_plan.switches.size(), 1u);
+  EXPECT_EQ(s.mode_plan.switches[0].mode, sim::Mode::kRmpf);
+}
+
+}  // namespace
+}  // namespace uvms::config
