@@ -1,0 +1,15 @@
+# uvms::dds: the adapter every DDS service builds on (participant, typed endpoints,
+# listener inboxes, lifecycle, IDL <-> Eigen conversions). No control law in here.
+add_library(uvms_dds
+  src/participant.cpp
+  src/lifecycle.cpp
+  src/conversions.cpp)
+add_library(uvms::dds ALIAS uvms_dds)
+target_include_directories(uvms_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(uvms_dds
+  PUBLIC uvms::idl uvms::rmpf nlohmann_json::nlohmann_json spdlog::spdlog
+  PRIVATE CLI11::CLI11)
+# Fallback profiles file when neither --qos nor FASTRTPS_DEFAULT_PROFILES_FILE is given.
+set(UVMS_QOS_DIR ${PROJECT_SOURCE_DIR}/config/qos CACHE PATH "Directory of the Fast DDS XML profiles")
+target_compile_definitions(uvms_dds PRIVATE UVMS_DEFAULT_QOS_FILE="${UVMS_QOS_DIR}/profiles.xml")
+uvms_set_warnings(uvms_dds)

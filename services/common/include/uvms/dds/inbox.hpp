@@ -1,0 +1,129 @@
+#pragma once
+/// @file What DDS listeners store into, and how a service loop waits for it. Listeners
+/// only store (take + copy + notify); every decision happens in the service's own thread.
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstddef>
+#include <cstdint>
+#include <mutex>
+#include <utility>
+#include <vector>
+
+namespace uvms::dds {
+
+/// Wakes a service loop when any of its readers stored something, or when a stop was
+/// requested (signal). One per service, shared by all its readers.
+class Waker {
+ public:
+  /// Called by listeners after they stored a sample (never while holding a reader lock).
+  void notify() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++generation_;
+    }
+    cv_.notify_all();
+  }
+  /// Sets the stop flag and wakes every waiter (from the signal thread or anywhere).
+  void request_stop() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_.store(true);
+    }
+    cv_.notify_all();
+  }
+  bool stop_requested() const { return stop_.load(); }
+
+  /// Waits until ready() is true, a stop is requested or timeout passes; returns ready().
+  /// ready() is evaluated under this waker's lock and may lock reader state (lock order
+  /// waker -> reader; listeners never hold a reader lock while notifying).
+  template <class Pred>
+  bool wait_for(std::chrono::nanoseconds timeout, Pred ready) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait_for(lock, timeout, [&] { return stop_.load() || ready(); });
+    return ready();
+  }
+  /// Waits for any notification (or stop) after the call, at most timeout. Returns true
+  /// if woken by a notification or stop, false on timeout.
+  bool wait_any(std::chrono::nanoseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    const std::uint64_t seen = generation_;
+    return cv_.wait_for(lock, timeout, [&] { return stop_.load() || generation_ != seen; });
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::uint64_t generation_ = 0;
+  std::atomic<bool> stop_{false};
+};
+
+/// Latest sample per vehicle_id. Flat storage reserved up front, so steady-state
+/// updates copy into an existing slot and allocate nothing. Not thread-safe by itself
+/// (the owning reader locks).
+template <class T>
+class LatestBox {
+ public:
+  explicit LatestBox(std::size_t expected_keys = 8) { slots_.reserve(expected_keys); }
+  void store(std::uint32_t key, const T& sample) {
+    for (auto& slot : slots_) {
+      if (slot.first == key) {
+        slot.second = sample;
+        ++updates_;
+        return;
+      }
+    }
+    slots_.emplace_back(key, sample);
+    ++updates_;
+  }
+  bool get(std::uint32_t key, T& out) const {
+    for (const auto& slot : slots_) {
+      if (slot.first == key) {
+        out = slot.second;
+        return true;
+      }
+    }
+    return false;
+  }
+  std::size_t size() const { return slots_.size(); }
+  /// Total number of stores, to tell "new since I last looked" cheaply.
+  std::uint64_t updates() const { return updates_; }
+
+ private:
+  std::vector<std::pair<std::uint32_t, T>> slots_;
+  std::uint64_t updates_ = 0;
+};
+
+/// Fixed-capacity FIFO (ring buffer, storage allocated once). push() refuses when full
+/// instead of overwriting: the reader then leaves samples in DDS (reliable back-pressure)
+/// rather than dropping them. Not thread-safe by itself (the owning reader locks).
+template <class T>
+class BoundedFifo {
+ public:
+  explicit BoundedFifo(std::size_t capacity) : ring_(capacity == 0 ? 1 : capacity) {}
+  std::size_t capacity() const { return ring_.size(); }
+  std::size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  bool full() const { return size_ == ring_.size(); }
+  bool push(const T& sample) {
+    if (full()) return false;
+    ring_[(head_ + size_) % ring_.size()] = sample;
+    ++size_;
+    return true;
+  }
+  bool pop(T& out) {
+    if (empty()) return false;
+    out = ring_[head_];
+    head_ = (head_ + 1) % ring_.size();
+    --size_;
+    return true;
+  }
+  const T* front() const { return empty() ? nullptr : &ring_[head_]; }
+
+ private:
+  std::vector<T> ring_;
+  std::size_t head_ = 0;
+  std::size_t size_ = 0;
+};
+
+}  // namespace uvms::dds

@@ -1,0 +1,310 @@
+#pragma once
+/// @file RAII Fast DDS 2.9 participant and typed endpoints. QoS comes only from the XML
+/// profiles (config/qos/); nothing here sets a QoS value in C++.
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+#include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <uvms/dds/inbox.hpp>
+#include <uvms/dds/topics.hpp>
+
+namespace uvms::dds {
+
+/// Any failure to set up DDS (profile missing, entity refused). One-line message.
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ParticipantOptions {
+  std::uint32_t domain_id = 0;
+  std::string name = "uvms";  ///< participant name seen by discovery tools
+  /// XML profiles file. Empty: FASTRTPS_DEFAULT_PROFILES_FILE if set, else the
+  /// repository's config/qos/profiles.xml (compiled-in path) if it exists, else Fast
+  /// DDS's built-in participant defaults (and endpoint creation then fails loudly).
+  std::string qos_file;
+  std::string participant_profile = kParticipantProfile;
+};
+
+/// Which XML file the process loaded ("" = none) and the participant profile used.
+struct QosSource {
+  std::string file;
+  bool participant_profile_found = false;
+};
+
+/// Loads the XML profiles once per process (see ParticipantOptions::qos_file). A second
+/// call with a different explicit file throws: Fast DDS cannot unload profiles.
+QosSource load_qos_profiles(const std::string& qos_file);
+
+/// One DomainParticipant with one Publisher and one Subscriber. Registers every IDL type's
+/// TypeObject (registeruvmsTypes) so tools such as Cyclone/Fast DDS monitors can discover
+/// the types. Destruction deletes every contained entity, then the participant.
+class Participant {
+ public:
+  explicit Participant(const ParticipantOptions& options = ParticipantOptions());
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  eprosima::fastdds::dds::DomainParticipant* native() const { return participant_; }
+  eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
+  eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
+  const QosSource& qos_source() const { return qos_source_; }
+  std::uint32_t domain_id() const { return domain_id_; }
+
+  /// Registers T (once) and returns the topic for spec (created once, shared).
+  template <class T>
+  eprosima::fastdds::dds::Topic* topic(const TopicSpec& spec) {
+    using PubSub = typename TypeTraits<T>::PubSubType;
+    return topic_impl(spec, TypeTraits<T>::kName,
+                      [] { return eprosima::fastdds::dds::TypeSupport(new PubSub()); });
+  }
+
+  /// Transports the participant actually runs, e.g. "SHM+UDPv4" or "UDPv4" ("builtin"
+  /// when Fast DDS's built-in set is in use).
+  std::string transport_summary() const;
+
+ private:
+  eprosima::fastdds::dds::Topic* topic_impl(const TopicSpec& spec, const char* type_name,
+                                            eprosima::fastdds::dds::TypeSupport (*make)());
+
+  std::uint32_t domain_id_ = 0;
+  QosSource qos_source_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::mutex mutex_;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+};
+
+namespace detail {
+/// Untyped endpoint creation/deletion (in the .cpp, so the template stays thin).
+eprosima::fastdds::dds::DataWriter* create_writer(Participant& participant,
+                                                  eprosima::fastdds::dds::Topic* topic,
+                                                  const TopicSpec& spec);
+eprosima::fastdds::dds::DataReader* create_reader(
+    Participant& participant, eprosima::fastdds::dds::Topic* topic, const TopicSpec& spec,
+    eprosima::fastdds::dds::DataReaderListener* listener);
+void delete_writer(Participant& participant, eprosima::fastdds::dds::DataWriter* writer);
+void delete_reader(Participant& participant, eprosima::fastdds::dds::DataReader* reader);
+/// Polls the matched count until >= count, the waker stops or timeout. True if matched.
+bool wait_matched(const eprosima::fastdds::dds::DataWriter* writer,
+                  const eprosima::fastdds::dds::DataReader* reader, int count,
+                  std::chrono::milliseconds timeout, const Waker* waker);
+}  // namespace detail
+
+/// Typed DataWriter on spec's topic with spec's data_writer profile.
+template <class T>
+class Writer {
+ public:
+  Writer(Participant& participant, const TopicSpec& spec)
+      : participant_(participant),
+        writer_(detail::create_writer(participant, participant.topic<T>(spec), spec)) {}
+  ~Writer() { detail::delete_writer(participant_, writer_); }
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+
+  /// Publishes sample. False if Fast DDS refused it (e.g. a reliable KEEP_ALL reader is
+  /// too far behind for longer than max_blocking_time); counted in failures().
+  bool write(const T& sample) {
+    // Fast DDS 2.9 takes a non-const void*; it does not modify the sample.
+    const bool ok = writer_->write(const_cast<T*>(&sample));
+    (ok ? written_ : failures_).fetch_add(1, std::memory_order_relaxed);
+    return ok;
+  }
+  /// Current number of matched readers.
+  int matched() const {
+    eprosima::fastdds::dds::PublicationMatchedStatus status;
+    writer_->get_publication_matched_status(status);
+    return status.current_count;
+  }
+  /// Waits until at least count readers matched (false on timeout or stop).
+  bool wait_for_matched(int count, std::chrono::milliseconds timeout,
+                        const Waker* waker = nullptr) const {
+    return detail::wait_matched(writer_, nullptr, count, timeout, waker);
+  }
+  std::uint64_t written() const { return written_.load(); }
+  std::uint64_t failures() const { return failures_.load(); }
+  eprosima::fastdds::dds::DataWriter* native() const { return writer_; }
+
+ private:
+  Participant& participant_;
+  eprosima::fastdds::dds::DataWriter* writer_;
+  std::atomic<std::uint64_t> written_{0};
+  std::atomic<std::uint64_t> failures_{0};
+};
+
+struct ReaderOptions {
+  /// 0: keep only the latest sample per vehicle. > 0: also queue every sample in a FIFO of
+  /// this capacity (lockstep streams); when it is full, samples stay in the DDS reader
+  /// (reliable back-pressure on the writer) and are taken as pop() makes room.
+  std::size_t fifo_capacity = 0;
+  /// Notified after every stored sample (may be null: poll instead).
+  Waker* waker = nullptr;
+  std::size_t expected_vehicles = 8;  ///< latest-box slots reserved up front
+};
+
+/// Counters a reader keeps (all monotonic).
+struct ReaderCounters {
+  std::uint64_t received = 0;          ///< valid samples taken
+  std::uint64_t deadline_missed = 0;   ///< requested-deadline-missed (total)
+  std::int32_t writers_alive = 0;      ///< liveliness: writers currently alive
+  std::uint64_t liveliness_lost = 0;   ///< times a writer became not alive
+  std::uint64_t samples_lost = 0;      ///< DDS sample-lost (best-effort gaps)
+  std::uint64_t incompatible_qos = 0;  ///< writers refused for incompatible QoS
+};
+
+/// Typed DataReader on spec's topic with spec's data_reader profile. Its listener only
+/// takes samples into the latest box / FIFO and notifies the waker.
+template <class T>
+class Reader {
+ public:
+  Reader(Participant& participant, const TopicSpec& spec,
+         const ReaderOptions& options = ReaderOptions())
+      : participant_(participant),
+        options_(options),
+        latest_(options.expected_vehicles),
+        fifo_(options.fifo_capacity),
+        listener_(*this) {
+    auto* reader = detail::create_reader(participant, participant.topic<T>(spec), spec, &listener_);
+    bool stored = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      reader_ = reader;
+      stored = drain_locked();  // samples that arrived before reader_ was set
+    }
+    if (stored && options_.waker != nullptr) options_.waker->notify();
+  }
+  ~Reader() { detail::delete_reader(participant_, reader_); }  // stops callbacks first
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  /// Copies the latest sample of vehicle_id into out; false if none yet.
+  bool latest(std::uint32_t vehicle_id, T& out) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return latest_.get(vehicle_id, out);
+  }
+  /// Number of samples stored in the latest box so far (any vehicle).
+  std::uint64_t latest_updates() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return latest_.updates();
+  }
+  /// Pops the oldest queued sample (FIFO mode); false if empty. Refills from DDS.
+  bool pop(T& out) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!fifo_.pop(out)) return false;
+    drain_locked();
+    return true;
+  }
+  std::size_t queued() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return fifo_.size();
+  }
+  ReaderCounters counters() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return counters_;
+  }
+  int matched() const {
+    eprosima::fastdds::dds::SubscriptionMatchedStatus status;
+    reader_->get_subscription_matched_status(status);
+    return status.current_count;
+  }
+  bool wait_for_matched(int count, std::chrono::milliseconds timeout,
+                        const Waker* waker = nullptr) const {
+    return detail::wait_matched(nullptr, reader_, count, timeout, waker);
+  }
+  eprosima::fastdds::dds::DataReader* native() const { return reader_; }
+
+ private:
+  class Listener : public eprosima::fastdds::dds::DataReaderListener {
+   public:
+    explicit Listener(Reader& owner) : owner_(owner) {}
+    void on_data_available(eprosima::fastdds::dds::DataReader*) override {
+      bool stored = false;
+      {
+        std::lock_guard<std::mutex> lock(owner_.mutex_);
+        stored = owner_.drain_locked();
+      }
+      if (stored && owner_.options_.waker != nullptr) owner_.options_.waker->notify();
+    }
+    void on_requested_deadline_missed(
+        eprosima::fastdds::dds::DataReader*,
+        const eprosima::fastdds::dds::RequestedDeadlineMissedStatus& status) override {
+      std::lock_guard<std::mutex> lock(owner_.mutex_);
+      owner_.counters_.deadline_missed = static_cast<std::uint64_t>(status.total_count);
+    }
+    void on_liveliness_changed(
+        eprosima::fastdds::dds::DataReader*,
+        const eprosima::fastdds::dds::LivelinessChangedStatus& status) override {
+      {
+        std::lock_guard<std::mutex> lock(owner_.mutex_);
+        owner_.counters_.writers_alive = status.alive_count;
+        if (status.not_alive_count_change > 0)
+          owner_.counters_.liveliness_lost +=
+              static_cast<std::uint64_t>(status.not_alive_count_change);
+      }
+      if (owner_.options_.waker != nullptr) owner_.options_.waker->notify();
+    }
+    void on_sample_lost(eprosima::fastdds::dds::DataReader*,
+                        const eprosima::fastdds::dds::SampleLostStatus& status) override {
+      std::lock_guard<std::mutex> lock(owner_.mutex_);
+      owner_.counters_.samples_lost = static_cast<std::uint64_t>(status.total_count);
+    }
+    void on_requested_incompatible_qos(
+        eprosima::fastdds::dds::DataReader*,
+        const eprosima::fastdds::dds::RequestedIncompatibleQosStatus& status) override {
+      std::lock_guard<std::mutex> lock(owner_.mutex_);
+      owner_.counters_.incompatible_qos = static_cast<std::uint64_t>(status.total_count);
+    }
+
+   private:
+    Reader& owner_;
+  };
+
+  /// Takes what fits: everything in latest-only mode, as much as the FIFO holds otherwise.
+  /// Caller holds mutex_. Returns whether anything was stored.
+  bool drain_locked() {
+    if (reader_ == nullptr) return false;  // callback before construction finished
+    bool stored = false;
+    while (options_.fifo_capacity == 0 || !fifo_.full()) {
+      eprosima::fastdds::dds::SampleInfo info;
+      if (reader_->take_next_sample(&scratch_, &info) !=
+          eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+        break;
+      if (!info.valid_data) continue;  // dispose/unregister notifications
+      latest_.store(scratch_.vehicle_id(), scratch_);
+      if (options_.fifo_capacity > 0) fifo_.push(scratch_);
+      ++counters_.received;
+      stored = true;
+    }
+    return stored;
+  }
+
+  Participant& participant_;
+  ReaderOptions options_;
+  mutable std::mutex mutex_;
+  LatestBox<T> latest_;
+  BoundedFifo<T> fifo_;
+  T scratch_;
+  ReaderCounters counters_;
+  Listener listener_;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+};
+
+}  // namespace uvms::dds

@@ -1,0 +1,217 @@
+#include <uvms/dds/participant.hpp>
+
+#include <cstdlib>
+#include <fstream>
+#include <thread>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/transport/TCPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/UDPv6TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <spdlog/spdlog.h>
+
+#include "uvmsTypeObject.h"
+
+namespace uvms::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+namespace {
+
+constexpr const char* kProfilesEnv = "FASTRTPS_DEFAULT_PROFILES_FILE";
+
+bool file_exists(const std::string& path) { return std::ifstream(path).good(); }
+
+std::mutex& load_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+}  // namespace
+
+QosSource load_qos_profiles(const std::string& qos_file) {
+  std::lock_guard<std::mutex> lock(load_mutex());
+  static bool loaded = false;
+  static std::string loaded_file;
+
+  // Decide the file: explicit > environment > the repository default. Every choice goes
+  // through the environment variable, which is the one way Fast DDS 2.9 loads a default
+  // file (and child processes then inherit the same choice).
+  std::string file = qos_file;
+  const char* env = std::getenv(kProfilesEnv);
+  if (file.empty() && env != nullptr && *env != '\0') file = env;
+#ifdef UVMS_DEFAULT_QOS_FILE
+  if (file.empty() && file_exists(UVMS_DEFAULT_QOS_FILE)) file = UVMS_DEFAULT_QOS_FILE;
+#endif
+
+  if (loaded) {
+    if (!qos_file.empty() && qos_file != loaded_file)
+      throw DdsError("QoS file '" + qos_file + "' requested but '" + loaded_file +
+                     "' is already loaded in this process");
+  } else {
+    if (!file.empty()) {
+      if (!file_exists(file)) throw DdsError("QoS file not found: " + file);
+      ::setenv(kProfilesEnv, file.c_str(), 1);
+    }
+    if (fdds::DomainParticipantFactory::get_instance()->load_profiles() !=
+        ReturnCode_t::RETCODE_OK)
+      throw DdsError("Fast DDS could not load the QoS profiles in '" + file + "'");
+    loaded = true;
+    loaded_file = file;
+  }
+
+  QosSource source;
+  source.file = loaded_file;
+  fdds::DomainParticipantQos qos;
+  source.participant_profile_found =
+      fdds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(
+          kParticipantProfile, qos) == ReturnCode_t::RETCODE_OK;
+  return source;
+}
+
+Participant::Participant(const ParticipantOptions& options) : domain_id_(options.domain_id) {
+  qos_source_ = load_qos_profiles(options.qos_file);
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+
+  fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
+  if (factory->get_participant_qos_from_profile(options.participant_profile, qos) !=
+      ReturnCode_t::RETCODE_OK) {
+    spdlog::warn("dds: participant profile '{}' not found (QoS file '{}'); using Fast DDS "
+                 "built-in defaults",
+                 options.participant_profile, qos_source_.file);
+    qos = factory->get_default_participant_qos();
+  }
+  qos.name(options.name);
+
+  participant_ = factory->create_participant(options.domain_id, qos);
+  if (participant_ == nullptr)
+    throw DdsError("cannot create DDS participant on domain " +
+                   std::to_string(options.domain_id));
+  // TypeObjects let discovery tools and other vendors introspect our types.
+  registeruvmsTypes();
+  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    participant_->delete_contained_entities();
+    factory->delete_participant(participant_);
+    throw DdsError("cannot create DDS publisher/subscriber");
+  }
+  spdlog::debug("dds: participant '{}' domain {} QoS file '{}' transports {}", options.name,
+                options.domain_id, qos_source_.file, transport_summary());
+}
+
+Participant::~Participant() {
+  if (participant_ == nullptr) return;
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+fdds::Topic* Participant::topic_impl(const TopicSpec& spec, const char* type_name,
+                                     fdds::TypeSupport (*make)()) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto found = topics_.find(spec.name);
+  if (found != topics_.end()) return found->second;
+  if (std::string(type_name) != spec.type_name)
+    throw DdsError(std::string("topic ") + spec.name + " carries " + spec.type_name +
+                   ", not " + type_name);
+  if (participant_->find_type(type_name).empty()) {
+    fdds::TypeSupport type = make();
+    if (type.get_type_name() != type_name)
+      throw DdsError(std::string("generated type registers as '") + type.get_type_name() +
+                     "', expected '" + type_name + "'");
+    if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK)
+      throw DdsError(std::string("cannot register type ") + type_name);
+  }
+  fdds::Topic* topic = participant_->create_topic(spec.name, type_name, fdds::TOPIC_QOS_DEFAULT);
+  if (topic == nullptr) throw DdsError(std::string("cannot create topic ") + spec.name);
+  topics_.emplace(spec.name, topic);
+  return topic;
+}
+
+std::string Participant::transport_summary() const {
+  namespace rtps = eprosima::fastdds::rtps;
+  const auto& transport = participant_->get_qos().transport();
+  std::string out = transport.use_builtin_transports ? "builtin" : "";
+  for (const auto& descriptor : transport.user_transports) {
+    const auto* d = descriptor.get();
+    const char* kind = "other";
+    if (dynamic_cast<const rtps::SharedMemTransportDescriptor*>(d) != nullptr) kind = "SHM";
+    else if (dynamic_cast<const rtps::UDPv4TransportDescriptor*>(d) != nullptr) kind = "UDPv4";
+    else if (dynamic_cast<const rtps::UDPv6TransportDescriptor*>(d) != nullptr) kind = "UDPv6";
+    else if (dynamic_cast<const rtps::TCPv4TransportDescriptor*>(d) != nullptr) kind = "TCPv4";
+    if (!out.empty()) out += "+";
+    out += kind;
+  }
+  return out;
+}
+
+namespace detail {
+
+fdds::DataWriter* create_writer(Participant& participant, fdds::Topic* topic,
+                                const TopicSpec& spec) {
+  fdds::DataWriterQos qos;
+  if (participant.publisher()->get_datawriter_qos_from_profile(spec.profile, qos) !=
+      ReturnCode_t::RETCODE_OK)
+    throw DdsError(std::string("no data_writer QoS profile '") + spec.profile +
+                   "' (topic " + spec.name + "); QoS file '" + participant.qos_source().file +
+                   "'; set FASTRTPS_DEFAULT_PROFILES_FILE to config/qos/profiles.xml");
+  fdds::DataWriter* writer =
+      participant.publisher()->create_datawriter_with_profile(topic, spec.profile);
+  if (writer == nullptr)
+    throw DdsError(std::string("cannot create writer on ") + spec.name + " with profile " +
+                   spec.profile);
+  return writer;
+}
+
+fdds::DataReader* create_reader(Participant& participant, fdds::Topic* topic,
+                                const TopicSpec& spec, fdds::DataReaderListener* listener) {
+  fdds::DataReaderQos qos;
+  if (participant.subscriber()->get_datareader_qos_from_profile(spec.profile, qos) !=
+      ReturnCode_t::RETCODE_OK)
+    throw DdsError(std::string("no data_reader QoS profile '") + spec.profile +
+                   "' (topic " + spec.name + "); QoS file '" + participant.qos_source().file +
+                   "'; set FASTRTPS_DEFAULT_PROFILES_FILE to config/qos/profiles.xml");
+  fdds::DataReader* reader = participant.subscriber()->create_datareader_with_profile(
+      topic, spec.profile, listener, fdds::StatusMask::all());
+  if (reader == nullptr)
+    throw DdsError(std::string("cannot create reader on ") + spec.name + " with profile " +
+                   spec.profile);
+  return reader;
+}
+
+void delete_writer(Participant& participant, fdds::DataWriter* writer) {
+  if (writer != nullptr) participant.publisher()->delete_datawriter(writer);
+}
+
+void delete_reader(Participant& participant, fdds::DataReader* reader) {
+  if (reader != nullptr) participant.subscriber()->delete_datareader(reader);
+}
+
+bool wait_matched(const fdds::DataWriter* writer, const fdds::DataReader* reader, int count,
+                  std::chrono::milliseconds timeout, const Waker* waker) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    int current = 0;
+    if (writer != nullptr) {
+      fdds::PublicationMatchedStatus status;
+      writer->get_publication_matched_status(status);
+      current = status.current_count;
+    } else if (reader != nullptr) {
+      fdds::SubscriptionMatchedStatus status;
+      reader->get_subscription_matched_status(status);
+      current = status.current_count;
+    }
+    if (current >= count) return true;
+    if ((waker != nullptr && waker->stop_requested()) ||
+        std::chrono::steady_clock::now() >= deadline)
+      return false;
+    // Discovery takes milliseconds to seconds; polling at 10 ms costs nothing here.
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+}  // namespace detail
+}  // namespace uvms::dds
