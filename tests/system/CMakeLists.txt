@@ -1,1 +1,2 @@
-# (filled by the component's owner)
+# System tests: real processes talking over DDS.
+add_subdirectory(dds)

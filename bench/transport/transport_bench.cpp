@@ -1,0 +1,211 @@
+// Transport floor: bare Fast DDS ping-pong between two processes through uvms::dds, with
+// the product's message types (ping = PlantState, pong = ActuatorCommand) and the
+// "uvms.bench" profile (RELIABLE, KEEP_LAST 1). The ponger echoes from its service loop
+// (listener stores + wakes, loop writes), exactly the pattern every service uses, so the
+// figure is the floor of one hop of the distributed loop. Run once per transport: the
+// default profiles.xml (SHM + UDPv4: SHM carries local traffic) and udp.xml (UDP only).
+//
+//   uvms_bench_transport [--transport shm|udp|both] [--samples N] [--warmup N] [--json-only]
+// Prints p50/p90/p99/max round trip [us] and one JSON line per transport on stdout.
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <uvms/dds/lifecycle.hpp>
+#include <uvms/dds/participant.hpp>
+#include <uvms/dds/topics.hpp>
+
+extern char** environ;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using namespace uvms::dds;
+
+constexpr std::uint32_t kVehicle = 1;
+
+struct Options {
+  std::string transport = "both";
+  int samples = 2000;
+  int warmup = 200;
+  bool json_only = false;
+  std::string role;  // "" (driver), "ping", "pong": internal
+  std::string qos_file;
+  std::uint32_t domain = 0;
+  std::string qos_dir = UVMS_QOS_DIR;
+};
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const auto idx = static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5);
+  return v[std::min(idx, v.size() - 1)];
+}
+
+int run_pong(const Options& o) {
+  Waker waker;
+  SignalWatcher signals(waker);
+  Participant participant({o.domain, "uvms_bench_pong", o.qos_file});
+  Reader<uvms::PlantState> ping(participant, kBenchPingTopic, {0, &waker, 1});
+  Writer<uvms::ActuatorCommand> pong(participant, kBenchPongTopic);
+  uvms::PlantState in;
+  uvms::ActuatorCommand out;
+  out.vehicle_id(kVehicle);
+  out.source("bench_pong");
+  std::uint64_t seen = 0;
+  while (!waker.stop_requested()) {
+    waker.wait_for(std::chrono::milliseconds(200), [&] { return ping.latest_updates() != seen; });
+    const std::uint64_t updates = ping.latest_updates();
+    if (updates == seen || !ping.latest(kVehicle, in)) continue;
+    seen = updates;
+    out.step(in.step());
+    out.t(in.t());
+    out.tau(in.q());
+    out.tau_mpc(in.qd());
+    pong.write(out);
+  }
+  return 0;
+}
+
+int run_ping(const Options& o, const std::string& label) {
+  Waker waker;
+  SignalWatcher signals(waker);
+  Participant participant({o.domain, "uvms_bench_ping", o.qos_file});
+  Writer<uvms::PlantState> ping(participant, kBenchPingTopic);
+  Reader<uvms::ActuatorCommand> pong(participant, kBenchPongTopic, {0, &waker, 1});
+  if (!ping.wait_for_matched(1, std::chrono::seconds(15), &waker) ||
+      !pong.wait_for_matched(1, std::chrono::seconds(15), &waker)) {
+    std::fprintf(stderr, "bench: ponger not discovered within 15 s\n");
+    return 1;
+  }
+  uvms::PlantState out;
+  out.vehicle_id(kVehicle);
+  uvms::ActuatorCommand in;
+  in.source("bench_pong");
+  std::vector<double> rtt_us;
+  rtt_us.reserve(static_cast<std::size_t>(o.samples));
+  int timeouts = 0;
+  const int total = o.warmup + o.samples;
+  for (int i = 0; i < total && !waker.stop_requested(); ++i) {
+    const auto step = static_cast<std::uint64_t>(i);
+    out.step(step);
+    out.t(0.01 * i);
+    out.q({0.1 * i, 0.2, 0.3, 0.4});
+    const auto t0 = Clock::now();
+    ping.write(out);
+    const bool got = waker.wait_for(std::chrono::seconds(1), [&] {
+      return pong.latest(kVehicle, in) && in.step() == step;
+    });
+    const auto t1 = Clock::now();
+    if (!got) {
+      ++timeouts;
+      continue;
+    }
+    if (i >= o.warmup)
+      rtt_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+  }
+  const double p50 = percentile(rtt_us, 0.50), p90 = percentile(rtt_us, 0.90);
+  const double p99 = percentile(rtt_us, 0.99), mx = percentile(rtt_us, 1.0);
+  const double mn = percentile(rtt_us, 0.0);
+  const auto ping_bytes = uvms::PlantState::getCdrSerializedSize(out);
+  const auto pong_bytes = uvms::ActuatorCommand::getCdrSerializedSize(in);
+  if (!o.json_only)
+    std::printf("transport %-4s (%s): %zu round trips, %d timeouts, ping %zu B, pong %zu B: "
+                "min %.0f  p50 %.0f  p90 %.0f  p99 %.0f  max %.0f us\n",
+                label.c_str(), participant.transport_summary().c_str(), rtt_us.size(),
+                timeouts, ping_bytes, pong_bytes, mn, p50, p90, p99, mx);
+  nlohmann::json j = {{"bench", "transport"},
+                      {"transport", label},
+                      {"participant_transports", participant.transport_summary()},
+                      {"qos_file", participant.qos_source().file},
+                      {"profile", kBenchPingTopic.profile},
+                      {"ping_bytes", ping_bytes},
+                      {"pong_bytes", pong_bytes},
+                      {"samples", rtt_us.size()},
+                      {"warmup", o.warmup},
+                      {"timeouts", timeouts},
+                      {"min_us", mn},
+                      {"p50_us", p50},
+                      {"p90_us", p90},
+                      {"p99_us", p99},
+                      {"max_us", mx}};
+  std::printf("%s\n", j.dump().c_str());
+  std::fflush(stdout);
+  return (timeouts == 0 && !rtt_us.empty()) ? 0 : 1;
+}
+
+pid_t spawn_self(const char* self, const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(self));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, self, nullptr, nullptr, argv.data(), environ) != 0) return -1;
+  return pid;
+}
+
+int wait_child(pid_t pid) {
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{"uvms-rmpf DDS transport floor: two-process ping-pong"};
+  app.add_option("--transport", o.transport, "shm | udp | both")
+      ->check(CLI::IsMember({"shm", "udp", "both"}));
+  app.add_option("--samples", o.samples, "measured round trips")->check(CLI::PositiveNumber);
+  app.add_option("--warmup", o.warmup, "unmeasured round trips first")->check(CLI::NonNegativeNumber);
+  app.add_flag("--json-only", o.json_only, "print only the JSON lines");
+  app.add_option("--qos-dir", o.qos_dir, "directory holding profiles.xml and udp.xml");
+  app.add_option("--domain", o.domain, "DDS domain (default: derived from the pid)");
+  app.add_option("--role", o.role, "internal: ping | pong")->group("");
+  app.add_option("--qos", o.qos_file, "internal: XML profiles file")->group("");
+  CLI11_PARSE(app, argc, argv);
+
+  if (o.role == "pong") return run_pong(o);
+  if (o.role == "ping") return run_ping(o, o.transport);
+
+  if (o.domain == 0) o.domain = 20 + static_cast<std::uint32_t>(getpid() % 150);
+  std::vector<std::string> labels;
+  if (o.transport == "shm" || o.transport == "both") labels.push_back("shm");
+  if (o.transport == "udp" || o.transport == "both") labels.push_back("udp");
+  int worst = 0;
+  for (const auto& label : labels) {
+    const std::string qos = o.qos_dir + (label == "shm" ? "/profiles.xml" : "/udp.xml");
+    const std::vector<std::string> common = {"--qos", qos, "--domain", std::to_string(o.domain),
+                                             "--transport", label};
+    std::vector<std::string> pong_args = common;
+    pong_args.insert(pong_args.end(), {"--role", "pong"});
+    std::vector<std::string> ping_args = common;
+    ping_args.insert(ping_args.end(), {"--role", "ping", "--samples", std::to_string(o.samples),
+                                       "--warmup", std::to_string(o.warmup)});
+    if (o.json_only) ping_args.push_back("--json-only");
+    const pid_t pong = spawn_self("/proc/self/exe", pong_args);
+    const pid_t ping = spawn_self("/proc/self/exe", ping_args);
+    if (pong < 0 || ping < 0) {
+      std::fprintf(stderr, "bench: cannot spawn itself\n");
+      return 1;
+    }
+    const int ping_rc = wait_child(ping);
+    kill(pong, SIGTERM);
+    const int pong_rc = wait_child(pong);
+    if (ping_rc != 0 || pong_rc != 0)
+      std::fprintf(stderr, "bench: %s ping exit %d, pong exit %d\n", label.c_str(), ping_rc,
+                   pong_rc);
+    worst = std::max({worst, ping_rc, pong_rc});
+  }
+  return worst;
+}

@@ -1,0 +1,217 @@
+// System tests: the smoke publisher/subscriber and the QoS dump as real processes.
+// Every child is bounded in time (killed and the test failed past its limit) and each test
+// uses its own DDS domain so parallel ctest runs and other users do not cross-talk.
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <map>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+extern char** environ;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// A child process with its stdout captured through a pipe.
+class Child {
+ public:
+  Child(const std::string& exe, const std::vector<std::string>& args,
+        const std::map<std::string, std::string>& env_override) {
+    int fds[2];
+    if (pipe(fds) != 0) return;
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
+    posix_spawn_file_actions_addclose(&actions, fds[0]);
+
+    std::vector<std::string> env;
+    for (char** e = environ; *e != nullptr; ++e) {
+      const std::string entry(*e);
+      const auto name = entry.substr(0, entry.find('='));
+      if (env_override.count(name) == 0) env.push_back(entry);
+    }
+    for (const auto& [k, v] : env_override) env.push_back(k + "=" + v);
+    std::vector<char*> envp;
+    for (auto& e : env) envp.push_back(e.data());
+    envp.push_back(nullptr);
+    std::vector<std::string> argv_s = {exe};
+    argv_s.insert(argv_s.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : argv_s) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    if (posix_spawn(&pid_, exe.c_str(), &actions, nullptr, argv.data(), envp.data()) != 0)
+      pid_ = -1;
+    posix_spawn_file_actions_destroy(&actions);
+    close(fds[1]);
+    out_fd_ = fds[0];
+    fcntl(out_fd_, F_SETFL, O_NONBLOCK);
+  }
+  ~Child() {
+    if (pid_ > 0 && !reaped_) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+    if (out_fd_ >= 0) close(out_fd_);
+  }
+  bool started() const { return pid_ > 0; }
+  void signal(int sig) const { kill(pid_, sig); }
+
+  /// Reads stdout until `text` appears or timeout. True if seen.
+  bool wait_for_output(const std::string& text, std::chrono::milliseconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    while (output_.find(text) == std::string::npos) {
+      if (Clock::now() >= deadline) return false;
+      pollfd p{out_fd_, POLLIN, 0};
+      poll(&p, 1, 50);
+      drain();
+    }
+    return true;
+  }
+  /// Waits for exit; returns the exit code, or -1 after killing it at timeout.
+  int wait_exit(std::chrono::milliseconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    int status = 0;
+    for (;;) {
+      drain();
+      const pid_t r = waitpid(pid_, &status, WNOHANG);
+      if (r == pid_) break;
+      if (Clock::now() >= deadline) {
+        kill(pid_, SIGKILL);
+        waitpid(pid_, &status, 0);
+        reaped_ = true;
+        drain();
+        return -1;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    reaped_ = true;
+    drain();
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+  const std::string& output() const { return output_; }
+
+ private:
+  void drain() {
+    char buf[4096];
+    for (;;) {
+      const ssize_t n = read(out_fd_, buf, sizeof buf);
+      if (n <= 0) break;
+      output_.append(buf, static_cast<std::size_t>(n));
+    }
+  }
+  pid_t pid_ = -1;
+  int out_fd_ = -1;
+  bool reaped_ = false;
+  std::string output_;
+};
+
+/// A domain per test and per run (pid), in the range UDP port mapping allows.
+std::string domain_for(int test_index) {
+  return std::to_string(10 + (getpid() % 50) * 4 + test_index);
+}
+
+std::map<std::string, std::string> profile_env(const char* file) {
+  return {{"FASTRTPS_DEFAULT_PROFILES_FILE", std::string(UVMS_QOS_DIR) + "/" + file}};
+}
+
+void exchange_plant_state(const char* profile_file, int test_index, const std::string& expect_transports) {
+  const auto env = profile_env(profile_file);
+  const std::vector<std::string> common = {"--mode", "state", "--domain", domain_for(test_index),
+                                           "--vehicle", "7", "--count", "20"};
+  std::vector<std::string> sub_args = common;
+  sub_args.insert(sub_args.end(), {"--timeout", "10"});
+  Child sub(UVMS_SMOKE_SUB, sub_args, env);
+  Child pub(UVMS_SMOKE_PUB, common, env);
+  ASSERT_TRUE(sub.started() && pub.started());
+  const int sub_rc = sub.wait_exit(std::chrono::seconds(12));
+  const int pub_rc = pub.wait_exit(std::chrono::seconds(6));
+  EXPECT_EQ(sub_rc, 0) << sub.output();
+  EXPECT_EQ(pub_rc, 0);
+  EXPECT_NE(sub.output().find("transports=" + expect_transports + "\n"), std::string::npos)
+      << sub.output();
+  EXPECT_NE(sub.output().find("OK"), std::string::npos);
+}
+
+}  // namespace
+
+TEST(DdsSmoke, PlantStateOverDefaultProfile) {
+  exchange_plant_state("profiles.xml", 0, "SHM+UDPv4");
+}
+
+TEST(DdsSmoke, PlantStateOverUdpProfile) { exchange_plant_state("udp.xml", 1, "UDPv4"); }
+
+TEST(DdsSmoke, StatusReachesLateJoiner) {
+  const auto env = profile_env("profiles.xml");
+  const std::vector<std::string> common = {"--mode", "status", "--domain", domain_for(2),
+                                           "--vehicle", "3"};
+  Child pub(UVMS_SMOKE_PUB, common, env);
+  ASSERT_TRUE(pub.started());
+  ASSERT_TRUE(pub.wait_for_output("WRITTEN", std::chrono::seconds(8)));
+  // The reader is created strictly after the write: only durability can deliver it.
+  std::vector<std::string> sub_args = common;
+  sub_args.insert(sub_args.end(), {"--timeout", "8"});
+  Child sub(UVMS_SMOKE_SUB, sub_args, env);
+  ASSERT_TRUE(sub.started());
+  EXPECT_EQ(sub.wait_exit(std::chrono::seconds(10)), 0) << sub.output();
+  // SIGTERM is the services' stop path: the publisher must exit cleanly (code 0).
+  pub.signal(SIGTERM);
+  EXPECT_EQ(pub.wait_exit(std::chrono::seconds(5)), 0);
+}
+
+namespace {
+std::vector<std::string> endpoint_lines(const std::string& dump) {
+  std::vector<std::string> lines;
+  std::istringstream in(dump);
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("writer ", 0) == 0 || line.rfind("reader ", 0) == 0) lines.push_back(line);
+  return lines;
+}
+std::string line_of(const std::vector<std::string>& lines, const std::string& prefix) {
+  for (const auto& l : lines)
+    if (l.rfind(prefix + " ", 0) == 0) return l;
+  return "";
+}
+}  // namespace
+
+TEST(UvmsDdsQos, EndpointProfilesIdenticalInBothFilesAndAsIntended) {
+  Child def(UVMS_QOS_DUMP, {"--qos", std::string(UVMS_QOS_DIR) + "/profiles.xml"}, {});
+  ASSERT_EQ(def.wait_exit(std::chrono::seconds(10)), 0) << def.output();
+  Child udp(UVMS_QOS_DUMP, {"--qos", std::string(UVMS_QOS_DIR) + "/udp.xml"}, {});
+  ASSERT_EQ(udp.wait_exit(std::chrono::seconds(10)), 0) << udp.output();
+
+  EXPECT_NE(def.output().find("participant transports=SHM+UDPv4"), std::string::npos);
+  EXPECT_NE(udp.output().find("participant transports=UDPv4\n"), std::string::npos);
+  const auto a = endpoint_lines(def.output());
+  const auto b = endpoint_lines(udp.output());
+  EXPECT_EQ(a.size(), 12u);  // 6 profiles x (writer, reader)
+  EXPECT_EQ(a, b);
+
+  // Spot checks that the XML said what docs/qos.md claims (a typo parses as default).
+  for (const char* end : {"writer", "reader"}) {
+    const std::string e(end);
+    const auto lock = line_of(a, e + " uvms.lockstep");
+    EXPECT_NE(lock.find("reliability=RELIABLE history=KEEP_ALL durability=VOLATILE"), std::string::npos) << lock;
+    EXPECT_NE(lock.find("limits=512/8/64/64 memory=PREALLOCATED "), std::string::npos) << lock;
+    const auto status = line_of(a, e + " uvms.status");
+    EXPECT_NE(status.find("reliability=RELIABLE history=KEEP_LAST:1 durability=TRANSIENT_LOCAL"), std::string::npos) << status;
+    const auto req = line_of(a, e + " uvms.request");
+    EXPECT_NE(req.find("reliability=RELIABLE history=KEEP_ALL durability=VOLATILE"), std::string::npos) << req;
+    const auto hb = line_of(a, e + " uvms.heartbeat");
+    EXPECT_NE(hb.find("reliability=BEST_EFFORT history=KEEP_LAST:1 durability=VOLATILE deadline=1.0 liveliness_lease=2.0"), std::string::npos) << hb;
+    const auto bench = line_of(a, e + " uvms.bench");
+    EXPECT_NE(bench.find("reliability=RELIABLE history=KEEP_LAST:1"), std::string::npos) << bench;
+    for (const auto& l : a) EXPECT_NE(l.find("data_sharing=OFF"), std::string::npos) << l;
+  }
+}

@@ -1,0 +1,148 @@
+// In-process tests of uvms::dds pieces that need no network: inbox containers, the waker,
+// IDL <-> Eigen conversions, JSON helpers.
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include <uvms/dds/conversions.hpp>
+#include <uvms/dds/inbox.hpp>
+#include <uvms/dds/lifecycle.hpp>
+
+using namespace uvms::dds;
+
+TEST(UvmsDdsInbox, LatestBoxKeepsNewestPerKey) {
+  LatestBox<int> box(2);
+  int v = 0;
+  EXPECT_FALSE(box.get(1, v));
+  box.store(1, 10);
+  box.store(2, 20);
+  box.store(1, 11);
+  ASSERT_TRUE(box.get(1, v));
+  EXPECT_EQ(v, 11);
+  ASSERT_TRUE(box.get(2, v));
+  EXPECT_EQ(v, 20);
+  EXPECT_EQ(box.size(), 2u);
+  EXPECT_EQ(box.updates(), 3u);
+}
+
+TEST(UvmsDdsInbox, BoundedFifoRefusesWhenFullAndKeepsOrder) {
+  BoundedFifo<int> fifo(3);
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(fifo.push(i));
+  EXPECT_TRUE(fifo.full());
+  EXPECT_FALSE(fifo.push(99));  // refused, not overwritten
+  int v = -1;
+  ASSERT_TRUE(fifo.pop(v));
+  EXPECT_EQ(v, 0);
+  EXPECT_TRUE(fifo.push(3));  // wraps around
+  for (int want = 1; want <= 3; ++want) {
+    ASSERT_TRUE(fifo.pop(v));
+    EXPECT_EQ(v, want);
+  }
+  EXPECT_FALSE(fifo.pop(v));
+}
+
+TEST(UvmsDdsInbox, WakerWakesOnNotifyAndOnStop) {
+  Waker waker;
+  std::atomic<bool> ready{false};
+  std::thread t([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    ready = true;
+    waker.notify();
+  });
+  EXPECT_TRUE(waker.wait_for(std::chrono::seconds(5), [&] { return ready.load(); }));
+  t.join();
+  EXPECT_FALSE(waker.wait_for(std::chrono::milliseconds(10), [] { return false; }));
+  std::thread s([&] { waker.request_stop(); });
+  s.join();
+  EXPECT_TRUE(waker.stop_requested());
+  // A stopped waker returns at once (pred still false).
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_FALSE(waker.wait_for(std::chrono::seconds(5), [] { return false; }));
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
+}
+
+TEST(UvmsDdsConversions, RoundTripsEveryField) {
+  uvms::plant::State x;
+  x.q << 1.5, -2.25, 0.125, -0.75;
+  x.qd << 0.1, 0.2, -0.3, 0.4;
+  const Stamp stamp{4, 1234, 12.34};
+  uvms::PlantState ps;
+  to_idl(x, stamp, ps);
+  EXPECT_EQ(ps.vehicle_id(), 4u);
+  EXPECT_EQ(ps.step(), 1234u);
+  EXPECT_DOUBLE_EQ(ps.t(), 12.34);
+  uvms::plant::State back;
+  from_idl(ps, back);
+  EXPECT_EQ(back.q, x.q);
+  EXPECT_EQ(back.qd, x.qd);
+  EXPECT_EQ(stamp_of(ps).step, stamp.step);
+
+  uvms::control::Reference r;
+  r.q << 1, 2, 3, 4;
+  r.qd << 5, 6, 7, 8;
+  r.qdd << 9, 10, 11, 12;
+  uvms::Reference ri;
+  to_idl(r, stamp, ri);
+  uvms::control::Reference r2;
+  from_idl(ri, r2);
+  EXPECT_EQ(r2.q, r.q);
+  EXPECT_EQ(r2.qd, r.qd);
+  EXPECT_EQ(r2.qdd, r.qdd);
+
+  uvms::rmpf::Compensation c;
+  c.delta_est << 1, -1, 2, -2;
+  c.rho << 0.1, 0.2, 0.3, 0.4;
+  c.u_fuzzy << 3, 4, 5, 6;
+  c.total = c.delta_est + c.u_fuzzy;
+  uvms::Compensation ci;
+  to_idl(c, 0.5, stamp, ci);
+  EXPECT_DOUBLE_EQ(ci.weight(), 0.5);
+  uvms::rmpf::Compensation c2;
+  from_idl(ci, c2);
+  EXPECT_EQ(c2.delta_est, c.delta_est);
+  EXPECT_EQ(c2.rho, c.rho);
+  EXPECT_EQ(c2.u_fuzzy, c.u_fuzzy);
+  EXPECT_EQ(c2.total, c.total);
+
+  uvms::rmpf::ControlOutput o;
+  o.tau << 10, 20, 30, 40;
+  o.tau_mpc << 11, 21, 31, 41;
+  o.weight = 0.25;
+  uvms::ActuatorCommand cmd;
+  to_idl(o, uvms::MODE_RMPF, "mpc", stamp, cmd);
+  EXPECT_EQ(command_tau(cmd), o.tau);
+  EXPECT_EQ(to_vec4(cmd.tau_mpc()), o.tau_mpc);
+  EXPECT_EQ(cmd.mode(), uvms::MODE_RMPF);
+  EXPECT_DOUBLE_EQ(cmd.weight(), 0.25);
+  EXPECT_STREQ(cmd.source().c_str(), "mpc");
+
+  uvms::DisturbanceApplied d;
+  const uvms::plant::Vec4 f(1, 2, 3, 4);
+  to_idl(f, 2, stamp, d);
+  EXPECT_EQ(disturbance_force(d), f);
+  EXPECT_EQ(d.active(), 2u);
+}
+
+TEST(UvmsDdsConversions, ModeNames) {
+  for (auto m : {uvms::MODE_MPC, uvms::MODE_RMPF, uvms::MODE_HOLD}) {
+    uvms::Mode back = uvms::MODE_HOLD;
+    ASSERT_TRUE(mode_from_string(to_string(m), back));
+    EXPECT_EQ(back, m);
+  }
+  uvms::Mode unused = uvms::MODE_MPC;
+  EXPECT_FALSE(mode_from_string("fuzzy", unused));
+}
+
+TEST(UvmsDdsConfig, RequireNamesTheKey) {
+  const auto j = nlohmann::json::parse(R"({"dt": 0.01, "name": "x"})");
+  EXPECT_DOUBLE_EQ(require<double>(j, "dt"), 0.01);
+  EXPECT_EQ(value_or<int>(j, "steps", 5), 5);
+  try {
+    require<double>(j, "horizon");
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("horizon"), std::string::npos);
+  }
+  EXPECT_THROW(require<double>(j, "name"), ConfigError);
+  EXPECT_THROW(setup_logging("t", "loud"), ConfigError);
+}

@@ -1,0 +1,96 @@
+// Prints, one line per endpoint profile, the QoS Fast DDS actually parsed from the XML file
+// selected by --qos (so a test can compare files and check intended values).
+#include <cstdio>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include <uvms/dds/participant.hpp>
+
+using namespace uvms::dds;
+namespace fdds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+namespace {
+
+const char* reliability(const fdds::ReliabilityQosPolicy& p) {
+  return p.kind == fdds::RELIABLE_RELIABILITY_QOS ? "RELIABLE" : "BEST_EFFORT";
+}
+const char* durability(const fdds::DurabilityQosPolicy& p) {
+  switch (p.kind) {
+    case fdds::VOLATILE_DURABILITY_QOS: return "VOLATILE";
+    case fdds::TRANSIENT_LOCAL_DURABILITY_QOS: return "TRANSIENT_LOCAL";
+    default: return "OTHER";
+  }
+}
+std::string history(const fdds::HistoryQosPolicy& p) {
+  return p.kind == fdds::KEEP_ALL_HISTORY_QOS ? "KEEP_ALL" : "KEEP_LAST:" + std::to_string(p.depth);
+}
+std::string duration(const eprosima::fastrtps::Duration_t& d) {
+  if (d == eprosima::fastrtps::c_TimeInfinite) return "inf";
+  return std::to_string(d.seconds) + "." + std::to_string(d.nanosec);
+}
+std::string limits(const fdds::ResourceLimitsQosPolicy& p) {
+  return std::to_string(p.max_samples) + "/" + std::to_string(p.max_instances) + "/" +
+         std::to_string(p.max_samples_per_instance) + "/" + std::to_string(p.allocated_samples);
+}
+const char* sharing(const fdds::DataSharingQosPolicy& p) {
+  return p.kind() == fdds::OFF ? "OFF" : (p.kind() == fdds::ON ? "ON" : "AUTO");
+}
+const char* memory(eprosima::fastrtps::rtps::MemoryManagementPolicy_t m) {
+  switch (m) {
+    case eprosima::fastrtps::rtps::PREALLOCATED_MEMORY_MODE: return "PREALLOCATED";
+    case eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE: return "PREALLOCATED_WITH_REALLOC";
+    case eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE: return "DYNAMIC";
+    default: return "DYNAMIC_REUSABLE";
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string qos_file;
+  CLI::App app{"dump the parsed uvms QoS profiles"};
+  app.add_option("--qos", qos_file)->required();
+  CLI11_PARSE(app, argc, argv);
+  try {
+    // A participant on an unused domain: needed for the publisher/subscriber profile API.
+    Participant participant({231, "uvms_qos_dump", qos_file});
+    std::printf("participant transports=%s\n", participant.transport_summary().c_str());
+    const char* profiles[] = {profile::kLockstep, profile::kStatus, profile::kRequest,
+                              profile::kTelemetry, profile::kHeartbeat, profile::kBench};
+    int missing = 0;
+    for (const char* name : profiles) {
+      fdds::DataWriterQos w;
+      if (participant.publisher()->get_datawriter_qos_from_profile(name, w) != ReturnCode_t::RETCODE_OK) {
+        std::printf("writer %s MISSING\n", name);
+        ++missing;
+      } else {
+        std::printf("writer %s reliability=%s history=%s durability=%s deadline=%s "
+                    "liveliness_lease=%s limits=%s memory=%s data_sharing=%s\n",
+                    name, reliability(w.reliability()), history(w.history()).c_str(),
+                    durability(w.durability()), duration(w.deadline().period).c_str(),
+                    duration(w.liveliness().lease_duration).c_str(),
+                    limits(w.resource_limits()).c_str(), memory(w.endpoint().history_memory_policy),
+                    sharing(w.data_sharing()));
+      }
+      fdds::DataReaderQos r;
+      if (participant.subscriber()->get_datareader_qos_from_profile(name, r) != ReturnCode_t::RETCODE_OK) {
+        std::printf("reader %s MISSING\n", name);
+        ++missing;
+      } else {
+        std::printf("reader %s reliability=%s history=%s durability=%s deadline=%s "
+                    "liveliness_lease=%s limits=%s memory=%s data_sharing=%s\n",
+                    name, reliability(r.reliability()), history(r.history()).c_str(),
+                    durability(r.durability()), duration(r.deadline().period).c_str(),
+                    duration(r.liveliness().lease_duration).c_str(),
+                    limits(r.resource_limits()).c_str(), memory(r.endpoint().history_memory_policy),
+                    sharing(r.data_sharing()));
+      }
+    }
+    return missing == 0 ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "qos_dump: %s\n", e.what());
+    return 3;
+  }
+}

@@ -1,0 +1,64 @@
+// Smoke-test publisher. --mode state: waits for one reader, writes --count PlantState
+// samples whose values are a known function of the step (smoke_values.hpp), waits until
+// they are acknowledged, exits 0. --mode status: writes one transient-local
+// SupervisorStatus, prints "WRITTEN", then stays until SIGTERM (a late reader must still
+// get the sample) and exits 0.
+#include <cstdio>
+
+#include <CLI/CLI.hpp>
+
+#include <uvms/dds/lifecycle.hpp>
+#include <uvms/dds/participant.hpp>
+
+#include "smoke_values.hpp"
+
+using namespace uvms::dds;
+
+int main(int argc, char** argv) {
+  Waker waker;
+  SignalWatcher signals(waker);
+  std::string mode = "state";
+  std::uint32_t domain = 0, vehicle = 7;
+  int count = 20;
+  CLI::App app{"uvms DDS smoke publisher"};
+  app.add_option("--mode", mode)->check(CLI::IsMember({"state", "status"}));
+  app.add_option("--domain", domain);
+  app.add_option("--vehicle", vehicle);
+  app.add_option("--count", count);
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    Participant participant({domain, "uvms_smoke_pub", ""});
+    if (mode == "state") {
+      Writer<uvms::PlantState> writer(participant, kPlantStateTopic);
+      if (!writer.wait_for_matched(1, std::chrono::seconds(10), &waker)) {
+        std::fprintf(stderr, "pub: no reader matched\n");
+        return 1;
+      }
+      for (int k = 0; k < count; ++k) {
+        uvms::PlantState s;
+        smoke::fill_state(vehicle, static_cast<std::uint64_t>(k), s);
+        if (!writer.write(s)) return 1;
+      }
+      const eprosima::fastrtps::Duration_t five_s(5, 0);
+      if (writer.native()->wait_for_acknowledgments(five_s) !=
+          eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+        std::fprintf(stderr, "pub: samples not acknowledged\n");
+        return 1;
+      }
+      return 0;
+    }
+    Writer<uvms::SupervisorStatus> writer(participant, kSupervisorStatusTopic);
+    uvms::SupervisorStatus s;
+    smoke::fill_status(vehicle, s);
+    if (!writer.write(s)) return 1;
+    std::printf("WRITTEN\n");
+    std::fflush(stdout);
+    // Bounded: the test kills us with SIGTERM long before this.
+    waker.wait_for(std::chrono::seconds(30), [] { return false; });
+    return waker.stop_requested() ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pub: %s\n", e.what());
+    return 3;
+  }
+}

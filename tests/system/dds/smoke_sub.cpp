@@ -1,0 +1,75 @@
+// Smoke-test subscriber. --mode state: expects --count PlantState samples in order with
+// the values smoke_values.hpp defines. --mode status: expects the SupervisorStatus that
+// was written before this reader existed (transient-local). Prints "transports=<..>" and
+// "OK"; exit 0 only when every value matched within --timeout seconds.
+#include <cstdio>
+
+#include <CLI/CLI.hpp>
+
+#include <uvms/dds/lifecycle.hpp>
+#include <uvms/dds/participant.hpp>
+
+#include "smoke_values.hpp"
+
+using namespace uvms::dds;
+
+int main(int argc, char** argv) {
+  Waker waker;
+  SignalWatcher signals(waker);
+  std::string mode = "state";
+  std::uint32_t domain = 0, vehicle = 7;
+  int count = 20;
+  double timeout_s = 10.0;
+  CLI::App app{"uvms DDS smoke subscriber"};
+  app.add_option("--mode", mode)->check(CLI::IsMember({"state", "status"}));
+  app.add_option("--domain", domain);
+  app.add_option("--vehicle", vehicle);
+  app.add_option("--count", count);
+  app.add_option("--timeout", timeout_s);
+  CLI11_PARSE(app, argc, argv);
+  const auto timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::duration<double>(timeout_s));
+
+  try {
+    Participant participant({domain, "uvms_smoke_sub", ""});
+    std::printf("transports=%s\n", participant.transport_summary().c_str());
+    if (mode == "state") {
+      Reader<uvms::PlantState> reader(participant, kPlantStateTopic,
+                                      {static_cast<std::size_t>(count), &waker, 1});
+      const auto deadline = std::chrono::steady_clock::now() + timeout;
+      for (int k = 0; k < count; ++k) {
+        uvms::PlantState got;
+        const auto left = deadline - std::chrono::steady_clock::now();
+        if (!waker.wait_for(left, [&] { return reader.queued() > 0; }) || !reader.pop(got)) {
+          std::fprintf(stderr, "sub: only %d of %d samples\n", k, count);
+          return 1;
+        }
+        uvms::PlantState want;
+        smoke::fill_state(vehicle, static_cast<std::uint64_t>(k), want);
+        if (!(got == want)) {
+          std::fprintf(stderr, "sub: sample %d differs (step %llu)\n", k,
+                       static_cast<unsigned long long>(got.step()));
+          return 1;
+        }
+      }
+    } else {
+      Reader<uvms::SupervisorStatus> reader(participant, kSupervisorStatusTopic, {0, &waker, 1});
+      uvms::SupervisorStatus got;
+      if (!waker.wait_for(timeout, [&] { return reader.latest(vehicle, got); })) {
+        std::fprintf(stderr, "sub: no status received (transient-local)\n");
+        return 1;
+      }
+      uvms::SupervisorStatus want;
+      smoke::fill_status(vehicle, want);
+      if (!(got == want)) {
+        std::fprintf(stderr, "sub: status differs (reason '%s')\n", got.reason().c_str());
+        return 1;
+      }
+    }
+    std::printf("OK\n");
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sub: %s\n", e.what());
+    return 3;
+  }
+}
