@@ -2,7 +2,8 @@
 add_executable(uvms_test_control
   mpc_test.cpp
   estimator_test.cpp
-  rmpf_test.cpp)
+  rmpf_test.cpp
+  allocation_test.cpp)
 target_link_libraries(uvms_test_control PRIVATE uvms::rmpf GTest::gtest_main)
 uvms_set_warnings(uvms_test_control)
 gtest_discover_tests(uvms_test_control)
