@@ -1,1 +1,8 @@
-# (filled by the component's owner)
+add_executable(uvms_test_scenario scenario_test.cpp cli_test.cpp)
+target_link_libraries(uvms_test_scenario PRIVATE uvms::sim uvms::config uvms::io
+  nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(uvms_test_scenario PRIVATE
+  UVMS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" UVMS_SIM_EXE="$<TARGET_FILE:uvms-sim>")
+add_dependencies(uvms_test_scenario uvms-sim)
+uvms_set_warnings(uvms_test_scenario)
+gtest_discover_tests(uvms_test_scenario)
