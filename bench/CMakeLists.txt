@@ -18,7 +18,8 @@ target_link_libraries(uvms_bench_control PRIVATE benchmark::benchmark_main uvms:
 
 # The scenario bench links the sim library once it exists (owner adds it).
 uvms_add_bench(uvms_bench_scenario scenario_bench.cpp)
-target_link_libraries(uvms_bench_scenario PRIVATE benchmark::benchmark_main uvms::rmpf)
+target_link_libraries(uvms_bench_scenario PRIVATE benchmark::benchmark_main uvms::sim uvms::config)
+target_compile_definitions(uvms_bench_scenario PRIVATE UVMS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(UVMS_BUILD_DDS)
   add_subdirectory(transport)
