@@ -29,15 +29,6 @@ std::string Scenario::buildSchedule(DisturbanceSchedule& schedule) const {
   return {};
 }
 
-Vec4 estimatorXiFromRule(const control::NominalModel& nominal, double gamma) {
-  const plant::Model model(nominal.params);
-  plant::Mat4 M;
-  model.massMatrix(Vec4::Zero(), nominal.params.link_mass, M);
-  Vec4 xi;
-  for (int i = 0; i < plant::kDof; ++i) xi[i] = 1.0 / (gamma * M(i, i));
-  return xi;
-}
-
 Scenario scaledVariant(const Scenario& base, double disturbance_scale, double nominal_scale) {
   Scenario s = base;
   for (auto& d : s.disturbances) {

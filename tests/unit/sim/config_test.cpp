@@ -45,10 +45,11 @@ TEST(Config, PaperFileParses) {
   EXPECT_DOUBLE_EQ(s.claims.c1_mpc_link_rmse_min, 0.10);
 }
 
-// The xi written into the file must be the documented rule's output (gamma = 50).
+// The xi written into the file must be the documented rule's output (docs/control.md,
+// estimator::designXi, gamma = 50).
 TEST(Config, PaperXiFollowsTheDesignRule) {
   const sim::Scenario s = loadScenarioFile(kPaper);
-  const Vec4 xi = sim::estimatorXiFromRule(s.controller.nominal, 50.0);
+  const Vec4 xi = estimator::designXi(s.controller.nominal, 50.0);
   for (int i = 0; i < 4; ++i)
     EXPECT_NEAR(s.controller.estimator.xi[i], xi[i], 1e-15 * xi[i] + 1e-20) << i;
 }

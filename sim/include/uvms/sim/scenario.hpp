@@ -58,10 +58,6 @@ struct Scenario {
   std::string buildSchedule(DisturbanceSchedule& schedule) const;
 };
 
-/// Design rule for the estimator gain: xi_i = 1 / (gamma * M_hat_ii(q = 0)) with the
-/// nominal model at its constant link mass (docs/control.md). Size 4.
-Vec4 estimatorXiFromRule(const control::NominalModel& nominal, double gamma);
-
 /// Variant for the robustness table: every disturbance amplitude and offset scaled by
 /// disturbance_scale; the nominal masses, inertia, added mass, drag and displaced masses
 /// scaled by nominal_scale (the true plant and the controller gains stay unchanged).
