@@ -86,12 +86,17 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
   }
   qos.name(options.name);
 
+  // TypeObjects let discovery tools and other vendors introspect our types. Registered
+  // once per process and BEFORE any participant exists: Fast DDS's TypeObject factory is
+  // not safe against discovery threads building type objects at the same time (seen as
+  // "DYN_TYPES Error applying annotation" and a crash when done after creation).
+  static std::once_flag types_once;
+  std::call_once(types_once, [] { registeruvmsTypes(); });
+
   participant_ = factory->create_participant(options.domain_id, qos);
   if (participant_ == nullptr)
     throw DdsError("cannot create DDS participant on domain " +
                    std::to_string(options.domain_id));
-  // TypeObjects let discovery tools and other vendors introspect our types.
-  registeruvmsTypes();
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (publisher_ == nullptr || subscriber_ == nullptr) {

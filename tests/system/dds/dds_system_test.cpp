@@ -210,6 +210,9 @@ TEST(UvmsDdsQos, EndpointProfilesIdenticalInBothFilesAndAsIntended) {
     EXPECT_NE(req.find("reliability=RELIABLE history=KEEP_ALL durability=VOLATILE"), std::string::npos) << req;
     const auto hb = line_of(a, e + " uvms.heartbeat");
     EXPECT_NE(hb.find("reliability=BEST_EFFORT history=KEEP_LAST:1 durability=VOLATILE deadline=1.0 liveliness_lease=2.0"), std::string::npos) << hb;
+    if (e == "writer") {  // fast repair of a lost last sample (default would be 3 s)
+      EXPECT_NE(lock.find("heartbeat=0.100000000"), std::string::npos) << lock;
+    }
     const auto bench = line_of(a, e + " uvms.bench");
     EXPECT_NE(bench.find("reliability=RELIABLE history=KEEP_LAST:1"), std::string::npos) << bench;
     for (const auto& l : a) EXPECT_NE(l.find("data_sharing=OFF"), std::string::npos) << l;

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   app.add_option("--count", count);
   CLI11_PARSE(app, argc, argv);
 
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // "WRITTEN" must reach the test at once
   try {
     Participant participant({domain, "uvms_smoke_pub", ""});
     if (mode == "state") {
@@ -43,7 +44,7 @@ int main(int argc, char** argv) {
       const eprosima::fastrtps::Duration_t five_s(5, 0);
       if (writer.native()->wait_for_acknowledgments(five_s) !=
           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-        std::fprintf(stderr, "pub: samples not acknowledged\n");
+        std::fprintf(stderr, "pub: samples not acknowledged (matched %d)\n", writer.matched());
         return 1;
       }
       return 0;

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   const auto timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(
       std::chrono::duration<double>(timeout_s));
 
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // lines reach the test even if we are killed
   try {
     Participant participant({domain, "uvms_smoke_sub", ""});
     std::printf("transports=%s\n", participant.transport_summary().c_str());
@@ -41,7 +42,10 @@ int main(int argc, char** argv) {
         uvms::PlantState got;
         const auto left = deadline - std::chrono::steady_clock::now();
         if (!waker.wait_for(left, [&] { return reader.queued() > 0; }) || !reader.pop(got)) {
-          std::fprintf(stderr, "sub: only %d of %d samples\n", k, count);
+          const auto c = reader.counters();
+          std::fprintf(stderr, "sub: only %d of %d samples (matched %d, received %llu, lost %llu)\n",
+                       k, count, reader.matched(), static_cast<unsigned long long>(c.received),
+                       static_cast<unsigned long long>(c.samples_lost));
           return 1;
         }
         uvms::PlantState want;

@@ -35,8 +35,9 @@ class Waker {
   bool stop_requested() const { return stop_.load(); }
 
   /// Waits until ready() is true, a stop is requested or timeout passes; returns ready().
-  /// ready() is evaluated under this waker's lock and may lock reader state (lock order
-  /// waker -> reader; listeners never hold a reader lock while notifying).
+  /// ready() is evaluated under this waker's lock and may read inbox state (Reader::latest,
+  /// queued, counters) but must not call into DDS (matched(), write(), ...): listeners
+  /// notify while Fast DDS holds its reader lock, so that would invert the lock order.
   template <class Pred>
   bool wait_for(std::chrono::nanoseconds timeout, Pred ready) {
     std::unique_lock<std::mutex> lock(mutex_);

@@ -183,13 +183,12 @@ class Reader {
         fifo_(options.fifo_capacity),
         listener_(*this) {
     auto* reader = detail::create_reader(participant, participant.topic<T>(spec), spec, &listener_);
-    bool stored = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       reader_ = reader;
-      stored = drain_locked();  // samples that arrived before reader_ was set
+      pending_ = true;  // samples may have arrived before reader_ was set
     }
-    if (stored && options_.waker != nullptr) options_.waker->notify();
+    refill();
   }
   ~Reader() { detail::delete_reader(participant_, reader_); }  // stops callbacks first
   Reader(const Reader&) = delete;
@@ -207,9 +206,11 @@ class Reader {
   }
   /// Pops the oldest queued sample (FIFO mode); false if empty. Refills from DDS.
   bool pop(T& out) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (!fifo_.pop(out)) return false;
-    drain_locked();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!fifo_.pop(out)) return false;
+    }
+    refill();
     return true;
   }
   std::size_t queued() const {
@@ -235,11 +236,18 @@ class Reader {
   class Listener : public eprosima::fastdds::dds::DataReaderListener {
    public:
     explicit Listener(Reader& owner) : owner_(owner) {}
+    // Fast DDS calls this with the DDS reader's own lock held: lock order is always
+    // DDS lock -> mutex_, so nothing here may wait for a thread that holds mutex_ and then
+    // calls into DDS (refill() never holds mutex_ across a take).
     void on_data_available(eprosima::fastdds::dds::DataReader*) override {
       bool stored = false;
       {
         std::lock_guard<std::mutex> lock(owner_.mutex_);
-        stored = owner_.drain_locked();
+        if (owner_.refilling_) {
+          owner_.pending_ = true;  // the refilling thread takes it, keeping the order
+        } else {
+          stored = owner_.take_available_locked();
+        }
       }
       if (stored && owner_.options_.waker != nullptr) owner_.options_.waker->notify();
     }
@@ -277,23 +285,67 @@ class Reader {
     Reader& owner_;
   };
 
-  /// Takes what fits: everything in latest-only mode, as much as the FIFO holds otherwise.
-  /// Caller holds mutex_. Returns whether anything was stored.
-  bool drain_locked() {
-    if (reader_ == nullptr) return false;  // callback before construction finished
+  /// Stores one taken sample. Caller holds mutex_.
+  void store_locked(const T& sample) {
+    latest_.store(sample.vehicle_id(), sample);
+    if (options_.fifo_capacity > 0) fifo_.push(sample);
+    ++counters_.received;
+  }
+  bool room_locked() const { return options_.fifo_capacity == 0 || !fifo_.full(); }
+
+  /// Listener path (DDS lock held by Fast DDS, mutex_ held by us): takes what fits,
+  /// everything in latest-only mode. Leaves the rest in DDS (pending_) when the FIFO is
+  /// full: reliable KEEP_ALL back-pressure then reaches the writer.
+  bool take_available_locked() {
+    if (reader_ == nullptr) {  // callback before construction finished
+      pending_ = true;
+      return false;
+    }
     bool stored = false;
-    while (options_.fifo_capacity == 0 || !fifo_.full()) {
+    while (room_locked()) {
       eprosima::fastdds::dds::SampleInfo info;
       if (reader_->take_next_sample(&scratch_, &info) !=
           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
-        break;
+        return stored;
       if (!info.valid_data) continue;  // dispose/unregister notifications
-      latest_.store(scratch_.vehicle_id(), scratch_);
-      if (options_.fifo_capacity > 0) fifo_.push(scratch_);
-      ++counters_.received;
+      store_locked(scratch_);
       stored = true;
     }
+    pending_ = true;  // full: more may be waiting in DDS
     return stored;
+  }
+
+  /// Service-thread path: moves samples left in DDS into the FIFO after pop() made room
+  /// (or after construction). Takes WITHOUT holding mutex_ (see the lock order above);
+  /// while refilling_ the listener defers to us, so samples keep their order.
+  void refill() {
+    bool stored = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!pending_ || refilling_ || reader_ == nullptr || !room_locked()) return;
+      refilling_ = true;
+      pending_ = false;
+    }
+    for (;;) {
+      eprosima::fastdds::dds::SampleInfo info;
+      const bool got = reader_->take_next_sample(&refill_scratch_, &info) ==
+                       eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (got) {
+        if (info.valid_data) {
+          store_locked(refill_scratch_);
+          stored = true;
+        }
+        if (room_locked()) continue;
+        pending_ = true;  // full again: stop, the next pop() resumes
+      } else if (pending_) {
+        pending_ = false;  // data arrived while we refilled: go round once more
+        continue;
+      }
+      refilling_ = false;
+      break;
+    }
+    if (stored && options_.waker != nullptr) options_.waker->notify();
   }
 
   Participant& participant_;
@@ -301,7 +353,10 @@ class Reader {
   mutable std::mutex mutex_;
   LatestBox<T> latest_;
   BoundedFifo<T> fifo_;
-  T scratch_;
+  T scratch_;         // listener's take buffer (used under mutex_)
+  T refill_scratch_;  // refill()'s take buffer (only the refilling thread)
+  bool pending_ = false;    // samples may be waiting in DDS that we did not take
+  bool refilling_ = false;  // a service thread is taking; the listener defers
   ReaderCounters counters_;
   Listener listener_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
