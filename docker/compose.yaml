@@ -1,0 +1,103 @@
+# uvms-rmpf: one container per DDS participant, all from one image (docker/Dockerfile).
+#   docker build -f docker/Dockerfile -t uvms-rmpf .     (repository root)
+#   docker compose -f docker/compose.yaml up
+#   docker compose -f docker/compose.yaml run --rm tools uvmsctl status
+#   UVMS_QOS=discovery docker compose -f docker/compose.yaml --profile discovery up
+# Variables: UVMS_DOMAIN_ID (0), UVMS_QOS (udp | discovery), UVMS_SCENARIO (a path in the
+# image), UVMS_CLOCK, UVMS_VEHICLE_ID, UVMS_LOG_LEVEL, UVMS_IMAGE. See docs/deploy.md.
+# Checked without an engine by `docker-compose -f docker/compose.yaml config -q` (ctest).
+
+x-uvms-service: &uvms-service
+  image: ${UVMS_IMAGE:-uvms-rmpf:latest}
+  build:
+    context: ..
+    dockerfile: docker/Dockerfile
+  # docker-init as PID 1: forwards SIGTERM on `docker compose stop`, reaps children.
+  init: true
+  # A run that ends (lockstep scenario done) exits 0 and stays down; a crash or a DDS
+  # start-up failure is retried three times.
+  restart: on-failure:3
+  environment:
+    # UDP only: shared memory does not cross the containers' IPC namespaces.
+    UVMS_QOS: ${UVMS_QOS:-udp}
+    UVMS_DOMAIN_ID: ${UVMS_DOMAIN_ID:-0}
+    UVMS_SCENARIO: ${UVMS_SCENARIO:-/usr/local/share/uvms/config/paper.json}
+    UVMS_OUT: /var/lib/uvms/out
+    UVMS_CLOCK: ${UVMS_CLOCK:-}
+    UVMS_VEHICLE_ID: ${UVMS_VEHICLE_ID:-}
+    UVMS_LOG_LEVEL: ${UVMS_LOG_LEVEL:-info}
+  volumes:
+    - uvms-out:/var/lib/uvms/out
+  # The services write no heartbeat file (stats only on exit): the check is that the
+  # service's process runs.
+  healthcheck: &uvms-health
+    interval: 10s
+    timeout: 3s
+    retries: 3
+    start_period: 5s
+
+services:
+  plant:
+    <<: *uvms-service
+    command: ["plant"]
+    healthcheck:
+      <<: *uvms-health
+      test: ["CMD", "uvms-entrypoint", "health", "plant"]
+
+  reference:
+    <<: *uvms-service
+    command: ["reference"]
+    healthcheck:
+      <<: *uvms-health
+      test: ["CMD", "uvms-entrypoint", "health", "reference"]
+
+  disturbance:
+    <<: *uvms-service
+    command: ["disturbance"]
+    healthcheck:
+      <<: *uvms-health
+      test: ["CMD", "uvms-entrypoint", "health", "disturbance"]
+
+  mpc:
+    <<: *uvms-service
+    command: ["mpc"]
+    healthcheck:
+      <<: *uvms-health
+      test: ["CMD", "uvms-entrypoint", "health", "mpc"]
+
+  fuzzy:
+    <<: *uvms-service
+    command: ["fuzzy"]
+    healthcheck:
+      <<: *uvms-health
+      test: ["CMD", "uvms-entrypoint", "health", "fuzzy"]
+
+  supervisor:
+    <<: *uvms-service
+    command: ["supervisor"]
+    healthcheck:
+      <<: *uvms-health
+      test: ["CMD", "uvms-entrypoint", "health", "supervisor"]
+
+  # Operator CLI, started on demand: docker compose run --rm tools uvmsctl ARGS...
+  tools:
+    <<: *uvms-service
+    profiles: ["tools"]
+    restart: "no"
+    command: ["uvmsctl", "status"]
+    healthcheck:
+      disable: true
+
+  # Fast DDS discovery server (Debian fastdds-tools). The services use it when started with
+  # UVMS_QOS=discovery (docker/qos/discovery_client.xml names this host, `discovery`).
+  discovery:
+    <<: *uvms-service
+    profiles: ["discovery"]
+    restart: unless-stopped
+    command: ["discovery"]
+    healthcheck:
+      <<: *uvms-health
+      test: ["CMD", "uvms-entrypoint", "health", "discovery"]
+
+volumes:
+  uvms-out:
