@@ -1,5 +1,5 @@
-// In-process tests of uvms::dds pieces that need no network: inbox containers, the waker,
-// IDL <-> Eigen conversions, JSON helpers.
+// In-process tests of uvms::dds: inbox containers, the waker, IDL <-> Eigen conversions,
+// JSON helpers, and one reader/writer pair in a single participant (FIFO back-pressure).
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -7,6 +7,11 @@
 #include <uvms/dds/conversions.hpp>
 #include <uvms/dds/inbox.hpp>
 #include <uvms/dds/lifecycle.hpp>
+#include <uvms/dds/participant.hpp>
+
+#include <unistd.h>
+
+#include <cstdlib>
 
 using namespace uvms::dds;
 
@@ -145,4 +150,41 @@ TEST(UvmsDdsConfig, RequireNamesTheKey) {
   }
   EXPECT_THROW(require<double>(j, "name"), ConfigError);
   EXPECT_THROW(setup_logging("t", "loud"), ConfigError);
+}
+
+// A FIFO smaller than the burst: the listener leaves the rest in DDS and pop() refills, so
+// every sample arrives once and in order (the lockstep guarantee), with no deadlock.
+TEST(UvmsDdsReader, SmallFifoKeepsOrderAndLosesNothing) {
+  ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", UVMS_QOS_DIR "/profiles.xml", 1);
+  Participant participant({static_cast<std::uint32_t>(200 + getpid() % 30), "uvms_unit", ""});
+  Waker waker;
+  Reader<uvms::PlantState> reader(participant, kPlantStateTopic, {4, &waker, 1});
+  Writer<uvms::PlantState> writer(participant, kPlantStateTopic);
+  ASSERT_TRUE(writer.wait_for_matched(1, std::chrono::seconds(10)));
+  constexpr int kCount = 40;
+  std::thread producer([&] {
+    for (int k = 0; k < kCount; ++k) {
+      uvms::PlantState s;
+      s.vehicle_id(2);
+      s.step(static_cast<std::uint64_t>(k));
+      s.q({1.0 * k, 0, 0, 0});
+      writer.write(s);
+    }
+  });
+  for (int k = 0; k < kCount; ++k) {
+    uvms::PlantState got;
+    ASSERT_TRUE(waker.wait_for(std::chrono::seconds(5), [&] { return reader.queued() > 0; }))
+        << "stalled after " << k;
+    EXPECT_LE(reader.queued(), 4u);
+    ASSERT_TRUE(reader.pop(got));
+    EXPECT_EQ(got.step(), static_cast<std::uint64_t>(k));
+    EXPECT_DOUBLE_EQ(got.q()[0], 1.0 * k);
+    if (k % 7 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));  // lag
+  }
+  producer.join();
+  EXPECT_EQ(writer.failures(), 0u);
+  EXPECT_EQ(reader.counters().received, static_cast<std::uint64_t>(kCount));
+  uvms::PlantState last;
+  ASSERT_TRUE(reader.latest(2, last));
+  EXPECT_EQ(last.step(), static_cast<std::uint64_t>(kCount - 1));
 }
