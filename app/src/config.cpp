@@ -6,6 +6,7 @@
 #include <initializer_list>
 #include <sstream>
 
+#include <Eigen/Cholesky>
 #include <nlohmann/json.hpp>
 
 namespace uvms::config {
@@ -14,6 +15,7 @@ namespace {
 
 using nlohmann::json;
 using Pred = std::function<bool(double)>;
+using plant::Mat4;
 
 const Pred kAny = [](double) { return true; };
 const Pred kPositive = [](double v) { return v > 0.0; };
@@ -88,6 +90,44 @@ class Parser {
     for (int i = 0; i < 4; ++i)
       v[i] = number(j[static_cast<std::size_t>(i)], p + "[" + std::to_string(i) + "]", ok, allowed);
     return v;
+  }
+
+  // xi (eq. 37): a design rule {"rule": "mass_squared" | "mass_squared_diagonal", "gamma": g},
+  // a diagonal [4 numbers > 0], or a full symmetric 4x4 [[...], ...] (checked positive
+  // definite by the estimator itself).
+  Mat4 xi(const json& obj, const std::string& path, const control::NominalModel& nominal) const {
+    const std::string p = join(path, "xi");
+    if (!obj.contains("xi")) return estimator::designXi(nominal, estimator::kDefaultXiGamma);
+    const json& j = obj.at("xi");
+    if (j.is_object()) {
+      object(j, p, {"rule", "gamma"}, {"rule"});
+      const std::string rule = string(j, p, "rule", "", true);
+      const double gamma =
+          number(j, p, "gamma", estimator::kDefaultXiGamma, kPositive, " > 0 [s^-3]");
+      if (rule == "mass_squared") return estimator::designXi(nominal, gamma);
+      if (rule == "mass_squared_diagonal") return estimator::designXiDiagonal(nominal, gamma);
+      fail(join(p, "rule"), "must be one of mass_squared, mass_squared_diagonal", j.at("rule"));
+    }
+    if (j.is_array() && j.size() == 4 && j[0].is_array()) {
+      Mat4 m;
+      for (std::size_t r = 0; r < 4; ++r) {
+        const std::string rp = p + "[" + std::to_string(r) + "]";
+        if (!j[r].is_array() || j[r].size() != 4) fail(rp, "must be an array of 4 numbers", j[r]);
+        for (std::size_t c = 0; c < 4; ++c)
+          m(static_cast<int>(r), static_cast<int>(c)) =
+              number(j[r][c], rp + "[" + std::to_string(c) + "]", kAny, "");
+      }
+      if ((m - m.transpose()).cwiseAbs().maxCoeff() > 1e-12 * m.cwiseAbs().maxCoeff())
+        fail(p, "must be symmetric");
+      if (Eigen::LLT<Mat4>(m).info() != Eigen::Success) fail(p, "must be positive definite");
+      return m;
+    }
+    if (j.is_array() && j.size() == 4) {
+      const Vec4 d = vec4(obj, path, "xi", Vec4::Ones(), kPositive, " > 0");
+      return d.asDiagonal();
+    }
+    fail(p, "must be {\"rule\": \"mass_squared\", \"gamma\": g}, 4 numbers > 0 (diagonal) or a "
+            "symmetric positive definite 4x4 array", j);
   }
 
   bool boolean(const json& obj, const std::string& path, const char* key, bool def) const {
@@ -253,7 +293,7 @@ class Parser {
     const estimator::Config ed;
     c.estimator.phi_e = vec4(ej, ep, "phi_e", ed.phi_e, kPositive, " > 0");
     c.estimator.phi_ed = vec4(ej, ep, "phi_ed", ed.phi_ed, kPositive, " > 0");
-    c.estimator.xi = vec4(ej, ep, "xi", ed.xi, kPositive, " > 0");
+    c.estimator.xi = xi(ej, ep, c.nominal);
     c.estimator.limit = vec4(ej, ep, "limit", ed.limit, kPositive, " > 0");
     c.estimator.shadow_error = boolean(ej, ep, "shadow_error", ed.shadow_error);
 

@@ -80,22 +80,45 @@ Mat8 solveLyapunov(const Mat8& alpha, const Mat8& phi) {
 
 }  // namespace
 
-Vec4 designXi(const control::NominalModel& nominal, double gamma) {
+namespace {
+Mat4 nominalMassAtZero(const control::NominalModel& nominal, double gamma) {
   if (!std::isfinite(gamma) || gamma <= 0.0) {
     throw std::invalid_argument("designXi: gamma must be finite and > 0");
   }
   const plant::Model model(nominal.params);
   Mat4 M;
   model.massMatrix(Vec4::Zero(), nominal.params.link_mass, M);
+  return M;
+}
+}  // namespace
+
+Mat4 designXi(const control::NominalModel& nominal, double gamma) {
+  const Mat4 M = nominalMassAtZero(nominal, gamma);
+  const Mat4 xi_inverse = gamma * M * M;
+  Mat4 xi = xi_inverse.inverse();
+  return 0.5 * (xi + xi.transpose());
+}
+
+Mat4 designXiDiagonal(const control::NominalModel& nominal, double gamma) {
+  const Mat4 M = nominalMassAtZero(nominal, gamma);
   const Vec4 m = M.diagonal();
-  return (gamma * m.array().square()).inverse().matrix();
+  return (gamma * m.array().square()).inverse().matrix().asDiagonal();
 }
 
 PerturbationEstimator::PerturbationEstimator(const Config& config, double k1, double k2)
     : config_(config), alpha_(makeAlpha(k1, k2)) {
   requirePositive(config_.phi_e, "phi_e", false);
   requirePositive(config_.phi_ed, "phi_ed", false);
-  requirePositive(config_.xi, "xi", false);
+  if (!config_.xi.allFinite() ||
+      (config_.xi - config_.xi.transpose()).cwiseAbs().maxCoeff() >
+          1e-12 * config_.xi.cwiseAbs().maxCoeff()) {
+    throw std::invalid_argument("PerturbationEstimator: xi must be finite and symmetric");
+  }
+  const Eigen::LLT<Mat4> xi_llt(config_.xi);
+  if (xi_llt.info() != Eigen::Success) {
+    throw std::invalid_argument("PerturbationEstimator: xi must be positive definite");
+  }
+  xi_inverse_ = xi_llt.solve(Mat4::Identity());
   requirePositive(config_.limit, "limit", true);
   requireHurwitz(alpha_);
 
@@ -136,7 +159,7 @@ void PerturbationEstimator::update(const Vec4& e, const Vec4& ed, const Eigen::L
   // Eq. 40: xi^-1 M^-T beta^T psi z (M^ symmetric, so M^-T = M^-1).
   Vec4 rate = beta_t_psi_ * z;
   M_hat.solveInPlace(rate);
-  rate.array() /= config_.xi.array();
+  rate = xi_inverse_ * rate;
 
   if (config_.shadow_error) {
     // e~_c' = alpha e~_c + beta M^-1 (-(1 - w) delta_est), with this step's estimate.

@@ -99,10 +99,10 @@ TEST(ControlLoop, ShadowErrorKeepsTheEstimateRightUnderMpcAndTheBlendIsBumpless)
   // constant and V = z^T psi z + e_d^T xi e_d never grows in continuous time, even with
   // M^(q) varying; z starts as e~(0) (zero shadow state), e_d(0) = d.
   const auto& est = shadow.controller.compensator().estimator();
-  const Vec4 xi = est.config().xi;
+  const uvms::control::Mat4 xi = est.config().xi;
   uvms::estimator::Vec8 z0;
   z0 << shadow.x.q - r.q, shadow.x.qd - r.qd;
-  const double v0 = z0.dot(est.psi() * z0) + kDisturbance.dot(xi.cwiseProduct(kDisturbance));
+  const double v0 = z0.dot(est.psi() * z0) + kDisturbance.dot(xi * kDisturbance);
   double shadow_max = 0.0, shadow_late_max = 0.0, estimate_energy_max = 0.0;
   Vec4 paper_mid = Vec4::Zero();
   for (long k = 0; k < steps; ++k) {
@@ -113,7 +113,7 @@ TEST(ControlLoop, ShadowErrorKeepsTheEstimateRightUnderMpcAndTheBlendIsBumpless)
     shadow_max = std::max(shadow_max, est_k.cwiseAbs().maxCoeff());
     if (k >= half) shadow_late_max = std::max(shadow_late_max, est_k.cwiseAbs().maxCoeff());
     const Vec4 ed = kDisturbance - est_k;
-    estimate_energy_max = std::max(estimate_energy_max, ed.dot(xi.cwiseProduct(ed)));
+    estimate_energy_max = std::max(estimate_energy_max, ed.dot(xi * ed));
   }
   const Vec4 shadow_end = shadow.controller.compensator().estimator().estimate();
   const Vec4 paper_end = paper.controller.compensator().estimator().estimate();

@@ -25,8 +25,12 @@ Config randomConfig(std::mt19937& rng) {
   for (int i = 0; i < 4; ++i) {
     c.phi_e(i) = u(rng);
     c.phi_ed(i) = u(rng);
-    c.xi(i) = 1e-4 * u(rng);
   }
+  // A full (non-diagonal) symmetric positive definite xi, so the test covers coupling.
+  Mat4 a = Mat4::Zero();
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) a(i, j) = 0.3 * (u(rng) - 2.6) / 2.4;
+  c.xi = 1e-4 * (a * a.transpose() + Mat4::Identity());
   return c;
 }
 
@@ -85,10 +89,12 @@ TEST(Estimator, InvalidConfigurationsThrow) {
                std::invalid_argument);
   EXPECT_THROW(PerturbationEstimator(with([](Config& c) { c.phi_ed(3) = -1.0; }), kK1, kK2),
                std::invalid_argument);
-  EXPECT_THROW(PerturbationEstimator(with([&](Config& c) { c.xi(2) = nan; }), kK1, kK2),
+  EXPECT_THROW(PerturbationEstimator(with([&](Config& c) { c.xi(2, 2) = nan; }), kK1, kK2),
                std::invalid_argument);
-  EXPECT_THROW(PerturbationEstimator(with([](Config& c) { c.xi(1) = 0.0; }), kK1, kK2),
+  EXPECT_THROW(PerturbationEstimator(with([](Config& c) { c.xi(1, 1) = 0.0; }), kK1, kK2),
                std::invalid_argument);
+  EXPECT_THROW(PerturbationEstimator(with([](Config& c) { c.xi(0, 1) = 1.0; }), kK1, kK2),
+               std::invalid_argument);  // not symmetric
   EXPECT_THROW(PerturbationEstimator(with([](Config& c) { c.limit(0) = 0.0; }), kK1, kK2),
                std::invalid_argument);
   // alpha not Hurwitz: non-positive gains.
@@ -119,7 +125,7 @@ TEST(Estimator, OneEulerStepIsEq40) {
     const double c = (b + 0.5 * config.phi_ed(i)) / kK2;
     g(i) = b * e(i) + c * ed(i);
   }
-  const Vec4 expected = d0 + dt * (M.inverse() * g).cwiseQuotient(config.xi);
+  const Vec4 expected = d0 + dt * config.xi.inverse() * (M.inverse() * g);
   EXPECT_LT((est.estimate() - expected).cwiseAbs().maxCoeff(),
             1e-12 * std::max(1.0, expected.cwiseAbs().maxCoeff()));
   EXPECT_GT((est.estimate() - d0).norm(), 0.0);
@@ -153,7 +159,7 @@ TEST(Estimator, ShadowErrorAddsTheUnappliedShareResponse) {
     const double c = (b + 0.5 * config.phi_ed(i)) / kK2;
     g(i) = b * e(i) + c * (ed(i) + ec_d(i));
   }
-  const Vec4 expected = d1 + dt * (M.inverse() * g).cwiseQuotient(config.xi);
+  const Vec4 expected = d1 + dt * config.xi.inverse() * (M.inverse() * g);
   EXPECT_LT((shadow.estimate() - expected).cwiseAbs().maxCoeff(),
             1e-12 * std::max(1.0, expected.cwiseAbs().maxCoeff()));
   paper.update(e, ed, llt, w, dt);
@@ -163,7 +169,7 @@ TEST(Estimator, ShadowErrorAddsTheUnappliedShareResponse) {
 TEST(Estimator, EstimateIsClampedToTheLimit) {
   Config config;
   config.limit = Vec4(1.0, 2.0, 3.0, 4.0);
-  config.xi = Vec4::Constant(1e-9);  // huge rate so one step overshoots every limit
+  config.xi = 1e-9 * Mat4::Identity();  // huge rate so one step overshoots every limit
   PerturbationEstimator est(config, kK1, kK2);
   const Eigen::LLT<Mat4> llt(Mat4::Identity());
   est.update(Vec4(1.0, -1.0, 1.0, -1.0), Vec4::Zero(), llt, 1.0, 1e-3);
@@ -172,14 +178,19 @@ TEST(Estimator, EstimateIsClampedToTheLimit) {
 
 TEST(Estimator, DesignXiGivesTheDocumentedLoopGain) {
   const uvms::control::NominalModel nominal;
-  const Vec4 xi = uvms::estimator::designXi(nominal, 50.0);
+  const Mat4 xi = uvms::estimator::designXi(nominal, 50.0);
   const uvms::plant::Model model(nominal.params);
   Mat4 M;
   model.massMatrix(Vec4::Zero(), nominal.params.link_mass, M);
-  for (int i = 0; i < 4; ++i) {
-    // xi^-1 / M_ii^2 is the decoupled loop gain gamma.
-    EXPECT_NEAR(1.0 / (xi(i) * M(i, i) * M(i, i)), 50.0, 1e-9);
-  }
+  // At q = 0 the estimator's gain on (b e + c ed) in acceleration units, M^-1 xi^-1 M^-1,
+  // must be gamma I: every axis gets the same decoupled third-order loop.
+  const Mat4 gain = M.inverse() * xi.inverse() * M.inverse();
+  EXPECT_LT((gain - 50.0 * Mat4::Identity()).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((xi - xi.transpose()).cwiseAbs().maxCoeff(), 1e-18);
+  EXPECT_GT(std::abs(xi(2, 3)), 0.0);  // the coupling is really in xi
+  // The diagonal approximation matches only the diagonal of the per-axis rule.
+  const Mat4 diag = uvms::estimator::designXiDiagonal(nominal, 50.0);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(1.0 / (diag(i, i) * M(i, i) * M(i, i)), 50.0, 1e-9);
   EXPECT_THROW(uvms::estimator::designXi(nominal, 0.0), std::invalid_argument);
 }
 

@@ -45,13 +45,21 @@ TEST(Config, PaperFileParses) {
   EXPECT_DOUBLE_EQ(s.claims.c1_mpc_link_rmse_min, 0.10);
 }
 
-// The xi written into the file must be the documented rule's output (docs/control.md,
-// estimator::designXi, gamma = 50).
+// The paper scenario names the documented design rule (docs/control.md, estimator::designXi,
+// gamma = 50) rather than numbers; the other two forms parse as documented.
 TEST(Config, PaperXiFollowsTheDesignRule) {
   const sim::Scenario s = loadScenarioFile(kPaper);
-  const Vec4 xi = estimator::designXi(s.controller.nominal, 50.0);
-  for (int i = 0; i < 4; ++i)
-    EXPECT_NEAR(s.controller.estimator.xi[i], xi[i], 1e-15 * xi[i] + 1e-20) << i;
+  const plant::Mat4 xi = estimator::designXi(s.controller.nominal, 50.0);
+  EXPECT_EQ(s.controller.estimator.xi, xi);
+  EXPECT_NE(xi(2, 3), 0.0);
+
+  nlohmann::json j = paperJson();
+  j["controller"]["estimator"]["xi"] = {1e-4, 2e-4, 3e-4, 4e-4};
+  const sim::Scenario diag = parseScenario(j.dump(), "test.json");
+  EXPECT_EQ(diag.controller.estimator.xi, plant::Vec4(1e-4, 2e-4, 3e-4, 4e-4).asDiagonal().toDenseMatrix());
+  j["controller"]["estimator"]["xi"] = {{"rule", "mass_squared_diagonal"}, {"gamma", 20.0}};
+  const sim::Scenario approx = parseScenario(j.dump(), "test.json");
+  EXPECT_EQ(approx.controller.estimator.xi, estimator::designXiDiagonal(s.controller.nominal, 20.0));
 }
 
 TEST(Config, OneLineErrorsNameTheKey) {
@@ -91,6 +99,24 @@ TEST(Config, OneLineErrorsNameTheKey) {
        "test.json: plant.options.drag: must be true or false"},
       {"bad rule term", [](auto& j) { j["controller"]["fuzzy"]["rules"] = "mine"; },
        "test.json: controller.fuzzy.rules: must be \"paper\""},
+      {"bad xi rule", [](auto& j) { j["controller"]["estimator"]["xi"]["rule"] = "fast"; },
+       "test.json: controller.estimator.xi.rule: must be one of mass_squared"},
+      {"bad xi gamma", [](auto& j) { j["controller"]["estimator"]["xi"]["gamma"] = 0; },
+       "test.json: controller.estimator.xi.gamma: must be a number > 0"},
+      {"xi not symmetric",
+       [](auto& j) {
+         j["controller"]["estimator"]["xi"] = {
+             {1, 0.5, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}};
+       },
+       "test.json: controller.estimator.xi: must be symmetric"},
+      {"xi not positive definite",
+       [](auto& j) {
+         j["controller"]["estimator"]["xi"] = {
+             {1, 2, 0, 0}, {2, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}};
+       },
+       "test.json: controller.estimator.xi: must be positive definite"},
+      {"xi diagonal element", [](auto& j) { j["controller"]["estimator"]["xi"] = {1, 1, -1, 1}; },
+       "test.json: controller.estimator.xi[2]: must be a number > 0"},
   };
   for (const auto& c : cases) {
     nlohmann::json j = paperJson();

@@ -14,10 +14,10 @@ struct Config {
   /// phi of eq. 36 = diag(phi_e, phi_ed), size 4 each, positive (dimensionless weights).
   Vec4 phi_e = Vec4::Ones();
   Vec4 phi_ed = Vec4::Ones();
-  /// xi of eq. 37 = diag(xi), size 4, positive; smaller xi = faster estimate.
-  /// Per axis [s^3 kg^-2] (phi read as plain numbers); designXi() gives the documented default
-  /// (docs/control.md, "Estimator gain design rule").
-  Vec4 xi = Vec4::Constant(1e-3);
+  /// xi of eq. 37: 4x4 symmetric positive definite (the paper asks no more); smaller xi =
+  /// faster estimate. [s^3 kg^-2] for the translational block (phi read as plain numbers);
+  /// designXi() gives the documented default (docs/control.md, "Estimator gain design rule").
+  Mat4 xi = 1e-3 * Mat4::Identity();
   /// |delta_est_i| <= limit_i [N, N, N m, N m]; a safety clamp against wind-up.
   Vec4 limit = Vec4::Constant(1e6);
   /// Integrate against the error the loop would show if the estimate were fully applied,
@@ -28,11 +28,14 @@ struct Config {
 /// gamma [s^-3] of the default xi design rule (docs/control.md).
 inline constexpr double kDefaultXiGamma = 50.0;
 
-/// xi design rule: xi_i = 1 / (gamma M^_ii(q = 0)^2), size 4, with M^ the nominal mass
-/// matrix at q = 0 and the nominal (constant) link mass. Makes each decoupled axis' loop
-/// s^3 + K2 s^2 + (K1 + gamma c) s + gamma b (b, c: entries of the axis' 2x2 psi).
-/// Throws std::invalid_argument unless gamma > 0.
-Vec4 designXi(const control::NominalModel& nominal, double gamma = kDefaultXiGamma);
+/// xi design rule: xi = (gamma M0^2)^-1, M0 = nominal M^(q = 0) with the nominal (constant)
+/// link mass. Then xi^-1 M^-1 = gamma M0 at q = 0, so every axis' estimator loop is
+/// s^3 + K2 s^2 + (K1 + gamma c) s + gamma b (b, c: entries of the axis' 2x2 psi), decoupled
+/// despite the off-diagonal terms of M^. Throws std::invalid_argument unless gamma > 0.
+Mat4 designXi(const control::NominalModel& nominal, double gamma = kDefaultXiGamma);
+/// The diagonal approximation xi_ii = 1 / (gamma M0_ii^2): exact only when M0 is diagonal;
+/// with the UVMS's pitch-link coupling it leaves slow coupled modes (docs/control.md).
+Mat4 designXiDiagonal(const control::NominalModel& nominal, double gamma = kDefaultXiGamma);
 
 /// delta_est' = xi^-1 M^-T beta^T psi e~ (eq. 40), psi from alpha^T psi + psi alpha = -phi
 /// (eq. 36). Integrated with explicit Euler, one step per control period.
@@ -64,6 +67,7 @@ class PerturbationEstimator {
   Mat8 psi_;
   Mat8 phi_;
   Eigen::Matrix<double, 4, 8> beta_t_psi_;
+  Mat4 xi_inverse_;
   Vec4 delta_est_ = Vec4::Zero();
   Vec8 shadow_ = Vec8::Zero();  ///< e~_c: error response to the unapplied share of the estimate
 };
