@@ -1,0 +1,172 @@
+#!/usr/bin/env bash
+# docker/entrypoint.sh outside a container: validation (exit 2), the defaults it adds, and a
+# real exec of stand-in executables from UVMS_BIN_DIR (no image, engine or network).
+#   entrypoint_test.sh REPO [health]
+set -uo pipefail
+
+repo=$1
+mode=${2:-run}
+entrypoint=$repo/docker/entrypoint.sh
+tmp=$(mktemp -d)
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+passed=0
+failed=0
+ok() {
+  passed=$((passed + 1))
+}
+bad() {
+  printf 'FAIL: %s\n' "$*"
+  failed=$((failed + 1))
+}
+expect_eq() {  # expect_eq WHAT EXPECTED ACTUAL
+  if [ "$2" = "$3" ]; then ok; else bad "$1: expected '$2', got '$3'"; fi
+}
+
+# A sandbox config dir and stand-in executables that record their arguments and the
+# DDS environment, one item a line, and exit with $FAKE_EXIT.
+mkdir -p "$tmp/bin" "$tmp/config/qos"
+cp "$repo/config/qos/udp.xml" "$repo/config/qos/profiles.xml" "$tmp/config/qos/"
+cp "$repo/docker/qos/discovery_client.xml" "$tmp/config/qos/"
+for exe in uvms-plant uvms-reference uvms-disturbance uvms-mpc uvms-fuzzy uvms-supervisor \
+  uvmsctl uvms-launch uvms-sim; do
+  cat >"$tmp/bin/$exe" <<'EOF'
+#!/bin/sh
+{
+  echo "argv0=${0##*/}"
+  for a in "$@"; do echo "arg=$a"; done
+  echo "env FASTRTPS_DEFAULT_PROFILES_FILE=${FASTRTPS_DEFAULT_PROFILES_FILE:-}"
+  echo "env UVMS_DDS_DOMAIN=${UVMS_DDS_DOMAIN:-}"
+  echo "env UVMS_LOG_LEVEL=${UVMS_LOG_LEVEL:-}"
+} >"$FAKE_RECORD"
+exit "${FAKE_EXIT:-0}"
+EOF
+  chmod +x "$tmp/bin/$exe"
+done
+export UVMS_BIN_DIR=$tmp/bin UVMS_CONFIG_DIR=$tmp/config FAKE_RECORD=$tmp/record
+unset UVMS_DOMAIN_ID UVMS_DDS_DOMAIN UVMS_QOS FASTRTPS_DEFAULT_PROFILES_FILE UVMS_SCENARIO \
+  UVMS_OUT UVMS_CLOCK UVMS_VEHICLE_ID UVMS_LOG_LEVEL UVMS_ENTRYPOINT_DRY_RUN
+
+run() {  # run ARGS...: entrypoint under sh (dash on Debian); sets rc, out, err
+  sh "$entrypoint" "$@" >"$tmp/out" 2>"$tmp/err"
+  rc=$?
+  out=$(cat "$tmp/out")
+  err=$(cat "$tmp/err")
+}
+expect_usage_error() {  # expect_usage_error WHAT: exit 2, one line on stderr, nothing on stdout
+  expect_eq "$1: exit code" 2 "$rc"
+  expect_eq "$1: stderr lines" 1 "$(printf '%s\n' "$err" | grep -c .)"
+  expect_eq "$1: stdout" "" "$out"
+  case $err in uvms-entrypoint:*) ok ;; *) bad "$1: message '$err' does not name uvms-entrypoint" ;; esac
+}
+recorded() { grep -c -x -F "$1" "$tmp/record"; }
+
+if [ "$mode" = health ]; then
+  # A stand-in whose name is longer than the kernel's 15-character comm. It takes its
+  # sleep down with it on SIGTERM, so no orphan holds ctest's output pipe.
+  cat >"$tmp/bin/uvms-disturbance" <<'EOF'
+#!/bin/sh
+trap 'kill "$child"; exit 0' TERM
+sleep 30 &
+child=$!
+wait "$child"
+EOF
+  "$tmp/bin/uvms-disturbance" >/dev/null 2>&1 &
+  pids+=($!)
+  sleep 0.3
+  run health disturbance
+  expect_eq "health of a running uvms-disturbance" 0 "$rc"
+  kill "${pids[0]}"
+  wait "${pids[0]}" 2>/dev/null
+  sleep 0.2
+  run health disturbance
+  expect_eq "health after it stopped" 1 "$rc"
+  run health bogus
+  expect_usage_error "health bogus"
+  printf '%d passed, %d failed\n' "$passed" "$failed"
+  [ "$failed" -eq 0 ]
+  exit
+fi
+
+# --- Rejections: exit 2 with one line, before anything runs.
+run bogus
+expect_usage_error "unknown service"
+case $err in *"'bogus'"*plant*) ok ;; *) bad "unknown service: message '$err' lacks the name and the choices" ;; esac
+UVMS_ENTRYPOINT_DRY_RUN=1 run bogus
+expect_usage_error "unknown service in dry run"
+run
+expect_usage_error "no service"
+UVMS_DOMAIN_ID=233 run plant
+expect_usage_error "domain 233"
+UVMS_DOMAIN_ID=x1 run plant
+expect_usage_error "domain x1"
+UVMS_QOS=shm run plant
+expect_usage_error "UVMS_QOS=shm"
+if [ -e "$tmp/record" ]; then bad "a rejected call ran an executable"; else ok; fi
+
+# --- Dry run: defaults, nothing executed.
+UVMS_ENTRYPOINT_DRY_RUN=1 run plant
+expect_eq "dry run exit" 0 "$rc"
+expect_eq "dry run profiles" "env FASTRTPS_DEFAULT_PROFILES_FILE=$tmp/config/qos/udp.xml" \
+  "$(printf '%s\n' "$out" | grep '^env FASTRTPS')"
+expect_eq "dry run command" \
+  "exec '$tmp/bin/uvms-plant' '--scenario' '$tmp/config/paper.json' '--out' '/var/lib/uvms/out'" \
+  "$(printf '%s\n' "$out" | grep '^exec ')"
+if [ -e "$tmp/record" ]; then bad "dry run executed the service"; else ok; fi
+
+# --- Real exec of each DDS service: defaults added, arguments passed on unchanged (spaces
+# included), the DDS environment exported, the service's exit code returned.
+for s in plant reference disturbance mpc fuzzy supervisor; do
+  rm -f "$tmp/record"
+  UVMS_DOMAIN_ID=7 UVMS_OUT=$tmp/out UVMS_LOG_LEVEL=debug FAKE_EXIT=5 run "$s" --rate-hz 500 "two words"
+  expect_eq "$s: exit code passed through" 5 "$rc"
+  expect_eq "$s: executable" 1 "$(recorded "argv0=uvms-$s")"
+  expect_eq "$s: args" "arg=--scenario|arg=$tmp/config/paper.json|arg=--out|arg=$tmp/out|arg=--rate-hz|arg=500|arg=two words" \
+    "$(grep '^arg=' "$tmp/record" | paste -sd'|')"
+  expect_eq "$s: domain" 1 "$(recorded "env UVMS_DDS_DOMAIN=7")"
+  expect_eq "$s: profiles" 1 "$(recorded "env FASTRTPS_DEFAULT_PROFILES_FILE=$tmp/config/qos/udp.xml")"
+  expect_eq "$s: log level" 1 "$(recorded "env UVMS_LOG_LEVEL=debug")"
+done
+
+# Options given are not added twice; optional settings become options; presets and
+# explicit values of the DDS environment.
+UVMS_VEHICLE_ID=3 UVMS_CLOCK=realtime UVMS_QOS=default run mpc --scenario=/s.json --out /o
+expect_eq "explicit options" "arg=--vehicle-id|arg=3|arg=--clock|arg=realtime|arg=--scenario=/s.json|arg=--out|arg=/o" \
+  "$(grep '^arg=' "$tmp/record" | paste -sd'|')"
+expect_eq "UVMS_QOS=default" 1 "$(recorded "env FASTRTPS_DEFAULT_PROFILES_FILE=$tmp/config/qos/profiles.xml")"
+UVMS_VEHICLE_ID=3 run mpc --vehicle-id 4
+expect_eq "explicit --vehicle-id wins" "arg=--scenario|arg=$tmp/config/paper.json|arg=--out|arg=/var/lib/uvms/out|arg=--vehicle-id|arg=4" \
+  "$(grep '^arg=' "$tmp/record" | paste -sd'|')"
+UVMS_DOMAIN_ID=7 UVMS_DDS_DOMAIN=9 FASTRTPS_DEFAULT_PROFILES_FILE=$tmp/config/qos/profiles.xml run fuzzy
+expect_eq "explicit UVMS_DDS_DOMAIN wins" 1 "$(recorded "env UVMS_DDS_DOMAIN=9")"
+expect_eq "explicit profiles file wins" 1 "$(recorded "env FASTRTPS_DEFAULT_PROFILES_FILE=$tmp/config/qos/profiles.xml")"
+UVMS_QOS=discovery UVMS_DISCOVERY_HOST=localhost run supervisor
+expect_eq "UVMS_QOS=discovery (server host resolves)" 0 "$rc"
+expect_eq "UVMS_QOS=discovery profiles" 1 "$(recorded "env FASTRTPS_DEFAULT_PROFILES_FILE=$tmp/config/qos/discovery_client.xml")"
+
+# Tools: arguments unchanged; bare `sim` runs the paper comparison into $UVMS_OUT/paper.
+run uvmsctl inject --axis x "a b"
+expect_eq "uvmsctl args" "arg=inject|arg=--axis|arg=x|arg=a b" "$(grep '^arg=' "$tmp/record" | paste -sd'|')"
+run launch --help
+expect_eq "launch args" "argv0=uvms-launch|arg=--help" "$(grep -E '^(argv0|arg)=' "$tmp/record" | paste -sd'|')"
+UVMS_OUT=/data run sim
+expect_eq "bare sim" "arg=paper|arg=--scenario|arg=$tmp/config/paper.json|arg=--out|arg=/data/paper" \
+  "$(grep '^arg=' "$tmp/record" | paste -sd'|')"
+run sim paper --no-robustness
+expect_eq "sim with args" "arg=paper|arg=--no-robustness" "$(grep '^arg=' "$tmp/record" | paste -sd'|')"
+
+# Missing executable or profiles file: one line, no exec.
+rm "$tmp/bin/uvms-plant"
+run plant
+expect_eq "missing executable: exit" 127 "$rc"
+case $err in *"uvms-plant not found"*) ok ;; *) bad "missing executable: message '$err'" ;; esac
+rm "$tmp/config/qos/udp.xml"
+run mpc
+expect_eq "missing profiles file: exit" 2 "$rc"
+
+printf '%d passed, %d failed\n' "$passed" "$failed"
+[ "$failed" -eq 0 ]
