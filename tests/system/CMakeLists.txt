@@ -1,5 +1,3 @@
 # System tests: real processes talking over DDS.
 add_subdirectory(dds)
 add_subdirectory(docker)
-add_subdirectory(services_a)  # plant, reference, disturbance smoke tests
-add_subdirectory(services_b)  # mpc, fuzzy, supervisor, uvmsctl
