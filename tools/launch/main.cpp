@@ -1,0 +1,93 @@
+// uvms-launch: starts the recorder and the six services of a distributed run as separate
+// processes, watches them, stops them cleanly and checks nothing is left behind
+// (docs/launch.md). `run` is one run; `paper` the in-process + distributed comparison.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "paper.hpp"
+#include "process.hpp"
+#include "run.hpp"
+
+namespace {
+
+void addCommon(CLI::App* cmd, uvms::launch::RunConfig& rc, std::vector<std::string>& late) {
+  cmd->add_option("--profile", rc.profile, "Fast DDS XML profiles for every process "
+                                           "(FASTRTPS_DEFAULT_PROFILES_FILE)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--late", late, "SERVICE:SECONDS: start that service this late (repeatable)");
+  cmd->add_option("--timeout", rc.timeout_s, "Stop everything after S seconds (exit 4); 0 = none")
+      ->check(CLI::Range(0.0, 86400.0));
+  cmd->add_option("--grace", rc.grace_s, "Seconds between SIGTERM and SIGKILL")
+      ->check(CLI::Range(0.1, 600.0))
+      ->capture_default_str();
+  cmd->add_option("--vehicle-id", rc.vehicle_id, "Vehicle id of every service");
+  cmd->add_option("--domain", rc.domain, "DDS domain (default $UVMS_DDS_DOMAIN, else from the pid)")
+      ->check(CLI::Range(0, 232));
+  cmd->add_option("--run-id", rc.run_id, "Run tag (default <out name>-<pid>)");
+  cmd->add_option("--log-level", rc.log_level, "trace|debug|info|warn|error (every process)")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  cmd->add_option("--bin-dir", rc.bin_dir, "Where the uvms-* executables are (default: next to uvms-launch)");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  uvms::launch::blockSignals();  // before anything: SIGINT/SIGTERM/SIGCHLD are waited for
+  CLI::App app{"uvms-launch: run the distributed UVMS control system"};
+  app.require_subcommand(1);
+
+  uvms::launch::RunConfig rc;
+  std::vector<std::string> late;
+  CLI::App* run = app.add_subcommand("run", "One distributed run (recorder + six services)");
+  run->add_option("--scenario", rc.scenario, "Scenario JSON")->required()->check(CLI::ExistingFile);
+  run->add_option("--out", rc.out, "Run folder: run.csv, launch.json, logs/, stats/")->required();
+  run->add_option("--clock", rc.clock, "lockstep|realtime (default: scenario, else lockstep)")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  run->add_option("--rate-hz", rc.rate_hz, "Realtime loop rate")->check(CLI::Range(1.0, 100000.0));
+  run->add_option("--mode-plan", rc.mode_plan, "TIME:MODE,... e.g. 0:mpc,10:rmpf (default: scenario's)");
+  run->add_option("--record-duration", rc.recorder_duration_s,
+                  "Realtime: the recorder stops after S wall seconds (default: at the final state)");
+  addCommon(run, rc, late);
+
+  uvms::launch::PaperConfig pc;
+  std::vector<std::string> paper_late;
+  CLI::App* paper = app.add_subcommand("paper", "In-process + distributed paper comparison");
+  paper->add_option("--scenario", pc.scenario, "Scenario JSON")->capture_default_str()->check(CLI::ExistingFile);
+  paper->add_option("--out", pc.out, "Output folder (replaced only on success)")->capture_default_str();
+  paper->add_flag("--no-robustness", pc.no_robustness, "Skip the in-process robustness variants");
+  paper->add_option("--switch-time", pc.switch_time, "Switch run: MPC until this time, then RMPF [s]")
+      ->capture_default_str();
+  addCommon(paper, pc.base, paper_late);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "uvms-launch: %s (see uvms-launch --help)\n", e.what());
+    return uvms::launch::kUsage;
+  }
+  spdlog::set_pattern("[%H:%M:%S.%e] [launch] [%^%l%$] %v");
+  try {
+    for (const auto& l : late) rc.late.push_back(uvms::launch::parseLate(l));
+    for (const auto& l : paper_late) pc.base.late.push_back(uvms::launch::parseLate(l));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "uvms-launch: %s\n", e.what());
+    return uvms::launch::kUsage;
+  }
+  const std::string& level = *run ? rc.log_level : pc.base.log_level;
+  if (!level.empty()) spdlog::set_level(spdlog::level::from_str(level));
+  try {
+    if (*run) return uvms::launch::runDistributed(rc);
+    return uvms::launch::runPaper(pc);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "uvms-launch: error: %s\n", e.what());
+    return uvms::launch::kServiceFailed;
+  }
+}

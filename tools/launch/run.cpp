@@ -1,0 +1,374 @@
+#include "run.hpp"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <spdlog/spdlog.h>
+
+#include <uvms/app/config.hpp>
+#include <uvms/app/io.hpp>
+
+#include "process.hpp"
+
+namespace uvms::launch {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+double secondsBetween(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+json readJson(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument("cannot open " + path);
+  json j = json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) throw std::invalid_argument(path + ": not a JSON object");
+  return j;
+}
+
+}  // namespace
+
+const std::vector<std::string>& serviceNames() {
+  static const std::vector<std::string> names = {"supervisor", "reference", "disturbance",
+                                                 "fuzzy",      "mpc",       "plant"};
+  return names;
+}
+
+json parseModePlan(const std::string& plan) {
+  json out = json::array();
+  std::stringstream ss(plan);
+  std::string item;
+  double previous = 0.0;
+  while (std::getline(ss, item, ',')) {
+    const auto colon = item.find(':');
+    if (colon == std::string::npos)
+      throw std::invalid_argument("--mode-plan: '" + item + "' is not TIME:MODE (e.g. 0:mpc,10:rmpf)");
+    const std::string time_text = item.substr(0, colon);
+    const std::string mode = item.substr(colon + 1);
+    char* end = nullptr;
+    const double time = std::strtod(time_text.c_str(), &end);
+    if (end == time_text.c_str() || *end != '\0' || !std::isfinite(time) || time < previous)
+      throw std::invalid_argument("--mode-plan: time '" + time_text +
+                                  "' must be a number >= 0, non-decreasing");
+    if (mode != "mpc" && mode != "rmpf")
+      throw std::invalid_argument("--mode-plan: mode '" + mode + "' must be mpc or rmpf");
+    previous = time;
+    out.push_back({{"time", time}, {"mode", mode}});
+  }
+  if (out.empty()) throw std::invalid_argument("--mode-plan: empty (e.g. 0:mpc,10:rmpf)");
+  return out;
+}
+
+LateStart parseLate(const std::string& text) {
+  const auto colon = text.find(':');
+  LateStart late;
+  if (colon != std::string::npos) {
+    late.service = text.substr(0, colon);
+    char* end = nullptr;
+    const std::string num = text.substr(colon + 1);
+    late.seconds = std::strtod(num.c_str(), &end);
+    if (end != num.c_str() && *end == '\0' && late.seconds >= 0.0 && late.seconds <= 3600.0) {
+      const auto& names = serviceNames();
+      if (std::find(names.begin(), names.end(), late.service) != names.end()) return late;
+    }
+  }
+  throw std::invalid_argument("--late: '" + text +
+                              "' must be SERVICE:SECONDS, SERVICE one of supervisor, reference, "
+                              "disturbance, fuzzy, mpc, plant; 0 <= SECONDS <= 3600");
+}
+
+std::string selfDir() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
+  if (n <= 0) return ".";
+  buf[n] = '\0';
+  return fs::path(buf).parent_path().string();
+}
+
+int runDistributed(const RunConfig& cfg, json* report_out) {
+  const auto t0 = Clock::now();
+  // --- configure: everything checked before any process starts.
+  const std::string bin = cfg.bin_dir.empty() ? selfDir() : cfg.bin_dir;
+  std::vector<std::string> executables = {"uvms-recorder"};
+  for (const auto& s : serviceNames()) executables.push_back("uvms-" + s);
+  for (const auto& e : executables) {
+    if (access((bin + "/" + e).c_str(), X_OK) != 0) {
+      spdlog::error("cannot start: {}/{} not found or not executable (build it)", bin, e);
+      return kCannotStart;
+    }
+  }
+  json scenario_json;
+  try {
+    scenario_json = readJson(cfg.scenario);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return kUsage;
+  }
+  if (!cfg.mode_plan.empty()) {
+    try {
+      scenario_json["mode_plan"] = parseModePlan(cfg.mode_plan);
+    } catch (const std::exception& e) {
+      spdlog::error("{}", e.what());
+      return kUsage;
+    }
+  }
+  std::string clock = cfg.clock;
+  if (clock.empty() && scenario_json.contains("clock") && scenario_json["clock"].is_string())
+    clock = scenario_json["clock"].get<std::string>();
+  if (clock.empty()) clock = "lockstep";
+  if (clock != "lockstep" && clock != "realtime") {
+    spdlog::error("clock: must be lockstep or realtime (got '{}')", clock);
+    return kUsage;
+  }
+  int domain = cfg.domain;
+  if (domain < 0) {
+    const char* env = std::getenv("UVMS_DDS_DOMAIN");
+    domain = (env != nullptr && *env != '\0') ? std::atoi(env) : 20 + static_cast<int>(getpid() % 200);
+  }
+  if (domain < 0 || domain > 232) {
+    spdlog::error("domain: must be 0..232 (got {})", domain);
+    return kUsage;
+  }
+  std::error_code ec;
+  fs::create_directories(cfg.out + "/logs", ec);
+  fs::create_directories(cfg.out + "/stats", ec);
+  if (ec) {
+    spdlog::error("cannot create {}: {}", cfg.out, ec.message());
+    return kCannotStart;
+  }
+  const std::string scenario_copy = cfg.out + "/scenario.json";
+  try {
+    uvms::io::writeFileAtomic(scenario_copy, scenario_json.dump(2) + "\n");
+    (void)uvms::config::loadScenarioFile(scenario_copy);  // same validation the services do
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return kUsage;
+  }
+  const std::string run_id = cfg.run_id.empty()
+                                 ? fs::path(cfg.out).filename().string() + "-" + std::to_string(getpid())
+                                 : cfg.run_id;
+  const std::string ready_file = cfg.out + "/stats/recorder.ready";
+  fs::remove(ready_file, ec);
+
+  std::vector<std::pair<std::string, std::string>> env = {
+      {"UVMS_DDS_DOMAIN", std::to_string(domain)}, {"UVMS_RUN_ID", run_id}};
+  if (!cfg.profile.empty()) env.emplace_back("FASTRTPS_DEFAULT_PROFILES_FILE", cfg.profile);
+
+  auto common_args = [&](const std::string& exe) {
+    std::vector<std::string> a = {bin + "/" + exe,  "--scenario", scenario_copy,
+                                  "--vehicle-id",   std::to_string(cfg.vehicle_id),
+                                  "--clock",        clock,
+                                  "--rate-hz",      std::to_string(cfg.rate_hz),
+                                  "--out",          cfg.out + "/stats",
+                                  "--run-id",       run_id};
+    if (!cfg.log_level.empty()) {
+      a.push_back("--log-level");
+      a.push_back(cfg.log_level);
+    }
+    return a;
+  };
+
+  std::vector<Child> children;
+  children.reserve(1 + serviceNames().size());
+  {
+    Child rec;
+    rec.name = "recorder";
+    rec.argv = common_args("uvms-recorder");
+    for (const char* a : {"--csv"}) rec.argv.push_back(a);
+    rec.argv.push_back(cfg.out + "/run.csv");
+    rec.argv.push_back("--ready-file");
+    rec.argv.push_back(ready_file);
+    if (cfg.recorder_duration_s > 0.0) {
+      rec.argv.push_back("--duration");
+      rec.argv.push_back(std::to_string(cfg.recorder_duration_s));
+    }
+    children.push_back(rec);
+  }
+  std::vector<double> delay(1, 0.0);
+  for (const auto& s : serviceNames()) {
+    Child c;
+    c.name = s;
+    c.argv = common_args("uvms-" + s);
+    if (s == "plant") {
+      // Every PlantState reader: reference, disturbance, supervisor, fuzzy, mpc, recorder.
+      c.argv.push_back("--min-state-readers");
+      c.argv.push_back("6");
+    }
+    double d = 0.0;
+    for (const auto& l : cfg.late)
+      if (l.service == s) d = l.seconds;
+    children.push_back(c);
+    delay.push_back(d);
+  }
+  for (auto& c : children) c.log = cfg.out + "/logs/" + c.name + ".log";
+
+  const std::vector<std::string> shm_before = shmSegments();
+  spdlog::info("run '{}': {} on domain {}, output {}", run_id, clock, domain, cfg.out);
+
+  bool failed = false, timed_out = false, interrupted = false, stopping = false;
+  std::string failure;
+  auto stop_all = [&](const std::string& why) {
+    if (!stopping) spdlog::info("stopping every process ({})", why);
+    stopping = true;
+    for (auto& c : children) {
+      if (c.running && !c.term_sent) {
+        signalGroup(c, SIGTERM);
+        c.term_sent = true;
+        c.term_sent_at = Clock::now();
+      }
+    }
+  };
+
+  // --- start: the recorder first, its readers ready before any writer exists.
+  if (std::string err = spawn(children[0], env); !err.empty()) {
+    spdlog::error("cannot start uvms-recorder: {}", err);
+    return kCannotStart;
+  }
+  const auto ready_deadline = Clock::now() + std::chrono::seconds(15);
+  while (access(ready_file.c_str(), F_OK) != 0) {
+    const int sig = waitSignal(std::chrono::milliseconds(20));
+    if (sig == SIGINT || sig == SIGTERM) {
+      interrupted = true;
+      break;
+    }
+    if (reap(children[0]) || Clock::now() > ready_deadline) {
+      failed = true;
+      failure = "recorder not ready (" + describe(children[0]) + ")";
+      break;
+    }
+  }
+  std::vector<bool> started(children.size(), false);
+  started[0] = true;
+  const auto services_t0 = Clock::now();
+  if (failed || interrupted) stop_all(failed ? failure : "signal");
+
+  // --- watch.
+  for (;;) {
+    const int sig = waitSignal(std::chrono::milliseconds(20));
+    if ((sig == SIGINT || sig == SIGTERM) && !stopping) {
+      interrupted = true;
+      stop_all(std::string("launcher got ") + strsignal(sig));
+    }
+    const auto now = Clock::now();
+    for (std::size_t i = 1; i < children.size() && !stopping; ++i) {
+      if (started[i] || secondsBetween(services_t0, now) < delay[i]) continue;
+      started[i] = true;
+      if (std::string err = spawn(children[i], env); !err.empty()) {
+        failed = true;
+        failure = "cannot start uvms-" + children[i].name + ": " + err;
+        stop_all(failure);
+      } else {
+        spdlog::debug("started {} (pid {})", children[i].name, children[i].pid);
+      }
+    }
+    bool all_done = true;
+    for (std::size_t i = 0; i < children.size(); ++i) {
+      Child& c = children[i];
+      if (!started[i]) {
+        if (stopping) continue;  // never started: nothing to wait for
+        all_done = false;
+        continue;
+      }
+      if (!c.exited && reap(c)) {
+        spdlog::log(c.ok() ? spdlog::level::debug : spdlog::level::warn, "{} ended: {}", c.name,
+                    describe(c));
+        if (!c.ok() && !failed) {
+          failed = true;
+          failure = c.name + " ended with " + describe(c) + " (see " + c.log + ")";
+          stop_all(failure);
+        }
+      }
+      if (!c.exited) all_done = false;
+      if (!c.exited && c.term_sent && !c.kill_sent && secondsBetween(c.term_sent_at, now) > cfg.grace_s) {
+        spdlog::warn("{} still running {:.1f} s after SIGTERM: SIGKILL", c.name, cfg.grace_s);
+        signalGroup(c, SIGKILL);
+        c.kill_sent = true;
+      }
+    }
+    if (all_done) break;
+    const Child& plant = children.back();
+    if (!stopping && plant.exited && children[0].exited) stop_all("plant and recorder finished");
+    if (!stopping && cfg.timeout_s > 0.0 && secondsBetween(t0, now) > cfg.timeout_s) {
+      timed_out = true;
+      stop_all("timeout " + std::to_string(cfg.timeout_s) + " s");
+    }
+  }
+
+  // --- verify: no Fast DDS shared memory left behind by this run.
+  const std::vector<std::string> shm_after = shmSegments();
+  std::vector<std::string> shm_new;
+  std::set_difference(shm_after.begin(), shm_after.end(), shm_before.begin(), shm_before.end(),
+                      std::back_inserter(shm_new));
+  const std::vector<std::string> shm_left = unusedShm(shm_new);
+
+  bool killed = false;
+  for (const auto& c : children) killed = killed || c.kill_sent;
+  int code = kOk;
+  if (timed_out) code = kTimeout;
+  else if (failed || killed) code = kServiceFailed;
+  else if (!shm_left.empty()) code = kShmLeftover;
+
+  json report;
+  report["run_id"] = run_id;
+  report["domain"] = domain;
+  report["clock"] = clock;
+  report["scenario"] = cfg.scenario;
+  report["mode_plan"] = scenario_json.value("mode_plan", json::array());
+  report["out"] = cfg.out;
+  report["interrupted"] = interrupted;
+  report["timed_out"] = timed_out;
+  report["failure"] = failure;
+  report["exit_code"] = code;
+  report["wall_seconds"] = secondsBetween(t0, Clock::now());
+  json kids = json::array();
+  for (std::size_t i = 0; i < children.size(); ++i) {
+    const Child& c = children[i];
+    json k = {{"name", c.name},
+              {"pid", c.pid},
+              {"started", started[i] && c.pid > 0},
+              {"delay_s", delay[i]},
+              {"result", describe(c)},
+              {"exit_code", c.exit_code},
+              {"signal", c.term_signal},
+              {"sigterm_sent", c.term_sent},
+              {"sigkill_sent", c.kill_sent},
+              {"log", c.log}};
+    if (c.pid > 0) {
+      k["started_s"] = secondsBetween(t0, c.started);
+      if (c.exited) k["ended_s"] = secondsBetween(t0, c.ended);
+      if (c.exited && c.term_sent) k["stop_latency_s"] = secondsBetween(c.term_sent_at, c.ended);
+    }
+    kids.push_back(k);
+  }
+  report["processes"] = kids;
+  report["shm"] = {{"new", shm_new}, {"left_behind", shm_left}};
+  try {
+    uvms::io::writeFileAtomic(cfg.out + "/launch.json", report.dump(2) + "\n");
+  } catch (const std::exception& e) {
+    spdlog::error("cannot write launch.json: {}", e.what());
+  }
+  for (const auto& c : children)
+    if (c.kill_sent) spdlog::warn("straggler: {} (pid {}) needed SIGKILL", c.name, c.pid);
+  for (const auto& s : shm_left) spdlog::warn("left behind in /dev/shm: {}", s);
+  if (!failure.empty()) spdlog::error("{}", failure);
+  spdlog::info("run '{}' {} in {:.1f} s (exit {})", run_id,
+               code == kOk ? (interrupted ? "stopped on signal" : "done") : "FAILED",
+               report["wall_seconds"].get<double>(), code);
+  if (report_out != nullptr) *report_out = report;
+  if (interrupted && code == kOk) return kOk;
+  return code;
+}
+
+}  // namespace uvms::launch

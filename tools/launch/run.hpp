@@ -1,0 +1,60 @@
+#pragma once
+/// @file One distributed run: the recorder and the six services of one vehicle, started,
+/// watched and stopped together; a launch.json report and a leftover-SHM check.
+#include <atomic>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace uvms::launch {
+
+/// Exit codes of uvms-launch (docs/launch.md).
+enum ExitCode {
+  kOk = 0,
+  kServiceFailed = 1,  ///< a process exited non-zero, was killed, or had to be SIGKILLed
+  kUsage = 2,          ///< bad arguments or configuration
+  kCannotStart = 3,    ///< an executable is missing or could not be spawned
+  kTimeout = 4,        ///< --timeout passed before the run ended
+  kShmLeftover = 5,    ///< everything exited 0 but Fast DDS SHM files were left behind
+};
+
+struct LateStart {
+  std::string service;
+  double seconds = 0.0;
+};
+
+struct RunConfig {
+  std::string scenario;        ///< scenario JSON given by the user
+  std::string out;             ///< run folder (logs/, stats/, run.csv, launch.json)
+  std::string clock;           ///< "lockstep" | "realtime" ("" = scenario, else lockstep)
+  double rate_hz = 1000.0;
+  std::string mode_plan;       ///< "0:mpc,10:rmpf" ("" = the scenario's plan)
+  std::string profile;         ///< Fast DDS XML profiles ("" = default)
+  std::vector<LateStart> late;
+  double timeout_s = 0.0;      ///< 0 = none
+  double grace_s = 2.0;        ///< SIGTERM -> SIGKILL grace
+  std::uint32_t vehicle_id = 0;
+  int domain = -1;             ///< -1: $UVMS_DDS_DOMAIN, else derived from the pid
+  std::string run_id;
+  std::string log_level;
+  std::string bin_dir;         ///< where uvms-* live ("" = next to uvms-launch)
+  double recorder_duration_s = 0.0;  ///< realtime: recorder --duration (0 = until final state)
+};
+
+/// The six services in start order (the plant last: it starts the loop).
+const std::vector<std::string>& serviceNames();
+
+/// "0:mpc,10:rmpf" -> JSON mode_plan array. Throws std::invalid_argument with one line.
+nlohmann::json parseModePlan(const std::string& plan);
+/// "mpc:2" -> LateStart. Throws std::invalid_argument.
+LateStart parseLate(const std::string& text);
+
+/// Runs it; returns an ExitCode. `stop` set by the caller's signal handling is not used:
+/// the run watches SIGINT/SIGTERM itself (blockSignals must have been called).
+int runDistributed(const RunConfig& config, nlohmann::json* report = nullptr);
+
+/// Directory of the running executable.
+std::string selfDir();
+
+}  // namespace uvms::launch

@@ -1,0 +1,56 @@
+#pragma once
+/// @file The DDS side of recording: readers for the six topics, a loop that feeds the
+/// StepJoiner (with back-pressure: a sample beyond the join window is held, not dropped)
+/// and stops at the end of the run, on a stop request or after a wall-clock duration.
+#include <chrono>
+#include <cstdint>
+#include <memory>
+
+#include <uvms/dds/participant.hpp>
+#include <uvms/recording/joiner.hpp>
+
+namespace uvms::recording {
+
+struct RecorderOptions {
+  std::uint32_t vehicle_id = 0;  ///< only this vehicle's samples are recorded
+  JoinOptions join;
+  /// Wall-clock limit (realtime `--duration`); zero = none.
+  std::chrono::milliseconds duration{0};
+  /// After PlantState(N), how long to wait for parts still missing before writing them.
+  std::chrono::milliseconds finish_grace{3000};
+  std::size_t fifo_capacity = 256;  ///< per-topic reader FIFO
+};
+
+struct RecordResult {
+  bool complete = false;   ///< lockstep: every row and the final state; realtime: duration/end
+  bool stopped = false;    ///< ended by a stop request
+  JoinCounters join;
+  std::uint64_t received[6] = {0, 0, 0, 0, 0, 0};  ///< state, ref, cmd, comp, dist, status
+  std::uint64_t status_updates = 0;
+  ::uvms::Mode last_mode = ::uvms::MODE_MPC;
+  std::uint32_t switch_count = 0;
+  double wall_seconds = 0.0;
+};
+
+/// Records one vehicle of one domain into a sink (e.g. uvms::io::CsvWriter).
+class Recorder {
+ public:
+  /// Creates the readers (the waker is notified by every one of them).
+  Recorder(dds::Participant& participant, dds::Waker& waker, const RecorderOptions& options,
+           sim::SampleSink& sink);
+  ~Recorder();
+  Recorder(const Recorder&) = delete;
+  Recorder& operator=(const Recorder&) = delete;
+
+  /// Until the run is complete, waker.stop_requested(), or the duration passed.
+  RecordResult run();
+
+ private:
+  struct Streams;
+  dds::Waker& waker_;
+  RecorderOptions options_;
+  StepJoiner joiner_;
+  std::unique_ptr<Streams> streams_;
+};
+
+}  // namespace uvms::recording

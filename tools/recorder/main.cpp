@@ -1,0 +1,164 @@
+// uvms-recorder: records one vehicle of a distributed run (state, reference, command,
+// compensation, disturbance, status) into the in-process CSV format, streaming, atomically.
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <fstream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include <uvms/app/config.hpp>
+#include <uvms/app/io.hpp>
+#include <uvms/dds/conversions.hpp>
+#include <uvms/dds/lifecycle.hpp>
+#include <uvms/dds/participant.hpp>
+#include <uvms/recording/recorder.hpp>
+
+namespace {
+
+struct Options {
+  std::string scenario;
+  std::uint32_t vehicle_id = 0;
+  std::string clock;
+  double rate_hz = 1000.0;
+  std::string log_level;
+  std::string out = ".";
+  std::string run_id;
+  std::string csv;
+  double duration = 0.0;
+  std::string ready_file;
+  std::string qos;
+  long domain = -1;
+};
+
+// The scenario's optional top-level "clock" ("lockstep"|"realtime"); "" when absent.
+std::string scenarioClock(const std::string& path) {
+  std::ifstream in(path);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_object() && j.contains("clock") && j.at("clock").is_string())
+    return j.at("clock").get<std::string>();
+  return {};
+}
+
+nlohmann::json statsJson(const Options& o, const uvms::recording::RecordResult& r, long rows) {
+  const auto& c = r.join;
+  return {{"service", "recorder"},
+          {"run_id", o.run_id},
+          {"vehicle_id", o.vehicle_id},
+          {"clock", o.clock},
+          {"csv", o.csv},
+          {"complete", r.complete},
+          {"stopped_by_signal", r.stopped},
+          {"rows", rows},
+          {"incomplete_rows", c.incomplete_rows},
+          {"missing_compensation", c.missing_compensation},
+          {"skipped_rows", c.skipped_rows},
+          {"stale_samples", c.stale},
+          {"duplicate_samples", c.duplicates},
+          {"received",
+           {{"state", r.received[0]},
+            {"reference", r.received[1]},
+            {"command", r.received[2]},
+            {"compensation", r.received[3]},
+            {"disturbance", r.received[4]},
+            {"status", r.received[5]}}},
+          {"last_mode", uvms::dds::to_string(r.last_mode)},
+          {"switch_count", r.switch_count},
+          {"wall_seconds", r.wall_seconds}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  uvms::dds::Waker waker;
+  uvms::dds::SignalWatcher signals(waker);  // before any thread
+
+  Options o;
+  CLI::App app{"uvms-recorder: record a distributed run into the in-process CSV format"};
+  app.add_option("--scenario", o.scenario, "Scenario JSON (dt, duration)")->required();
+  app.add_option("--vehicle-id", o.vehicle_id, "Vehicle to record");
+  app.add_option("--clock", o.clock, "lockstep|realtime (default: scenario, else lockstep)")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--rate-hz", o.rate_hz, "Realtime loop rate (unused: the recorder follows the plant)");
+  app.add_option("--log-level", o.log_level, "trace|debug|info|warn|error (default $UVMS_LOG_LEVEL)");
+  app.add_option("--out", o.out, "Folder for recorder.stats.json");
+  app.add_option("--run-id", o.run_id, "Tag written into the stats");
+  app.add_option("--csv", o.csv, "CSV to write (default <out>/recording.csv)");
+  app.add_option("--duration", o.duration, "Realtime: stop after this many wall seconds (0: at the final state)");
+  app.add_option("--ready-file", o.ready_file, "Created once the readers exist (for launchers)");
+  app.add_option("--qos", o.qos, "Fast DDS XML profiles (default $FASTRTPS_DEFAULT_PROFILES_FILE)");
+  app.add_option("--domain", o.domain, "DDS domain (default $UVMS_DDS_DOMAIN or 0)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "uvms-recorder: %s (see --help)\n", e.what());
+    return 2;
+  }
+
+  uvms::sim::Scenario scenario;
+  try {
+    uvms::dds::setup_logging("recorder", o.log_level);
+    scenario = uvms::config::loadScenarioFile(o.scenario);
+    if (o.clock.empty()) o.clock = scenarioClock(o.scenario);
+    if (o.clock.empty()) o.clock = "lockstep";
+    if (o.clock != "lockstep" && o.clock != "realtime")
+      throw uvms::config::ConfigError(o.scenario + ": clock: must be lockstep or realtime (got " + o.clock + ")");
+    if (o.csv.empty()) o.csv = o.out + "/recording.csv";
+    if (o.domain < 0) {
+      const char* env = std::getenv("UVMS_DDS_DOMAIN");
+      o.domain = (env != nullptr && *env != '\0') ? std::strtol(env, nullptr, 10) : 0;
+    }
+    if (o.domain < 0 || o.domain > 232)
+      throw uvms::config::ConfigError("domain: must be 0..232 (got " + std::to_string(o.domain) + ")");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "uvms-recorder: %s\n", e.what());
+    return 2;
+  }
+
+  try {
+    uvms::dds::ParticipantOptions popts;
+    popts.domain_id = static_cast<std::uint32_t>(o.domain);
+    popts.name = "uvms_recorder";
+    popts.qos_file = o.qos;
+    auto participant = std::make_unique<uvms::dds::Participant>(popts);
+
+    uvms::recording::RecorderOptions ropts;
+    ropts.vehicle_id = o.vehicle_id;
+    ropts.join.clock = o.clock == "realtime" ? uvms::recording::Clock::kRealtime
+                                             : uvms::recording::Clock::kLockstep;
+    ropts.join.final_step = scenario.steps();
+    ropts.duration = std::chrono::milliseconds(static_cast<long>(o.duration * 1000.0));
+
+    int code = 0;
+    {
+      uvms::io::CsvWriter csv(o.csv);
+      uvms::recording::Recorder recorder(*participant, waker, ropts, csv);
+      if (!o.ready_file.empty()) uvms::io::writeFileAtomic(o.ready_file, "ready\n");
+      spdlog::info("recording vehicle {} on domain {} ({}, {} steps) into {}", o.vehicle_id,
+                   o.domain, o.clock, scenario.steps(), o.csv);
+      const uvms::recording::RecordResult r = recorder.run();
+      csv.commit();
+      const auto& c = r.join;
+      spdlog::info("{} rows ({} incomplete, {} without compensation, {} skipped) in {:.2f} s{}",
+                   csv.rows(), c.incomplete_rows, c.missing_compensation, c.skipped_rows,
+                   r.wall_seconds, r.stopped ? " (stopped by signal)" : "");
+      if (!r.complete && !r.stopped) code = 1;
+      if (!o.out.empty())
+        uvms::io::writeFileAtomic(o.out + "/recorder.stats.json",
+                                  statsJson(o, r, csv.rows()).dump(2) + "\n");
+    }
+    participant.reset();
+    return code;
+  } catch (const uvms::dds::DdsError& e) {
+    std::fprintf(stderr, "uvms-recorder: dds: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "uvms-recorder: %s\n", e.what());
+    return 1;
+  }
+}
