@@ -4,6 +4,7 @@ add_library(uvms_sim
   src/disturbance.cpp
   src/scenario.cpp
   src/runner.cpp
+  src/mode_schedule.cpp
   src/metrics.cpp
   src/paper.cpp)
 add_library(uvms::sim ALIAS uvms_sim)

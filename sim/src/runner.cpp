@@ -1,5 +1,7 @@
 #include <uvms/sim/runner.hpp>
 
+#include <uvms/sim/mode_schedule.hpp>
+
 #include <cmath>
 #include <stdexcept>
 
@@ -18,17 +20,10 @@ RunResult runInProcess(const Scenario& scenario, const ModePlan& plan, SampleSin
   if (std::string err = scenario.buildSchedule(schedule); !err.empty())
     throw std::invalid_argument(err);
 
-  // Mode switches as step indices, checked once so the loop only compares integers.
-  std::vector<long> switch_steps;
-  switch_steps.reserve(plan.switches.size());
-  double previous = 0.0;
-  for (const auto& sw : plan.switches) {
-    if (!(std::isfinite(sw.time) && sw.time >= previous))
-      throw std::invalid_argument("mode_plan: times must be finite, >= 0 and non-decreasing");
-    previous = sw.time;
-    switch_steps.push_back(std::lround(sw.time / dt));
-  }
-  const long blend_steps = std::lround(scenario.blend_time / dt);
+  // Mode switches as step indices, checked once so the loop only compares integers. The
+  // rounding and the ramp live in mode_schedule.hpp, shared with the distributed services.
+  const std::vector<long> switch_steps = planSwitchSteps(plan, dt);
+  const long blend_steps = blendSteps(scenario.blend_time, dt);
 
   plant::Plant plant(scenario.plant, scenario.plant_options);
   rmpf::Controller controller(scenario.controller);
@@ -44,11 +39,7 @@ RunResult runInProcess(const Scenario& scenario, const ModePlan& plan, SampleSin
   for (long k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * dt;
     while (next < switch_steps.size() && switch_steps[next] <= k) {
-      const double target = plan.switches[next].mode == Mode::kRmpf ? 1.0 : 0.0;
-      if (k == 0)
-        ramp = rmpf::BlendRamp{target, target, 0, 0};
-      else
-        ramp = rmpf::BlendRamp{ramp.at(k), target, k, blend_steps};
+      ramp = rampAfterSwitch(ramp, k, modeWeight(plan.switches[next].mode), blend_steps);
       mode = plan.switches[next].mode;
       ++next;
     }

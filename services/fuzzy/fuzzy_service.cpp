@@ -1,0 +1,160 @@
+#include "fuzzy_service.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <uvms/dds/conversions.hpp>
+
+namespace uvms::fuzzysvc {
+
+using namespace std::chrono_literals;
+
+void FuzzyService::configure(svc::Context& ctx) {
+  try {
+    comp_ = std::make_unique<rmpf::Compensator>(ctx.scenario.controller);
+  } catch (const std::exception& e) {
+    throw svc::UsageError(std::string("--scenario: controller: ") + e.what());
+  }
+  const auto n = static_cast<std::size_t>(ctx.scenario.steps()) + 16;
+  compute_.reserve(n);
+  latency_.reserve(n);
+  period_.reserve(n);
+}
+
+void FuzzyService::open(svc::Context& ctx) {
+  auto& p = *ctx.participant;
+  state_ = std::make_unique<dds::Reader<::uvms::PlantState>>(p, dds::kPlantStateTopic,
+                                                             dds::ReaderOptions{64, ctx.waker});
+  ref_ = std::make_unique<dds::Reader<::uvms::Reference>>(p, dds::kReferenceTopic,
+                                                          dds::ReaderOptions{64, ctx.waker});
+  status_ = std::make_unique<dds::Reader<::uvms::SupervisorStatus>>(
+      p, dds::kSupervisorStatusTopic, dds::ReaderOptions{16, ctx.waker});
+  out_ = std::make_unique<dds::Writer<::uvms::Compensation>>(p, dds::kCompensationTopic);
+}
+
+void FuzzyService::drain(svc::Context& ctx) {
+  const std::uint32_t me = ctx.options.vehicle_id;
+  const bool lockstep = ctx.clock == svc::Clock::kLockstep;
+  ::uvms::PlantState s;
+  // Lockstep: stop taking states once the ring would overflow (they wait in DDS).
+  while ((!lockstep || !have_newest_state_ || newest_state_.step() < next_ + 200) && state_->pop(s)) {
+    if (s.vehicle_id() != me) continue;
+    if (!have_newest_state_ || s.step() >= newest_state_.step()) {
+      if (have_newest_state_ && s.step() > newest_state_.step() && !lockstep &&
+          newest_state_.step() >= next_)
+        ++skipped_states_;
+      newest_state_ = s;
+      have_newest_state_ = true;
+      state_seen_ = svc::SteadyClock::now();
+    }
+    if (!states_.put(s.step(), s, next_)) ++ring_overflow_;
+  }
+  ::uvms::Reference r;
+  while ((!lockstep || !have_newest_ref_ || newest_ref_.step() < next_ + 450) && ref_->pop(r)) {
+    if (r.vehicle_id() != me) continue;
+    if (!refs_.put(r.step(), r, next_)) ++ring_overflow_;
+    if (!have_newest_ref_ || r.step() >= newest_ref_.step()) {
+      newest_ref_ = r;
+      have_newest_ref_ = true;
+    }
+  }
+  ::uvms::SupervisorStatus st;
+  while (status_->pop(st))
+    if (st.vehicle_id() == me) tracker_.absorb(st);
+}
+
+void FuzzyService::computeAndPublish(svc::Context& ctx, const ::uvms::PlantState& s,
+                                     const ::uvms::Reference& ref, double w, ::uvms::Mode mode,
+                                     std::uint64_t hold_start) {
+  const auto t0 = svc::SteadyClock::now();
+  plant::State x;
+  dds::from_idl(s, x);
+  control::Reference r;
+  dds::from_idl(ref, r);
+  const control::Reference& used = hold_.apply(mode, hold_start, r, held_ref_);
+  rmpf::Compensation c;
+  comp_->step(x, used, w, ctx.scenario.dt, c);
+  const auto t1 = svc::SteadyClock::now();
+  dds::to_idl(c, w, dds::Stamp{ctx.options.vehicle_id, s.step(), s.t()}, sample_);
+  if (!out_->write(sample_)) ++write_failures_;
+  const auto t2 = svc::SteadyClock::now();
+  compute_.add(svc::microsBetween(t0, t1));
+  latency_.add(svc::microsBetween(state_seen_, t2));
+  if (steps_ > 0) period_.add(svc::microsBetween(last_out_, t2));
+  last_out_ = t2;
+  ++steps_;
+}
+
+int FuzzyService::run(svc::Context& ctx) {
+  const auto n = static_cast<std::uint64_t>(ctx.scenario.steps());
+  const bool lockstep = ctx.clock == svc::Clock::kLockstep;
+  while (!ctx.stopRequested()) {
+    drain(ctx);
+    bool progressed = false;
+    if (lockstep) {
+      if (next_ >= n && have_newest_state_ && newest_state_.step() >= n) {
+        spdlog::info("final state {} seen: done after {} compensations", newest_state_.step(), steps_);
+        done_ = true;
+        return svc::kExitOk;
+      }
+      const ::uvms::PlantState* s = states_.get(next_);
+      const ::uvms::Reference* r = refs_.get(next_);
+      if (next_ < n && s != nullptr && r != nullptr && tracker_.validThrough(next_)) {
+        computeAndPublish(ctx, *s, *r, tracker_.weight(next_), tracker_.mode(next_),
+                          tracker_.modeStart(next_));
+        tracker_.prune(next_);
+        ++next_;
+        progressed = true;
+      }
+    } else {
+      if (have_newest_state_ && newest_state_.step() >= n) {
+        spdlog::info("final state {} seen: done after {} compensations", newest_state_.step(), steps_);
+        done_ = true;
+        return svc::kExitOk;
+      }
+      if (have_newest_state_ && newest_state_.step() >= next_ && tracker_.any()) {
+        const ::uvms::PlantState s = newest_state_;
+        const std::uint64_t k = s.step();
+        const ::uvms::Reference* r = refs_.get(k);
+        if (r == nullptr && have_newest_ref_) {
+          r = &newest_ref_;
+          ++stale_refs_;
+        }
+        if (r != nullptr) {
+          const ::uvms::Reference ref = *r;
+          computeAndPublish(ctx, s, ref, tracker_.weight(k), tracker_.mode(k), tracker_.modeStart(k));
+          tracker_.prune(k);
+          next_ = k + 1;
+          progressed = true;
+        }
+      }
+    }
+    if (progressed) continue;
+    ++waits_;
+    ctx.waker->wait_for(100ms, [&] {
+      return state_->queued() > 0 || ref_->queued() > 0 || status_->queued() > 0;
+    });
+  }
+  return svc::kExitOk;
+}
+
+void FuzzyService::finish(svc::Context& ctx) {
+  svc::writeJsonFile(ctx.outPath("fuzzy.stats.json"),
+                     nlohmann::json{{"service", "fuzzy"},
+                                    {"run_id", ctx.options.run_id},
+                                    {"clock", svc::clockName(ctx.clock)},
+                                    {"completed", done_},
+                                    {"steps", steps_},
+                                    {"next_step", next_},
+                                    {"waits", waits_},
+                                    {"skipped_states", skipped_states_},
+                                    {"stale_references", stale_refs_},
+                                    {"ring_overflows", ring_overflow_},
+                                    {"missed_status_ramps", tracker_.missedRamps()},
+                                    {"statuses", tracker_.absorbed()},
+                                    {"write_failures", write_failures_ + out_->failures()},
+                                    {"compute_us", compute_.json()},
+                                    {"latency_us", latency_.json()},
+                                    {"period_us", period_.json()}});
+}
+
+}  // namespace uvms::fuzzysvc

@@ -1,0 +1,199 @@
+#include <uvms/svc/kit.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include <spdlog/spdlog.h>
+
+#include <uvms/app/config.hpp>
+#include <uvms/app/io.hpp>
+
+namespace uvms::svc {
+
+const char* clockName(Clock clock) {
+  return clock == Clock::kRealtime ? "realtime" : "lockstep";
+}
+
+void addCommonOptions(CLI::App& app, Options& o) {
+  app.add_option("--scenario", o.scenario_file, "scenario JSON (the source of every parameter)")
+      ->required();
+  app.add_option("--vehicle-id", o.vehicle_id, "vehicle id (sample key), default 0");
+  app.add_option("--clock", o.clock, "lockstep|realtime (default: lockstep)");
+  app.add_option("--rate-hz", o.rate_hz, "realtime loop rate [Hz], default 1000");
+  app.add_option("--log-level", o.log_level,
+                 "trace|debug|info|warn|error (default: $UVMS_LOG_LEVEL or info)");
+  app.add_option("--out", o.out, "folder for this service's own files (stats JSON)");
+  app.add_option("--run-id", o.run_id, "tag for logs");
+  app.add_option("--qos", o.qos_file,
+                 "Fast DDS XML profiles (default: $FASTRTPS_DEFAULT_PROFILES_FILE)");
+  app.add_option("--domain", o.domain, "DDS domain id (default: $UVMS_DDS_DOMAIN or 0)");
+}
+
+std::uint32_t resolveDomain(std::int64_t option) {
+  if (option >= 0) {
+    if (option > 232) throw UsageError("--domain: must be 0..232 (got " + std::to_string(option) + ")");
+    return static_cast<std::uint32_t>(option);
+  }
+  const char* env = std::getenv("UVMS_DDS_DOMAIN");
+  if (env == nullptr || *env == '\0') return 0;
+  char* end = nullptr;
+  const unsigned long v = std::strtoul(env, &end, 10);
+  if (end == env || *end != '\0' || v > 232)
+    throw UsageError(std::string("UVMS_DDS_DOMAIN: must be 0..232 (got '") + env + "')");
+  return static_cast<std::uint32_t>(v);
+}
+
+std::string Context::outPath(const std::string& file) const {
+  return options.out.empty() ? file : options.out + "/" + file;
+}
+
+namespace {
+
+void validateCommon(Options& o, Context& ctx) {
+  if (o.clock.empty() || o.clock == "lockstep") ctx.clock = Clock::kLockstep;
+  else if (o.clock == "realtime") ctx.clock = Clock::kRealtime;
+  else throw UsageError("--clock: '" + o.clock + "' is not allowed (lockstep, realtime)");
+  if (!(std::isfinite(o.rate_hz) && o.rate_hz > 0.0 && o.rate_hz <= 100000.0))
+    throw UsageError("--rate-hz: must be in (0, 100000] (got " + std::to_string(o.rate_hz) + ")");
+  try {
+    dds::setup_logging(ctx.name, o.log_level);
+  } catch (const dds::ConfigError&) {
+    throw UsageError("--log-level: '" + o.log_level +
+                     "' is not allowed (trace, debug, info, warn, error)");
+  }
+  try {
+    ctx.scenario = config::loadScenarioFile(o.scenario_file);
+  } catch (const config::ConfigError& e) {
+    throw UsageError(std::string("--scenario: ") + e.what());
+  } catch (const std::exception& e) {
+    throw UsageError("--scenario: " + o.scenario_file + ": " + e.what());
+  }
+}
+
+}  // namespace
+
+int runService(int argc, char** argv, const std::string& name, const std::string& description,
+               const std::function<void(CLI::App&)>& addOptions,
+               const std::function<std::unique_ptr<Service>()>& make, Options& options) {
+  dds::Waker waker;
+  dds::SignalWatcher signals(waker);  // first: before any other thread exists
+
+  CLI::App app{description};
+  addCommonOptions(app, options);
+  if (addOptions) addOptions(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "uvms-%s: %s (see --help)\n", name.c_str(), e.what());
+    return kExitUsage;
+  }
+
+  Context ctx;
+  ctx.name = name;
+  ctx.options = options;
+  ctx.waker = &waker;
+  std::unique_ptr<Service> service;
+  std::uint32_t domain = 0;
+  try {
+    validateCommon(options, ctx);
+    domain = resolveDomain(options.domain);
+    service = make();
+    service->configure(ctx);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "uvms-%s: %s\n", name.c_str(), e.what());
+    return kExitUsage;
+  }
+
+  std::unique_ptr<dds::Participant> participant;
+  int code = kExitOk;
+  try {
+    dds::ParticipantOptions popts;
+    popts.domain_id = domain;
+    popts.name = "uvms_" + name;
+    popts.qos_file = options.qos_file;
+    participant = std::make_unique<dds::Participant>(popts);
+    ctx.participant = participant.get();
+    service->open(ctx);
+  } catch (const std::exception& e) {
+    spdlog::error("cannot start DDS: {}", e.what());
+    service.reset();  // endpoints before the participant
+    participant.reset();
+    return kExitRuntime;
+  }
+  spdlog::info("running: clock {} vehicle {} domain {} run '{}' scenario '{}' ({} steps of {} s), "
+               "qos '{}' transports {}",
+               clockName(ctx.clock), options.vehicle_id, domain, options.run_id,
+               ctx.scenario.name, ctx.scenario.steps(), ctx.scenario.dt,
+               participant->qos_source().file, participant->transport_summary());
+  try {
+    code = service->run(ctx);
+  } catch (const std::exception& e) {
+    spdlog::error("runtime error: {}", e.what());
+    code = kExitRuntime;
+  }
+  if (signals.signal_received() != 0) spdlog::info("stopping on signal {}", signals.signal_received());
+  try {
+    service->finish(ctx);
+  } catch (const std::exception& e) {
+    spdlog::error("writing outputs failed: {}", e.what());
+    if (code == kExitOk) code = kExitRuntime;
+  }
+  service.reset();      // writers/readers first ...
+  participant.reset();  // ... then delete_contained_entities + delete_participant
+  return code;
+}
+
+bool writeJsonFile(const std::string& path, const nlohmann::json& j) {
+  try {
+    io::writeFileAtomic(path, j.dump(2) + "\n");
+    return true;
+  } catch (const std::exception& e) {
+    spdlog::error("cannot write {}: {}", path, e.what());
+    return false;
+  }
+}
+
+double DurationStats::percentile(double p) const {
+  if (samples_.empty()) return 0.0;
+  std::vector<double> v(samples_);  // on exit only
+  const double rank = std::ceil(p / 100.0 * static_cast<double>(v.size()));  // nearest rank
+  const std::size_t idx =
+      rank < 1.0 ? 0 : std::min(v.size() - 1, static_cast<std::size_t>(rank) - 1);
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(idx), v.end());
+  return v[idx];
+}
+
+nlohmann::json DurationStats::json() const {
+  return nlohmann::json{{"count", count_},
+                        {"p50_us", percentile(50.0)},
+                        {"p99_us", percentile(99.0)},
+                        {"max_us", max_},
+                        {"dropped", dropped_}};
+}
+
+double modeWeight(::uvms::Mode mode) { return mode == ::uvms::MODE_RMPF ? 1.0 : 0.0; }
+
+void StatusTracker::absorb(const ::uvms::SupervisorStatus& s) {
+  ++absorbed_;
+  // One status carries its ramp and the one before; a jump of more than two switches
+  // means a ramp in between was never seen.
+  if (any_ && s.switch_count() > last_count_ + 2) ++missed_;
+  last_count_ = std::max(last_count_, static_cast<std::uint64_t>(s.switch_count()));
+  const long prev_start = static_cast<long>(s.prev_switch_step());
+  const long start = static_cast<long>(s.switch_step());
+  history_.add(prev_start,
+               rmpf::BlendRamp{s.prev_blend_from(), s.prev_blend_to(), prev_start,
+                               static_cast<long>(s.prev_blend_steps())},
+               static_cast<int>(s.previous_mode()));
+  history_.add(start,
+               rmpf::BlendRamp{s.blend_from(), s.blend_to(), start,
+                               static_cast<long>(s.blend_steps())},
+               static_cast<int>(s.mode()));
+  valid_through_ = std::max(valid_through_, s.valid_through_step());
+  any_ = true;
+}
+
+}  // namespace uvms::svc

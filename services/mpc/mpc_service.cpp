@@ -1,0 +1,228 @@
+#include "mpc_service.hpp"
+
+#include <cmath>
+
+#include <spdlog/spdlog.h>
+
+#include <uvms/dds/conversions.hpp>
+
+namespace uvms::mpcsvc {
+
+using namespace std::chrono_literals;
+
+void MpcService::configure(svc::Context& ctx) {
+  if (!(std::isfinite(opts_.comp_wait_us) && opts_.comp_wait_us >= 0.0 && opts_.comp_wait_us <= 1e6))
+    throw svc::UsageError("--comp-wait-us: must be in [0, 1e6] (got " +
+                          std::to_string(opts_.comp_wait_us) + ")");
+  try {
+    law_ = std::make_unique<mpc::MpcLaw>(ctx.scenario.controller.nominal,
+                                         ctx.scenario.controller.prediction_time);
+  } catch (const std::exception& e) {
+    throw svc::UsageError(std::string("--scenario: controller: ") + e.what());
+  }
+  const auto n = static_cast<std::size_t>(ctx.scenario.steps()) + 16;
+  compute_.reserve(n);
+  latency_.reserve(n);
+  period_.reserve(n);
+}
+
+void MpcService::open(svc::Context& ctx) {
+  auto& p = *ctx.participant;
+  state_ = std::make_unique<dds::Reader<::uvms::PlantState>>(p, dds::kPlantStateTopic,
+                                                             dds::ReaderOptions{64, ctx.waker});
+  ref_ = std::make_unique<dds::Reader<::uvms::Reference>>(p, dds::kReferenceTopic,
+                                                          dds::ReaderOptions{64, ctx.waker});
+  comp_ = std::make_unique<dds::Reader<::uvms::Compensation>>(p, dds::kCompensationTopic,
+                                                              dds::ReaderOptions{64, ctx.waker});
+  status_ = std::make_unique<dds::Reader<::uvms::SupervisorStatus>>(
+      p, dds::kSupervisorStatusTopic, dds::ReaderOptions{16, ctx.waker});
+  cmd_ = std::make_unique<dds::Writer<::uvms::ActuatorCommand>>(p, dds::kActuatorCommandTopic);
+}
+
+void MpcService::drain(svc::Context& ctx) {
+  const std::uint32_t me = ctx.options.vehicle_id;
+  ::uvms::PlantState s;
+  while (state_->pop(s)) {
+    if (s.vehicle_id() != me) continue;
+    if (!have_newest_state_ || s.step() >= newest_state_.step()) {
+      if (have_newest_state_ && s.step() > newest_state_.step() &&
+          ctx.clock == svc::Clock::kRealtime && newest_state_.step() >= next_)
+        ++skipped_states_;
+      newest_state_ = s;
+      have_newest_state_ = true;
+      state_seen_ = svc::SteadyClock::now();
+    }
+    if (!states_.put(s.step(), s, next_)) ++ring_overflow_;
+  }
+  ::uvms::Reference r;
+  while (ref_->pop(r)) {
+    if (r.vehicle_id() != me) continue;
+    if (!refs_.put(r.step(), r, next_)) ++ring_overflow_;
+    if (!have_newest_ref_ || r.step() >= newest_ref_.step()) {
+      newest_ref_ = r;
+      have_newest_ref_ = true;
+    }
+  }
+  ::uvms::Compensation c;
+  while (comp_->pop(c)) {
+    if (c.vehicle_id() != me) continue;
+    if (!comps_.put(c.step(), c, next_)) ++ring_overflow_;
+    if (!have_newest_comp_ || c.step() >= newest_comp_.step()) {
+      newest_comp_ = c;
+      have_newest_comp_ = true;
+    }
+  }
+  ::uvms::SupervisorStatus st;
+  while (status_->pop(st))
+    if (st.vehicle_id() == me) tracker_.absorb(st);
+}
+
+void MpcService::computeAndPublish(svc::Context& ctx, const ::uvms::PlantState& s,
+                                   const ::uvms::Reference& ref, const rmpf::Compensation& comp,
+                                   double w, ::uvms::Mode mode, std::uint64_t hold_start) {
+  const auto t0 = svc::SteadyClock::now();
+  plant::State x;
+  dds::from_idl(s, x);
+  control::Reference r;
+  dds::from_idl(ref, r);
+  const control::Reference& used = hold_.apply(mode, hold_start, r, held_ref_);
+  rmpf::ControlOutput out;
+  law_->compute(x, used, out.tau_mpc, ws_);
+  // w == 0: comp is zero, so combine gives tau_mpc exactly (as in-process).
+  out.tau = rmpf::combine(out.tau_mpc, comp, w);
+  out.weight = w;
+  out.compensation = comp;
+  const auto t1 = svc::SteadyClock::now();
+  dds::to_idl(out, mode, "mpc", dds::Stamp{ctx.options.vehicle_id, s.step(), s.t()}, cmd_sample_);
+  if (!cmd_->write(cmd_sample_)) ++write_failures_;
+  const auto t2 = svc::SteadyClock::now();
+  compute_.add(svc::microsBetween(t0, t1));
+  latency_.add(svc::microsBetween(state_seen_, t2));
+  if (steps_ > 0) period_.add(svc::microsBetween(last_cmd_, t2));
+  last_cmd_ = t2;
+  ++steps_;
+}
+
+int MpcService::runLockstep(svc::Context& ctx) {
+  const auto n = static_cast<std::uint64_t>(ctx.scenario.steps());
+  const rmpf::Compensation zero;
+  rmpf::Compensation comp;
+  bool waiting_comp = false;
+  while (!ctx.stopRequested()) {
+    drain(ctx);
+    if (have_newest_state_ && newest_state_.step() >= n) {
+      spdlog::info("final state {} seen: done after {} commands", newest_state_.step(), steps_);
+      done_ = true;
+      return svc::kExitOk;
+    }
+    const ::uvms::PlantState* s = states_.get(next_);
+    const ::uvms::Reference* r = refs_.get(next_);
+    bool progressed = false;
+    if (s != nullptr && r != nullptr && tracker_.validThrough(next_)) {
+      const double w = tracker_.weight(next_);
+      const ::uvms::Mode mode = tracker_.mode(next_);
+      const ::uvms::Compensation* c = w != 0.0 ? comps_.get(next_) : nullptr;
+      if (w == 0.0 || c != nullptr) {
+        if (c != nullptr) dds::from_idl(*c, comp);
+        if (waiting_comp) ++comp_waits_;
+        waiting_comp = false;
+        computeAndPublish(ctx, *s, *r, w != 0.0 ? comp : zero, w, mode, tracker_.modeStart(next_));
+        tracker_.prune(next_);
+        ++next_;
+        progressed = true;
+      } else {
+        waiting_comp = true;
+      }
+    }
+    if (progressed) continue;
+    ++waits_;
+    ctx.waker->wait_for(100ms, [&] {
+      return state_->queued() > 0 || ref_->queued() > 0 || comp_->queued() > 0 ||
+             status_->queued() > 0;
+    });
+  }
+  return svc::kExitOk;
+}
+
+int MpcService::runRealtime(svc::Context& ctx) {
+  const auto n = static_cast<std::uint64_t>(ctx.scenario.steps());
+  const auto comp_wait = std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::duration<double, std::micro>(opts_.comp_wait_us));
+  const rmpf::Compensation zero;
+  rmpf::Compensation comp;
+  while (!ctx.stopRequested()) {
+    drain(ctx);
+    if (have_newest_state_ && newest_state_.step() >= n) {
+      spdlog::info("final state {} seen: done after {} commands", newest_state_.step(), steps_);
+      done_ = true;
+      return svc::kExitOk;
+    }
+    if (have_newest_state_ && newest_state_.step() >= next_ && tracker_.any()) {
+      const ::uvms::PlantState s = newest_state_;
+      const std::uint64_t k = s.step();
+      const ::uvms::Reference* r = refs_.get(k);
+      if (r == nullptr && have_newest_ref_) r = &newest_ref_;
+      if (r != nullptr) {
+        const double w = tracker_.weight(k);
+        const ::uvms::Mode mode = tracker_.mode(k);
+        const ::uvms::Compensation* c = nullptr;
+        if (w != 0.0) {
+          c = comps_.get(k);
+          if (c == nullptr) {
+            const auto until = svc::SteadyClock::now() + comp_wait;
+            while (c == nullptr && svc::SteadyClock::now() < until && !ctx.stopRequested()) {
+              ctx.waker->wait_for(until - svc::SteadyClock::now(),
+                                  [&] { return comp_->queued() > 0; });
+              drain(ctx);
+              c = comps_.get(k);
+            }
+          }
+          if (c == nullptr && have_newest_comp_) {
+            c = &newest_comp_;
+            ++stale_comp_;
+          }
+          if (c == nullptr) ++no_comp_;
+        }
+        if (c != nullptr) dds::from_idl(*c, comp);
+        const ::uvms::Reference ref = *r;
+        computeAndPublish(ctx, s, ref, c != nullptr ? comp : zero, c != nullptr ? w : 0.0, mode,
+                          tracker_.modeStart(k));
+        tracker_.prune(k);
+        next_ = k + 1;
+        continue;
+      }
+    }
+    ++waits_;
+    ctx.waker->wait_for(100ms, [&] { return state_->queued() > 0; });
+  }
+  return svc::kExitOk;
+}
+
+int MpcService::run(svc::Context& ctx) {
+  return ctx.clock == svc::Clock::kLockstep ? runLockstep(ctx) : runRealtime(ctx);
+}
+
+void MpcService::finish(svc::Context& ctx) {
+  svc::writeJsonFile(
+      ctx.outPath("mpc.stats.json"),
+      nlohmann::json{{"service", "mpc"},
+                     {"run_id", ctx.options.run_id},
+                     {"clock", svc::clockName(ctx.clock)},
+                     {"completed", done_},
+                     {"steps", steps_},
+                     {"next_step", next_},
+                     {"waits", waits_},
+                     {"compensation_waits", comp_waits_},
+                     {"stale_compensations", stale_comp_},
+                     {"missing_compensations", no_comp_},
+                     {"skipped_states", skipped_states_},
+                     {"ring_overflows", ring_overflow_},
+                     {"missed_status_ramps", tracker_.missedRamps()},
+                     {"statuses", tracker_.absorbed()},
+                     {"write_failures", write_failures_ + cmd_->failures()},
+                     {"compute_us", compute_.json()},
+                     {"latency_us", latency_.json()},
+                     {"period_us", period_.json()}});
+}
+
+}  // namespace uvms::mpcsvc

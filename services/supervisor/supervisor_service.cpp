@@ -1,0 +1,255 @@
+#include "supervisor_service.hpp"
+
+#include <cmath>
+
+#include <spdlog/spdlog.h>
+
+#include <uvms/dds/conversions.hpp>
+#include <uvms/sim/mode_schedule.hpp>
+
+namespace uvms::supervisor {
+
+using namespace std::chrono_literals;
+
+namespace {
+::uvms::Mode toIdl(sim::Mode m) { return m == sim::Mode::kRmpf ? ::uvms::MODE_RMPF : ::uvms::MODE_MPC; }
+}  // namespace
+
+void SupervisorService::configure(svc::Context& ctx) {
+  const double dt = ctx.scenario.dt;
+  if (opts_.lookahead < 1 || opts_.lookahead > 10000)
+    throw svc::UsageError("--lookahead: must be 1..10000 steps (got " +
+                          std::to_string(opts_.lookahead) + ")");
+  if (!(std::isfinite(opts_.status_hz) && opts_.status_hz > 0.0 && opts_.status_hz <= 1000.0))
+    throw svc::UsageError("--status-hz: must be in (0, 1000]");
+  std::vector<PlannedSwitch> plan;
+  if (!opts_.mode_plan.empty()) {
+    try {
+      plan = parseModePlan(opts_.mode_plan, dt);
+    } catch (const std::invalid_argument& e) {
+      throw svc::UsageError(e.what());
+    }
+  } else {
+    std::vector<long> steps;
+    try {
+      steps = sim::planSwitchSteps(ctx.scenario.mode_plan, dt);
+    } catch (const std::invalid_argument& e) {
+      throw svc::UsageError(std::string("scenario ") + e.what());
+    }
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+      PlannedSwitch sw;
+      sw.step = static_cast<std::uint64_t>(steps[i]);
+      sw.mode = toIdl(ctx.scenario.mode_plan.switches[i].mode);
+      sw.reason = "plan t=" + std::to_string(ctx.scenario.mode_plan.switches[i].time);
+      plan.push_back(sw);
+    }
+  }
+  planner_ = std::make_unique<Planner>(std::move(plan), sim::blendSteps(ctx.scenario.blend_time, dt),
+                                       opts_.lookahead, ctx.clock == svc::Clock::kLockstep);
+  probes_.reserve(64);
+  react_.reserve(static_cast<std::size_t>(ctx.scenario.steps()) + 16);
+}
+
+void SupervisorService::open(svc::Context& ctx) {
+  auto& p = *ctx.participant;
+  state_ = std::make_unique<dds::Reader<::uvms::PlantState>>(p, dds::kPlantStateTopic,
+                                                             dds::ReaderOptions{64, ctx.waker});
+  requests_ = std::make_unique<dds::Reader<::uvms::ModeRequest>>(
+      p, dds::kModeRequestTopic, dds::ReaderOptions{16, ctx.waker});
+  commands_ = std::make_unique<dds::Reader<::uvms::ActuatorCommand>>(
+      p, dds::kActuatorCommandTopic, dds::ReaderOptions{64, ctx.waker});
+  status_ = std::make_unique<dds::Writer<::uvms::SupervisorStatus>>(p, dds::kSupervisorStatusTopic);
+  acks_ = std::make_unique<dds::Writer<::uvms::RequestAck>>(p, dds::kRequestAckTopic);
+}
+
+void SupervisorService::publish(svc::Context& ctx, std::uint64_t j) {
+  planner_->fill(ctx.options.vehicle_id, j, ctx.scenario.dt, status_sample_);
+  if (!status_->write(status_sample_)) spdlog::warn("status write refused at step {}", j);
+  ++published_;
+}
+
+void SupervisorService::logNewSwitches(svc::Context& ctx) {
+  const auto& applied = planner_->applied();
+  for (; logged_ < applied.size(); ++logged_) {
+    const AppliedSwitch& a = applied[logged_];
+    spdlog::info("switch #{} at step {} (t = {:.6g} s): {} -> {} ({}), published at state {}",
+                 a.count, a.what.step, static_cast<double>(a.what.step) * ctx.scenario.dt,
+                 dds::to_string(a.from), dds::to_string(a.what.mode), a.what.reason,
+                 a.revealed_at);
+    if (a.what.request) probes_.push_back(LatencyProbe{logged_, false, 0.0, 0});
+  }
+}
+
+void SupervisorService::ack(const ::uvms::ModeRequest& req, bool accepted,
+                            const std::string& reason) {
+  ack_sample_.vehicle_id(req.vehicle_id());
+  ack_sample_.request_id(req.request_id());
+  ack_sample_.service("supervisor");
+  ack_sample_.accepted(accepted);
+  ack_sample_.reason(reason.substr(0, 127).c_str());
+  ack_sample_.assigned_id(0);
+  if (!acks_->write(ack_sample_)) spdlog::warn("ack write refused (request {})", req.request_id());
+  (accepted ? accepted_ : rejected_) += 1;
+}
+
+void SupervisorService::handleRequest(svc::Context& ctx, const ::uvms::ModeRequest& req) {
+  const auto arrival = svc::SteadyClock::now();
+  const std::string who = std::string(req.requester().c_str());
+  if (req.vehicle_id() != ctx.options.vehicle_id) {
+    ack(req, false, "vehicle " + std::to_string(req.vehicle_id()) + " is not served here (vehicle " +
+                        std::to_string(ctx.options.vehicle_id) + ")");
+    spdlog::warn("rejected request {} from '{}': wrong vehicle {}", req.request_id(), who, req.vehicle_id());
+    return;
+  }
+  const auto m = static_cast<int>(req.mode());
+  if (m < static_cast<int>(::uvms::MODE_MPC) || m > static_cast<int>(::uvms::MODE_HOLD)) {
+    ack(req, false, "unknown mode " + std::to_string(m) + " (allowed: mpc, rmpf, hold)");
+    spdlog::warn("rejected request {} from '{}': unknown mode {}", req.request_id(), who, m);
+    return;
+  }
+  if (std::isnan(req.at_time()) || std::isinf(req.at_time())) {
+    ack(req, false, "at_time must be finite (or < 0 for now)");
+    spdlog::warn("rejected request {} from '{}': at_time not finite", req.request_id(), who);
+    return;
+  }
+  if (planner_->finalMode() == req.mode()) {
+    ack(req, true, std::string("already ") + dds::to_string(req.mode()) + ", nothing to do");
+    spdlog::info("request {} from '{}': already {}", req.request_id(), who, dds::to_string(req.mode()));
+    return;
+  }
+  PlannedSwitch sw;
+  sw.mode = req.mode();
+  sw.request = true;
+  sw.request_id = req.request_id();
+  sw.requester = who;
+  sw.arrival = arrival;
+  sw.reason = "request " + std::to_string(req.request_id()) + " from " + who;
+  const std::uint64_t step = planner_->schedule(sw, req.at_time(), ctx.scenario.dt);
+  ack(req, true, std::string("switch to ") + dds::to_string(req.mode()) + " scheduled at step " +
+                     std::to_string(step));
+  spdlog::info("request {} from '{}': {} scheduled at step {} (t = {:.6g} s)", req.request_id(), who,
+               dds::to_string(req.mode()), step, static_cast<double>(step) * ctx.scenario.dt);
+}
+
+void SupervisorService::checkCommands() {
+  ::uvms::ActuatorCommand cmd;
+  while (commands_->pop(cmd)) {
+    for (auto& probe : probes_) {
+      if (probe.done) continue;
+      const AppliedSwitch& a = planner_->applied()[probe.applied_index];
+      if (cmd.mode() == a.what.mode && cmd.step() >= a.what.step) {
+        probe.done = true;
+        probe.command_step = cmd.step();
+        probe.latency_us = svc::microsBetween(a.what.arrival, svc::SteadyClock::now());
+        spdlog::info("switch #{} reached the commands at step {}: {:.0f} us after the request",
+                     a.count, cmd.step(), probe.latency_us);
+      }
+    }
+  }
+}
+
+int SupervisorService::run(svc::Context& ctx) {
+  const auto n = static_cast<std::uint64_t>(ctx.scenario.steps());
+  const bool lockstep = ctx.clock == svc::Clock::kLockstep;
+  const auto status_period = std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::duration<double>(1.0 / opts_.status_hz));
+  // Status at start (late-joining tools see the mode at once; lockstep consumers may begin).
+  planner_->advance(0);
+  logNewSwitches(ctx);
+  publish(ctx, 0);
+  auto last_publish = svc::SteadyClock::now();
+
+  ::uvms::PlantState state;
+  ::uvms::ModeRequest req;
+  while (!ctx.stopRequested()) {
+    ctx.waker->wait_for(lockstep ? 100ms : 10ms, [&] {
+      return state_->queued() > 0 || requests_->queued() > 0 || commands_->queued() > 0;
+    });
+    while (requests_->pop(req)) handleRequest(ctx, req);
+    checkCommands();
+    bool changed = false;
+    bool have_state = false;
+    std::uint64_t newest = last_step_;
+    while (state_->pop(state)) {
+      if (state.vehicle_id() != ctx.options.vehicle_id) continue;
+      const auto arrival = svc::SteadyClock::now();
+      ++states_;
+      have_state = true;
+      newest = std::max(newest, state.step());
+      if (lockstep) {  // every state in order: one status per state
+        changed = planner_->advance(state.step()) > 0;
+        logNewSwitches(ctx);
+        publish(ctx, state.step());
+        react_.add(svc::microsBetween(arrival, svc::SteadyClock::now()));
+        if (state.step() >= n) break;
+      }
+    }
+    if (!lockstep) {
+      changed = planner_->advance(newest) > 0;
+      logNewSwitches(ctx);
+      const auto now = svc::SteadyClock::now();
+      if (changed || now - last_publish >= status_period) {
+        publish(ctx, newest);
+        last_publish = now;
+      }
+    }
+    (void)have_state;
+    last_step_ = newest;
+    if (last_step_ >= n && states_ > 0) {
+      spdlog::info("final state {} seen: done", last_step_);
+      checkCommands();
+      finished_run_ = true;
+      break;
+    }
+  }
+  return svc::kExitOk;
+}
+
+void SupervisorService::finish(svc::Context& ctx) {
+  nlohmann::json log = nlohmann::json::array();
+  const auto& applied = planner_->applied();
+  for (std::size_t i = 0; i < applied.size(); ++i) {
+    const AppliedSwitch& a = applied[i];
+    nlohmann::json e{{"count", a.count},
+                     {"step", a.what.step},
+                     {"time", static_cast<double>(a.what.step) * ctx.scenario.dt},
+                     {"from", dds::to_string(a.from)},
+                     {"to", dds::to_string(a.what.mode)},
+                     {"weight_from", a.weight_from},
+                     {"reason", a.what.reason},
+                     {"published_at_state", a.revealed_at},
+                     {"source", a.what.request ? "request" : "plan"}};
+    if (a.what.request) {
+      e["request_id"] = a.what.request_id;
+      e["requester"] = a.what.requester;
+      e["latency_us"] = nullptr;
+      for (const auto& probe : probes_)
+        if (probe.applied_index == i && probe.done) {
+          e["latency_us"] = probe.latency_us;
+          e["first_command_step"] = probe.command_step;
+        }
+    }
+    log.push_back(e);
+  }
+  svc::writeJsonFile(ctx.outPath("supervisor.switches.json"),
+                     nlohmann::json{{"run_id", ctx.options.run_id},
+                                    {"vehicle_id", ctx.options.vehicle_id},
+                                    {"clock", svc::clockName(ctx.clock)},
+                                    {"switches", log}});
+  svc::writeJsonFile(ctx.outPath("supervisor.stats.json"),
+                     nlohmann::json{{"service", "supervisor"},
+                                    {"run_id", ctx.options.run_id},
+                                    {"clock", svc::clockName(ctx.clock)},
+                                    {"states", states_},
+                                    {"last_step", last_step_},
+                                    {"completed", finished_run_},
+                                    {"statuses_published", published_},
+                                    {"status_write_failures", status_->failures()},
+                                    {"requests_accepted", accepted_},
+                                    {"requests_rejected", rejected_},
+                                    {"switches", planner_->switchCount()},
+                                    {"promised_through_step", planner_->promised()},
+                                    {"state_to_status_us", react_.json()}});
+}
+
+}  // namespace uvms::supervisor

@@ -1,0 +1,63 @@
+#pragma once
+/// @file uvms-supervisor: the mode plan and runtime mode requests -> SupervisorStatus.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <uvms/svc/kit.hpp>
+
+#include "planner.hpp"
+
+namespace uvms::supervisor {
+
+struct SupervisorOptions {
+  std::string mode_plan;          ///< --mode-plan "0:mpc,10:rmpf" (else the scenario's)
+  std::uint64_t lookahead = 8;    ///< --lookahead W [steps] (lockstep horizon)
+  double status_hz = 10.0;        ///< realtime status rate [Hz]
+};
+
+class SupervisorService final : public svc::Service {
+ public:
+  explicit SupervisorService(const SupervisorOptions& options) : opts_(options) {}
+  void configure(svc::Context& ctx) override;
+  void open(svc::Context& ctx) override;
+  int run(svc::Context& ctx) override;
+  void finish(svc::Context& ctx) override;
+
+ private:
+  struct LatencyProbe {
+    std::size_t applied_index = 0;  ///< into planner_->applied()
+    bool done = false;
+    double latency_us = 0.0;
+    std::uint64_t command_step = 0;
+  };
+
+  void publish(svc::Context& ctx, std::uint64_t j);
+  void handleRequest(svc::Context& ctx, const ::uvms::ModeRequest& req);
+  void ack(const ::uvms::ModeRequest& req, bool accepted, const std::string& reason);
+  void logNewSwitches(svc::Context& ctx);
+  void checkCommands();
+
+  SupervisorOptions opts_;
+  std::unique_ptr<Planner> planner_;
+  std::size_t logged_ = 0;
+  std::vector<LatencyProbe> probes_;
+  std::unique_ptr<dds::Reader<::uvms::PlantState>> state_;
+  std::unique_ptr<dds::Reader<::uvms::ModeRequest>> requests_;
+  std::unique_ptr<dds::Reader<::uvms::ActuatorCommand>> commands_;
+  std::unique_ptr<dds::Writer<::uvms::SupervisorStatus>> status_;
+  std::unique_ptr<dds::Writer<::uvms::RequestAck>> acks_;
+  ::uvms::SupervisorStatus status_sample_;
+  ::uvms::RequestAck ack_sample_;
+  std::uint64_t states_ = 0;
+  std::uint64_t published_ = 0;
+  std::uint64_t accepted_ = 0;
+  std::uint64_t rejected_ = 0;
+  std::uint64_t last_step_ = 0;
+  bool finished_run_ = false;
+  svc::DurationStats react_;  ///< state arrival -> status written [us] (lockstep)
+};
+
+}  // namespace uvms::supervisor

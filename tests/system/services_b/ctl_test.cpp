@@ -1,0 +1,150 @@
+// uvms-supervisor + uvmsctl as real processes on a private DDS domain: a bad mode is
+// refused before DDS (exit 2), no supervisor gives exit 3, a request is acked and changes
+// the status, a repeated request is a no-op, SIGTERM stops the supervisor cleanly (exit 0)
+// and it writes its switch log with the request in it.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Proc {
+  pid_t pid = -1;
+};
+
+Proc spawn(const std::vector<std::string>& args, const std::string& out_file) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  Proc p;
+  if (posix_spawn(&p.pid, argv[0], &fa, nullptr, argv.data(), environ) != 0) p.pid = -1;
+  posix_spawn_file_actions_destroy(&fa);
+  return p;
+}
+
+/// Exit code, or -1 on timeout (then killed) / abnormal end.
+int waitFor(Proc p, double seconds) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  int status = 0;
+  while (std::chrono::steady_clock::now() < until) {
+    const pid_t r = waitpid(p.pid, &status, WNOHANG);
+    if (r == p.pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(p.pid, SIGKILL);
+  waitpid(p.pid, &status, 0);
+  return -1;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class SupervisorCtl : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("uvms_services_b_" + std::to_string(getpid()));
+    fs::create_directories(dir_);
+    // A private domain per test process, so concurrent tests do not cross-talk.
+    setenv("UVMS_DDS_DOMAIN", std::to_string(100 + getpid() % 100).c_str(), 1);
+    setenv("UVMS_LOG_LEVEL", "info", 1);
+    setenv("FASTRTPS_DEFAULT_PROFILES_FILE", UVMS_B_QOS_FILE, 1);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  int ctl(const std::vector<std::string>& args, std::string& out, double timeout = 15.0) {
+    std::vector<std::string> full{UVMSCTL_EXE};
+    full.insert(full.end(), args.begin(), args.end());
+    const std::string file = (dir_ / "ctl.out").string();
+    const int rc = waitFor(spawn(full, file), timeout);
+    out = slurp(file);
+    return rc;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(SupervisorCtl, BadInputIsRefusedBeforeDds) {
+  std::string out;
+  EXPECT_EQ(ctl({"mode", "fast"}, out), 2);
+  EXPECT_NE(out.find("allowed: mpc, rmpf, hold"), std::string::npos) << out;
+  EXPECT_EQ(ctl({"mode", "rmpf", "--timeout", "-1"}, out), 2);
+  EXPECT_NE(out.find("--timeout"), std::string::npos) << out;
+  EXPECT_EQ(ctl({"mode", "rmpf", "--at", "inf"}, out), 2) << out;
+  EXPECT_EQ(ctl({"frobnicate"}, out), 2) << out;
+}
+
+TEST_F(SupervisorCtl, NoSupervisorGivesExit3) {
+  std::string out;
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(ctl({"mode", "mpc", "--timeout", "1"}, out), 3);
+  EXPECT_NE(out.find("no supervisor answered within 1 s"), std::string::npos) << out;
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 8.0);
+  EXPECT_EQ(ctl({"status", "--timeout", "1"}, out), 3) << out;
+}
+
+TEST_F(SupervisorCtl, RequestIsAckedAndChangesTheStatus) {
+  const std::string out_dir = (dir_ / "stats").string();
+  fs::create_directories(out_dir);
+  Proc sup = spawn({UVMS_SUPERVISOR_EXE, "--scenario", UVMS_PAPER_SCENARIO, "--clock", "realtime",
+                    "--mode-plan", "0:mpc", "--out", out_dir, "--run-id", "ctl_test"},
+                   (dir_ / "supervisor.log").string());
+  ASSERT_GT(sup.pid, 0);
+  std::string out;
+  // Transient-local: a tool started after the supervisor sees its status.
+  ASSERT_EQ(ctl({"status", "--json", "--timeout", "10"}, out), 0) << out << slurp((dir_ / "supervisor.log").string());
+  auto j = nlohmann::json::parse(out);
+  EXPECT_EQ(j["mode"], "mpc");
+  EXPECT_EQ(j["switch_count"], 1);
+
+  ASSERT_EQ(ctl({"mode", "rmpf", "--timeout", "10"}, out), 0) << out;
+  EXPECT_NE(out.find("accepted"), std::string::npos) << out;
+  ASSERT_EQ(ctl({"status", "--json", "--timeout", "10"}, out), 0) << out;
+  j = nlohmann::json::parse(out);
+  EXPECT_EQ(j["mode"], "rmpf");
+  EXPECT_EQ(j["previous_mode"], "mpc");
+  EXPECT_EQ(j["switch_count"], 2);
+  EXPECT_EQ(j["blend_to"], 1.0);
+
+  ASSERT_EQ(ctl({"mode", "rmpf", "--timeout", "10"}, out), 0) << out;
+  EXPECT_NE(out.find("already rmpf"), std::string::npos) << out;
+  ASSERT_EQ(ctl({"mode", "rmpf", "--vehicle-id", "7", "--timeout", "10"}, out), 4) << out;
+  EXPECT_NE(out.find("rejected"), std::string::npos) << out;
+
+  kill(sup.pid, SIGTERM);
+  EXPECT_EQ(waitFor(sup, 5.0), 0) << slurp((dir_ / "supervisor.log").string());
+  const auto log = nlohmann::json::parse(slurp(out_dir + "/supervisor.switches.json"));
+  ASSERT_EQ(log["switches"].size(), 2u);
+  EXPECT_EQ(log["switches"][1]["to"], "rmpf");
+  EXPECT_EQ(log["switches"][1]["source"], "request");
+  const auto stats = nlohmann::json::parse(slurp(out_dir + "/supervisor.stats.json"));
+  EXPECT_EQ(stats["requests_accepted"], 2);
+  EXPECT_EQ(stats["requests_rejected"], 1);
+}
+
+}  // namespace

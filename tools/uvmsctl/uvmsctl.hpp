@@ -1,0 +1,46 @@
+#pragma once
+/// @file uvmsctl: one file per subcommand (mode_command.cpp, status_command.cpp, ...). Each
+/// registers itself on the app with add<Name>Command and runs after parsing; input is
+/// validated before any DDS traffic.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include <uvms/dds/participant.hpp>
+
+namespace uvms::ctl {
+
+/// Exit codes: 0 ok / accepted, 2 bad input, 3 nobody answered in time, 4 rejected,
+/// 1 DDS could not start.
+inline constexpr int kOk = 0;
+inline constexpr int kDdsError = 1;
+inline constexpr int kUsage = 2;
+inline constexpr int kNoAnswer = 3;
+inline constexpr int kRejected = 4;
+
+/// Options every subcommand shares.
+struct Global {
+  std::string qos_file;    ///< --qos (else $FASTRTPS_DEFAULT_PROFILES_FILE)
+  std::int64_t domain = -1;  ///< --domain (else $UVMS_DDS_DOMAIN, else 0)
+  std::string log_level = "warn";
+};
+
+/// A subcommand: its CLI11 sub-app and what runs when it was chosen.
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int(const Global&)> run;
+};
+
+Command addModeCommand(CLI::App& app);
+Command addStatusCommand(CLI::App& app);
+
+/// Participant for a tool (domain/QoS from the globals). Throws on DDS errors.
+std::unique_ptr<dds::Participant> makeParticipant(const Global& g, const std::string& name);
+
+/// Validates a --timeout value [s]; throws CLI::ValidationError-like std::invalid_argument.
+void checkTimeout(double seconds);
+
+}  // namespace uvms::ctl
