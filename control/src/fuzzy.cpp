@@ -11,32 +11,40 @@ namespace uvms::fuzzy {
 
 namespace {
 
-// Per active output term the clipped triangle has at most four breakpoints (a, the rise
-// reaching w, the fall leaving w, c); plus the two ends of the integration range.
-constexpr int kMaxBreaks = 4 * kTerms + 2;
-// Crossings inside one interval: at most one per pair of lines, plus its two ends.
-constexpr int kMaxSub = kTerms * (kTerms - 1) / 2 + 2;
-
 double clampUnit(double x) { return std::min(1.0, std::max(-1.0, x)); }
-
-// Insertion sort: the arrays hold at most kMaxBreaks (30) values, usually about 14.
-void sortSmall(double* v, int n) {
-  for (int i = 1; i < n; ++i) {
-    const double x = v[i];
-    int j = i - 1;
-    while (j >= 0 && v[j] > x) {
-      v[j + 1] = v[j];
-      --j;
-    }
-    v[j + 1] = x;
-  }
-}
 
 // Exact integrals of a linear function going from m0 at x0 to m1 at x1: area and first moment.
 void integrateLinear(double x0, double x1, double m0, double m1, double& area, double& moment) {
   const double h = x1 - x0;
   area += 0.5 * h * (m0 + m1);
   moment += h / 6.0 * (x0 * (2.0 * m0 + m1) + x1 * (m0 + 2.0 * m1));
+}
+
+// The same for the segment from (x0, m0) to (x1, m1) with slope `slope`, restricted to
+// [lo, hi] (the centroid's range); empty or reversed segments add nothing.
+inline void addSegment(double x0, double x1, double m0, double m1, double slope, double lo,
+                       double hi, double& area, double& moment) {
+  if (!(x1 > x0)) return;
+  if (x0 < lo || x1 > hi) {
+    if (!(x1 > lo) || !(x0 < hi)) return;
+    if (x0 < lo) {
+      m0 += slope * (lo - x0);
+      x0 = lo;
+    }
+    if (x1 > hi) {
+      m1 -= slope * (x1 - hi);
+      x1 = hi;
+    }
+  }
+  integrateLinear(x0, x1, m0, m1, area, moment);
+}
+
+// Area and first moment of the trapezoid (a, 0), (r, h), (f, h), (c, 0), a <= r <= f <= c:
+// the three segments' integrals summed and simplified.
+inline void addTrapezoid(double a, double r, double f, double c, double h, double& area,
+                         double& moment) {
+  area += 0.5 * h * ((c - a) + (f - r));
+  moment += h / 6.0 * ((c * c + c * f + f * f) - (a * a + a * r + r * r));
 }
 
 std::string describe(const char* set, int k, const Triangle& t) {
@@ -141,138 +149,336 @@ EngineConfig EngineConfig::paperDefault() {
   return c;
 }
 
-MamdaniEngine::MamdaniEngine(const EngineConfig& config) : config_(validated(config)) {
+MamdaniEngine::MamdaniEngine(const EngineConfig& config)
+    : config_(validated(config)),
+      e_cells_(indexCells(config_.e_terms)),
+      edot_cells_(indexCells(config_.edot_terms)) {
+  const TermSet& out = config_.output_terms;
   for (int k = 0; k < kTerms; ++k) {
-    const Triangle& t = config_.output_terms[k];
+    const Triangle& t = out[k];
     inv_rise_[k] = t.b > t.a ? 1.0 / (t.b - t.a) : 0.0;
     inv_fall_[k] = t.c > t.b ? 1.0 / (t.c - t.b) : 0.0;
+    out_order_[k] = k;
+    out_inside_[k] = t.a >= config_.output_min && t.c <= config_.output_max;
   }
+  std::stable_sort(out_order_.begin(), out_order_.end(), [&out](int p, int q) {
+    return out[p].a < out[q].a || (out[p].a == out[q].a && out[p].c < out[q].c);
+  });
+  for (int o = 0; o < kTerms; ++o) out_rank_[out_order_[o]] = o;
+  // For p before q: disjoint open supports, or a simple overlap (p only falling, q only
+  // rising on it). The uniform grid has only these.
+  std::array<std::array<bool, kTerms>, kTerms> disjoint{};
+  std::array<std::array<bool, kTerms>, kTerms> simple{};
+  for (int p = 0; p < kTerms; ++p) {
+    for (int q = 0; q < kTerms; ++q) {
+      if (out_rank_[p] >= out_rank_[q]) continue;
+      const Triangle& tp = out[p];
+      const Triangle& tq = out[q];
+      disjoint[p][q] = tp.c <= tq.a;
+      simple[p][q] = !disjoint[p][q] && tp.b <= tq.a && tp.c <= tq.b;
+      if (simple[p][q]) {
+        // Both slopes are finite here: c_p > a_q forces c_p > b_p and b_q > a_q.
+        const double sf = inv_fall_[p];
+        const double sr = inv_rise_[q];
+        PairOverlap& po = overlap_[p][q];
+        po.overlaps = true;
+        po.inside = tq.a >= config_.output_min && tp.c <= config_.output_max;
+        po.peak_x = (tp.c * sf + tq.a * sr) / (sf + sr);
+        po.peak_mu = std::min(1.0, std::max(0.0, (po.peak_x - tq.a) * sr));
+      }
+    }
+  }
+  for (unsigned mask = 0; mask < closed_form_.size(); ++mask) {
+    std::array<int, kTerms> act{};
+    int n = 0;
+    for (int o = 0; o < kTerms; ++o) {
+      if (mask & (1u << o)) act[n++] = out_order_[o];
+    }
+    bool ok = true;
+    for (int i = 0; i < n && ok; ++i) {
+      for (int j = i + 1; j < n && ok; ++j) {
+        ok = disjoint[act[i]][act[j]] || (j == i + 1 && simple[act[i]][act[j]]);
+      }
+    }
+    closed_form_[mask] = ok ? 1 : 0;
+  }
+}
+
+MamdaniEngine::InputCells MamdaniEngine::indexCells(const TermSet& set) {
+  InputCells cells;
+  cells.ends.fill(std::numeric_limits<double>::infinity());
+  int n = 0;
+  for (const Triangle& t : set) {
+    cells.ends[n++] = t.a;
+    cells.ends[n++] = t.c;
+  }
+  std::sort(cells.ends.begin(), cells.ends.begin() + n);
+  n = static_cast<int>(std::unique(cells.ends.begin(), cells.ends.begin() + n) -
+                       cells.ends.begin());
+  std::fill(cells.ends.begin() + n, cells.ends.end(), std::numeric_limits<double>::infinity());
+  // Strictly inside the open cell (ends[i-1], ends[i]) a term is > 0 exactly when its open
+  // support (a, c) covers the cell: a and c are themselves ends, so a <= ends[i-1] and
+  // c >= ends[i]. The outer cells (i == 0, i == n) lie outside every support.
+  for (int i = 1; i < n; ++i) {
+    int m = 0;
+    for (int k = 0; k < kTerms; ++k) {
+      if (set[k].a <= cells.ends[i - 1] && set[k].c >= cells.ends[i]) {
+        cells.terms[i][m++] = static_cast<signed char>(k);
+      }
+    }
+    cells.count[i] = static_cast<signed char>(m);
+  }
+  return cells;
+}
+
+int MamdaniEngine::firing(const TermSet& set, const InputCells& cells, double x, int* idx,
+                          double* mu) {
+  // Cell of x = number of ends below it (branch-free binary search over the padded ends).
+  int cell = 0;
+  for (int step = InputCells::kSlots / 2; step > 0; step /= 2) {
+    cell += cells.ends[cell + step - 1] < x ? step : 0;
+  }
+  int n = 0;
+  if (cells.ends[cell] == x) {
+    // On an end (a foot, the peak of a vertical edge, a clamped input at +-1 on the uniform
+    // grid) the open-cell lists do not apply: test every term.
+    for (int k = 0; k < kTerms; ++k) {
+      const double m = set[k](x);
+      if (m > 0.0) {
+        idx[n] = k;
+        mu[n++] = m;
+      }
+    }
+    return n;
+  }
+  const int count = cells.count[cell];
+  for (int c = 0; c < count; ++c) {
+    const int k = cells.terms[cell][c];
+    const double m = set[k](x);  // the same formula as the plain scan: identical memberships
+    if (m > 0.0) {
+      idx[n] = k;
+      mu[n++] = m;
+    }
+  }
+  return n;
+}
+
+unsigned MamdaniEngine::fire(double e, double edot, Strengths& w) const {
+  std::array<int, kTerms> idx_e;
+  std::array<double, kTerms> mu_e;
+  std::array<int, kTerms> idx_d;
+  std::array<double, kTerms> mu_d;
+  const int n_e = firing(config_.e_terms, e_cells_, clampUnit(e), idx_e.data(), mu_e.data());
+  const int n_d =
+      firing(config_.edot_terms, edot_cells_, clampUnit(edot), idx_d.data(), mu_d.data());
+  unsigned mask = 0;
+  for (int i = 0; i < n_d; ++i) {
+    const auto& row = config_.rules[idx_d[i]];
+    for (int j = 0; j < n_e; ++j) {
+      const int k = row[idx_e[j]];
+      w[k] = std::max(w[k], std::min(mu_d[i], mu_e[j]));
+      mask |= 1u << out_rank_[k];
+    }
+  }
+  return mask;
 }
 
 Strengths MamdaniEngine::strengths(double e, double edot) const {
   Strengths w{};
   if (std::isnan(e) || std::isnan(edot)) return w;
-  e = clampUnit(e);
-  edot = clampUnit(edot);
-  // Only the terms that fire matter: two per input on the uniform grid.
-  std::array<double, kTerms> mu_e{};
-  std::array<int, kTerms> idx_e{};
-  int n_e = 0;
-  for (int j = 0; j < kTerms; ++j) {
-    const double m = config_.e_terms[j](e);
-    if (m > 0.0) {
-      mu_e[n_e] = m;
-      idx_e[n_e++] = j;
-    }
-  }
-  for (int i = 0; i < kTerms; ++i) {
-    const double m_d = config_.edot_terms[i](edot);
-    if (!(m_d > 0.0)) continue;
-    const auto& row = config_.rules[i];
-    for (int n = 0; n < n_e; ++n) {
-      double& wk = w[row[idx_e[n]]];
-      wk = std::max(wk, std::min(m_d, mu_e[n]));
-    }
-  }
+  fire(e, edot, w);
   return w;
 }
 
+double MamdaniEngine::evaluate(double e, double edot) const {
+  if (std::isnan(e) || std::isnan(edot)) return std::numeric_limits<double>::quiet_NaN();
+  Strengths w{};
+  const unsigned mask = fire(e, edot, w);
+  return centroidOf(w, mask);
+}
+
 double MamdaniEngine::centroid(const Strengths& w) const {
+  unsigned mask = 0;
+  for (int k = 0; k < kTerms; ++k) mask |= (w[k] > 0.0 ? 1u : 0u) << out_rank_[k];
+  return centroidOf(w, mask);
+}
+
+double MamdaniEngine::centroidOf(const Strengths& w, unsigned order_mask) const {
+  if (order_mask == 0) return 0.0;
+  if (!closed_form_[order_mask]) return sweepCentroid(w);
+  // No point lies under three active supports and neighbours overlap simply, so
+  // max_k min(w_k, T_k) = sum_k min(w_k, T_k) - sum_neighbours min(w_p, w_q, T_p, T_q):
+  // trapezoids minus clipped overlap triangles, each integrated in closed form.
   const double lo = config_.output_min;
   const double hi = config_.output_max;
-
-  // Active terms with their clipped-triangle geometry.
-  std::array<int, kTerms> act{};
-  std::array<double, kTerms> wa{};
-  int n_act = 0;
-  std::array<double, kMaxBreaks> xs{};
-  int n_x = 0;
-  xs[n_x++] = lo;
-  xs[n_x++] = hi;
-  for (int k = 0; k < kTerms; ++k) {
-    const double wk = std::min(w[k], 1.0);
-    if (!(wk > 0.0)) continue;
-    const Triangle& t = config_.output_terms[k];
-    act[n_act] = k;
-    wa[n_act++] = wk;
-    const double pts[4] = {t.a, t.a + wk * (t.b - t.a), t.c - wk * (t.c - t.b), t.c};
-    for (double p : pts) {
-      if (p > lo && p < hi) xs[n_x++] = p;
-    }
-  }
-  if (n_act == 0) return 0.0;
-  sortSmall(xs.data(), n_x);
-
   double area = 0.0;
   double moment = 0.0;
-  // Between consecutive breakpoints each clipped term is one linear piece, so the aggregated
-  // set is the upper envelope of at most n_act lines: split further where two lines cross.
-  std::array<double, kTerms> v0{};  // each live line's value at x0+ ...
-  std::array<double, kTerms> v1{};  // ... and at x1-
-  std::array<double, kMaxSub> ts{};
-  for (int s = 0; s + 1 < n_x; ++s) {
-    const double x0 = xs[s];
-    const double x1 = xs[s + 1];
-    if (!(x1 > x0)) continue;
-    const double xm = 0.5 * (x0 + x1);
-    int n_l = 0;
-    for (int n = 0; n < n_act; ++n) {
-      const int k = act[n];
-      const Triangle& t = config_.output_terms[k];
-      const double wk = wa[n];
-      if (xm <= t.a || xm >= t.c) continue;
-      if (xm < t.a + wk * (t.b - t.a)) {  // rising edge (b > a here)
-        const double inv = inv_rise_[k];
-        v0[n_l] = (x0 - t.a) * inv;
-        v1[n_l] = (x1 - t.a) * inv;
-      } else if (xm <= t.c - wk * (t.c - t.b)) {  // clipped plateau
-        v0[n_l] = wk;
-        v1[n_l] = wk;
-      } else {  // falling edge (c > b here)
-        const double inv = inv_fall_[k];
-        v0[n_l] = (t.c - x0) * inv;
-        v1[n_l] = (t.c - x1) * inv;
+  int prev = -1;
+  double w_prev = 0.0;
+  for (unsigned m = order_mask; m != 0; m &= m - 1) {
+    const int k = out_order_[__builtin_ctz(m)];
+    const double wk = std::min(w[k], 1.0);
+    const Triangle& t = config_.output_terms[k];
+    const double rise_end = t.a + wk * (t.b - t.a);
+    const double fall_start = t.c - wk * (t.c - t.b);
+    if (out_inside_[k]) {
+      addTrapezoid(t.a, rise_end, fall_start, t.c, wk, area, moment);
+    } else {
+      addSegment(t.a, rise_end, 0.0, wk, inv_rise_[k], lo, hi, area, moment);
+      addSegment(rise_end, fall_start, wk, wk, 0.0, lo, hi, area, moment);
+      addSegment(fall_start, t.c, wk, 0.0, -inv_fall_[k], lo, hi, area, moment);
+    }
+    if (prev >= 0 && overlap_[prev][k].overlaps) {
+      const PairOverlap& po = overlap_[prev][k];
+      const Triangle& tp = config_.output_terms[prev];
+      const double wm = std::min(w_prev, wk);
+      // The overlap minimum: the triangle (a_q, 0), peak, (c_p, 0), cut at wm if lower.
+      const bool cut = wm < po.peak_mu;
+      const double top = cut ? wm : po.peak_mu;
+      const double x_up = cut ? t.a + wm * (t.b - t.a) : po.peak_x;
+      const double x_down = cut ? tp.c - wm * (tp.c - tp.b) : po.peak_x;
+      double a2 = 0.0;
+      double m2 = 0.0;
+      if (po.inside) {
+        addTrapezoid(t.a, x_up, x_down, tp.c, top, a2, m2);
+      } else {
+        addSegment(t.a, x_up, 0.0, top, inv_rise_[k], lo, hi, a2, m2);
+        addSegment(x_up, x_down, top, top, 0.0, lo, hi, a2, m2);
+        addSegment(x_down, tp.c, top, 0.0, -inv_fall_[prev], lo, hi, a2, m2);
       }
-      ++n_l;
+      area -= a2;
+      moment -= m2;
     }
-    if (n_l == 0) continue;
-    if (n_l == 1) {
-      integrateLinear(x0, x1, v0[0], v1[0], area, moment);
-      continue;
-    }
-    // Crossings, as fractions t of the interval (values are linear in t).
-    int n_t = 0;
-    ts[n_t++] = 0.0;
-    ts[n_t++] = 1.0;
-    for (int p = 0; p < n_l; ++p) {
-      for (int q = p + 1; q < n_l; ++q) {
-        const double d0 = v0[p] - v0[q];
-        const double d1 = v1[p] - v1[q];
-        if ((d0 < 0.0 && d1 > 0.0) || (d0 > 0.0 && d1 < 0.0)) ts[n_t++] = d0 / (d0 - d1);
-      }
-    }
-    if (n_t > 2) sortSmall(ts.data(), n_t);
-    const double h = x1 - x0;
-    double t_prev = 0.0;
-    double m_prev = 0.0;
-    for (int n = 0; n < n_l; ++n) m_prev = std::max(m_prev, v0[n]);
-    for (int n = 1; n < n_t; ++n) {
-      const double tn = ts[n];
-      double m = 0.0;
-      for (int l = 0; l < n_l; ++l) m = std::max(m, v0[l] + tn * (v1[l] - v0[l]));
-      if (tn > t_prev) integrateLinear(x0 + t_prev * h, x0 + tn * h, m_prev, m, area, moment);
-      t_prev = tn;
-      m_prev = m;
-    }
+    prev = k;
+    w_prev = wk;
   }
   if (!(area > 0.0)) return 0.0;
   // Rounding could put the ratio a hair outside the range it is an average over.
   return std::min(hi, std::max(lo, moment / area));
 }
 
-double MamdaniEngine::evaluate(double e, double edot) const {
-  if (std::isnan(e) || std::isnan(edot)) return std::numeric_limits<double>::quiet_NaN();
-  return centroid(strengths(e, edot));
+namespace {
+
+// One linear piece of a clipped term: value q + s (x - p).
+struct Line {
+  double s;
+  double p;
+  double q;
+  double at(double x) const { return q + s * (x - p); }
+};
+
+}  // namespace
+
+// Any triangles: sweep the breakpoints, integrating the upper envelope interval by interval.
+double MamdaniEngine::sweepCentroid(const Strengths& w) const {
+  const double lo = config_.output_min;
+  const double hi = config_.output_max;
+  // Each active clipped triangle contributes four events: at a it starts rising, where the
+  // rise reaches w its plateau starts, where the fall leaves w it starts falling, at c it
+  // ends. Tag = 4 * slot + kind. Inserted in sorted position as they come (stable, so one
+  // term's own events keep their order even when some coincide).
+  constexpr int kMaxEvents = 4 * kTerms;
+  std::array<double, kMaxEvents> ex{};
+  std::array<int, kMaxEvents> tag{};
+  int n_ev = 0;
+  auto insert = [&](double x, int t) {
+    int j = n_ev++;
+    while (j > 0 && ex[j - 1] > x) {
+      ex[j] = ex[j - 1];
+      tag[j] = tag[j - 1];
+      --j;
+    }
+    ex[j] = x;
+    tag[j] = t;
+  };
+  // pieces[slot][kind]: the line that starts at event `kind` (rising, plateau, falling).
+  std::array<std::array<Line, 3>, kTerms> pieces{};
+  int n_act = 0;
+  for (int o = 0; o < kTerms; ++o) {
+    const int k = out_order_[o];
+    const double wk = std::min(w[k], 1.0);
+    if (!(wk > 0.0)) continue;
+    const Triangle& t = config_.output_terms[k];
+    const double rise_end = t.a + wk * (t.b - t.a);
+    // Rounding must not put the fall before the rise when wk == 1.
+    const double fall_start = std::max(rise_end, t.c - wk * (t.c - t.b));
+    pieces[n_act] = {Line{inv_rise_[k], t.a, 0.0}, Line{0.0, 0.0, wk},
+                     Line{-inv_fall_[k], t.c, 0.0}};
+    const int base = 4 * n_act++;
+    insert(t.a, base);
+    insert(rise_end, base + 1);
+    insert(fall_start, base + 2);
+    insert(t.c, base + 3);
+  }
+  if (n_act == 0) return 0.0;
+
+  double area = 0.0;
+  double moment = 0.0;
+  // state[slot]: 0 off, else 1 + index into pieces[slot].
+  std::array<int, kTerms> state{};
+  std::array<Line, kTerms> live{};
+  std::array<double, kTerms> v0{};
+  std::array<double, kTerms> v1{};
+  for (int s = 0; s + 1 < n_ev; ++s) {
+    state[tag[s] >> 2] = (tag[s] + 1) & 3;
+    if (ex[s] >= hi) break;
+    const double x0 = std::max(ex[s], lo);
+    const double x1 = std::min(ex[s + 1], hi);
+    if (!(x1 > x0)) continue;
+    // Between two events every live term is one line; the aggregated set is their upper
+    // envelope, convex on the interval.
+    int n_l = 0;
+    for (int m = 0; m < n_act; ++m) {
+      if (state[m] != 0) live[n_l++] = pieces[m][state[m] - 1];
+    }
+    if (n_l == 0) continue;
+    if (n_l == 1) {
+      integrateLinear(x0, x1, live[0].at(x0), live[0].at(x1), area, moment);
+      continue;
+    }
+    // Walk the envelope (values linear in the fraction t of the interval): from the top line
+    // at t = 0, move to the line that overtakes it first; each switch raises the slope, so
+    // at most n_l - 1 switches.
+    int cur = 0;
+    for (int l = 0; l < n_l; ++l) {
+      v0[l] = live[l].at(x0);
+      v1[l] = live[l].at(x1);
+      if (v0[l] > v0[cur] || (v0[l] == v0[cur] && v1[l] > v1[cur])) cur = l;
+    }
+    const double h = x1 - x0;
+    double t_prev = 0.0;
+    double m_prev = v0[cur];
+    for (;;) {
+      int next = -1;
+      double t_next = 1.0;
+      for (int l = 0; l < n_l; ++l) {
+        const double d0 = v0[l] - v0[cur];
+        const double d1 = v1[l] - v1[cur];
+        if (!(d1 > 0.0) || !(d1 > d0)) continue;
+        const double tc = std::max(t_prev, d0 / (d0 - d1));
+        if (next < 0 || tc < t_next || (tc == t_next && v1[l] > v1[next])) {
+          next = l;
+          t_next = tc;
+        }
+      }
+      if (next < 0 || !(t_next < 1.0)) {
+        double m_end = 0.0;
+        for (int l = 0; l < n_l; ++l) m_end = std::max(m_end, v1[l]);
+        integrateLinear(x0 + t_prev * h, x1, m_prev, m_end, area, moment);
+        break;
+      }
+      double m = 0.0;
+      for (int l = 0; l < n_l; ++l) m = std::max(m, v0[l] + t_next * (v1[l] - v0[l]));
+      if (t_next > t_prev) {
+        integrateLinear(x0 + t_prev * h, x0 + t_next * h, m_prev, m, area, moment);
+      }
+      t_prev = t_next;
+      m_prev = m;
+      cur = next;
+    }
+  }
+  if (!(area > 0.0)) return 0.0;
+  return std::min(hi, std::max(lo, moment / area));
 }
 
 FuzzyCompensator::FuzzyCompensator(const CompensatorConfig& config)

@@ -61,11 +61,52 @@ class MamdaniEngine {
   double centroid(const Strengths& w) const;
 
  private:
+  // Where an input's terms fire: the distinct support ends (every a and c) of its terms,
+  // sorted, cut the line into open cells; inside a cell the set of terms with membership > 0
+  // is fixed, so evaluation looks the cell up instead of testing all seven terms.
+  struct InputCells {
+    static constexpr int kSlots = 16;  // >= 2 kTerms, a power of two for the binary search
+    std::array<double, kSlots> ends{};  ///< sorted, distinct; unused slots +inf
+    /// terms[i]: indices of the terms > 0 on the cell left of ends[i] (i == n_ends: right of all)
+    std::array<std::array<signed char, kTerms>, kSlots> terms{};
+    std::array<signed char, kSlots> count{};
+  };
+  static InputCells indexCells(const TermSet& set);
+  // Terms of `set` with membership > 0 at x (clamped, not NaN): indices into idx, memberships
+  // into mu (both size kTerms). Returns how many.
+  static int firing(const TermSet& set, const InputCells& cells, double x, int* idx, double* mu);
+  // strengths() for inputs known not NaN, also returning which output terms fired as a mask
+  // over out_order_ (bit o = term out_order_[o]).
+  unsigned fire(double e, double edot, Strengths& w) const;
+  // centroid() given that mask.
+  double centroidOf(const Strengths& w, unsigned order_mask) const;
+  double sweepCentroid(const Strengths& w) const;
+
   EngineConfig config_;
+  InputCells e_cells_;
+  InputCells edot_cells_;
   // 1 / (b - a) and 1 / (c - b) of each output term (0 for a vertical edge), so the
   // centroid's inner loop never divides.
   std::array<double, kTerms> inv_rise_{};
   std::array<double, kTerms> inv_fall_{};
+  // Output terms by increasing a (then c): their breakpoints then arrive nearly sorted.
+  std::array<int, kTerms> out_order_{};
+  std::array<int, kTerms> out_rank_{};  ///< inverse of out_order_
+  std::array<bool, kTerms> out_inside_{};  ///< support within [output_min, output_max]
+  // Closed-form centroid (see centroid()): for output terms p before q in out_order_ whose
+  // open supports overlap with p only falling and q only rising there, min(T_p, T_q) is the
+  // triangle (a_q, 0), (peak_x, peak_mu), (c_p, 0).
+  struct PairOverlap {
+    bool overlaps = false;
+    bool inside = false;  ///< the overlap lies within [output_min, output_max]
+    double peak_x = 0.0;
+    double peak_mu = 0.0;
+  };
+  std::array<std::array<PairOverlap, kTerms>, kTerms> overlap_{};
+  // closed_form_[mask] (bit o = output term out_order_[o] active): 1 when that set of terms has only
+  // such simple pairwise overlaps (consecutive in out_order_) and no point inside three
+  // supports, so max = sum of terms - sum of neighbour minima exactly.
+  std::array<unsigned char, 1 << kTerms> closed_form_{};
 };
 
 /// How rho turns into a generalised force (docs/control.md discusses the choice).
