@@ -1,0 +1,330 @@
+#!/usr/bin/python3
+"""Turns the raw outputs of tools/bench into bench-results.json and the generated table of
+docs/performance.md (between <!-- bench:begin --> and <!-- bench:end -->). Medians only.
+Called by tools/bench; reads only files, so it can be rerun on a kept bench-raw folder:
+  tools/bench_report.py --raw build/bench-raw --root . --command "tools/bench"
+"""
+import argparse
+import datetime
+import json
+import os
+import platform
+import re
+import sys
+import tempfile
+
+BEGIN = "<!-- bench:begin -->"
+END = "<!-- bench:end -->"
+
+# The aims (docs/performance.md says where they come from).
+AIM_CONTROL_STEP_NS = 2000.0
+AIM_FUZZY_SPEEDUP = 20.0
+AIM_INPROCESS_RT = 1000.0
+AIM_LOCKSTEP_VS_RTT = 2.0
+AIM_REALTIME_P50_VS_RTT = 1.5
+
+
+def write_atomic(path, text):
+    d = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", dir=d)
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+
+
+def load_json(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
+def gbench_medians(raw):
+    """name -> median aggregate entry, over every Google Benchmark JSON in raw."""
+    out = {}
+    for fn in sorted(os.listdir(raw)):
+        if not (fn.startswith("uvms_bench_") and fn.endswith(".json")):
+            continue
+        doc = load_json(os.path.join(raw, fn))
+        if not doc:
+            continue
+        for b in doc.get("benchmarks", []):
+            if b.get("aggregate_name") == "median":
+                name = b["run_name"]
+                if name.endswith("/real_time"):  # UseRealTime() adds this suffix
+                    name = name[: -len("/real_time")]
+                out[name] = b
+    return out
+
+
+def to_ns(entry, field):
+    scale = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}[entry.get("time_unit", "ns")]
+    return entry[field] * scale
+
+
+def machine():
+    model = None
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    model = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return {"nproc": os.cpu_count(), "cpu_model": model, "kernel": platform.release()}
+
+
+def transport(raw):
+    out = {"shm": None, "udp": None}
+    try:
+        with open(os.path.join(raw, "transport.jsonl")) as f:
+            for line in f:
+                line = line.strip()
+                if not line.startswith("{"):
+                    continue
+                j = json.loads(line)
+                if j.get("bench") == "transport" and j.get("transport") in out:
+                    out[j["transport"]] = {"p50": j["p50_us"], "p99": j["p99_us"],
+                                           "max": j["max_us"], "samples": j["samples"],
+                                           "timeouts": j["timeouts"]}
+    except OSError:
+        pass
+    return out
+
+
+def plant_stats(raw, run):
+    return load_json(os.path.join(raw, run, "stats", "plant.stats.json"))
+
+
+def ratio(a, b):
+    return None if a is None or b is None or b == 0 else a / b
+
+
+def fmt(v, unit=""):
+    if v is None:
+        return "n/a"
+    if isinstance(v, int):
+        s = str(v)
+    elif abs(v) >= 100:
+        s = f"{v:.0f}"
+    elif v != 0 and abs(v) < 0.01:
+        s = f"{v:.2e}"
+    else:
+        s = f"{v:.3g}"
+    return s + unit
+
+
+def verdict(ok):
+    return "n/a" if ok is None else ("met" if ok else "MISSED")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--raw", required=True)
+    ap.add_argument("--root", required=True)
+    ap.add_argument("--command", default="tools/bench")
+    ap.add_argument("--quick", default="0")
+    ap.add_argument("--load-start", default=None)
+    ap.add_argument("--load-end", default=None)
+    a = ap.parse_args()
+    quick = a.quick == "1"
+    notes = []
+
+    med = gbench_medians(a.raw)
+
+    def cpu_ns(name):
+        return to_ns(med[name], "cpu_time") if name in med else None
+
+    def wall_ns(name):
+        return to_ns(med[name], "real_time") if name in med else None
+
+    names = {"plant_step": "BM_PlantRk4Step", "mpc": "BM_MpcLaw",
+             "estimator": "BM_EstimatorUpdate", "fuzzy": "BM_FuzzyExact",
+             "fuzzy_compensator_4axes": "BM_FuzzyCompensator",
+             "fuzzylite_res100": "BM_Fuzzylite/100", "fuzzylite_res1000": "BM_Fuzzylite/1000",
+             "compensator_step": "BM_CompensatorStep", "control_step": "BM_ControlStep"}
+    compute = {k: cpu_ns(v) for k, v in names.items()}
+    compute_wall = {k: wall_ns(v) for k, v in names.items()}
+    for k, v in names.items():
+        if compute[k] is None:
+            notes.append(f"{v} missing from the benchmark output")
+    fl_err = med.get("BM_Fuzzylite/100", {}).get("max_abs_err")
+
+    scen = med.get("BM_PaperScenarioInProcess")
+    rt_inprocess = scen.get("real_time_factor") if scen else None
+    # The counter is per wall second; per CPU second says what an idle core would give.
+    rt_inprocess_cpu = (rt_inprocess * scen["real_time"] / scen["cpu_time"]
+                        if rt_inprocess and scen.get("cpu_time") else None)
+    if rt_inprocess is None:
+        notes.append("BM_PaperScenarioInProcess missing: no in-process real-time factor")
+
+    rtt = transport(a.raw)
+    if rtt["shm"] is None and rtt["udp"] is None:
+        notes.append("no transport figures (uvms_bench_transport absent or failed; needs the DDS build)")
+
+    # Distributed loop (uvms-launch run; see tools/bench).
+    lockstep = {"mpc": None, "rmpf": None}
+    rt_distributed = None
+    latency = {"p50": None, "p99": None, "max": None}
+    deadline_misses = None
+    loop_source = None
+    if os.path.exists(os.path.join(a.raw, "uvms-launch-help.txt")) and \
+            not os.path.exists(os.path.join(a.raw, "no-distributed")):
+        loop_source = "uvms-launch run; stats/plant.stats.json of each run"
+        lock_scn = load_json(os.path.join(a.raw, "lockstep.json")) or {}
+        dt_us = 1e6 * lock_scn.get("dt", 0.001)
+        for mode in ("mpc", "rmpf"):
+            st = plant_stats(a.raw, f"lockstep-{mode}")
+            step = (st or {}).get("step_time") or {}
+            if st and st.get("completed") and step.get("p50_us") is not None:
+                lockstep[mode] = step["p50_us"]
+            else:
+                notes.append(f"lockstep {mode}: no completed run with step_time "
+                             f"(see build dir bench-raw/lockstep-{mode}.log)")
+        if lockstep["rmpf"]:
+            rt_distributed = dt_us / lockstep["rmpf"]
+        st = plant_stats(a.raw, "realtime-rmpf")
+        lat = (st or {}).get("latency_state_to_command") or {}
+        if st and lat.get("p50_us") is not None:
+            latency = {"p50": lat["p50_us"], "p99": lat["p99_us"], "max": lat["max_us"]}
+            deadline_misses = st.get("deadline_misses")
+            if not st.get("completed"):
+                notes.append("realtime run did not complete its scenario")
+        else:
+            notes.append("realtime: no latency_state_to_command in the plant stats "
+                         "(see build dir bench-raw/realtime-rmpf.log)")
+    else:
+        notes.append("distributed loop not measured: uvms-launch and the six services were "
+                     "not all in the build's bin/")
+
+    shm_p50 = (rtt["shm"] or {}).get("p50")
+    results = {
+        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "command": a.command,
+        "quick": quick,
+        "machine": dict(machine(), load_average_start=a.load_start, load_average_end=a.load_end,
+                        note="shared 2-core machine, other engineers' builds running: "
+                             "noisy; CPU-time medians are the steadier figure"),
+        "statistic": "median (Google Benchmark: CPU time of 5 repetitions; transport and "
+                     "loop: p50/p99/max of the samples)",
+        "compute_ns": {k: compute[k] for k in ("plant_step", "mpc", "estimator", "fuzzy",
+                                               "fuzzylite_res100", "control_step")},
+        "compute_ns_extra": {k: compute[k] for k in ("fuzzy_compensator_4axes",
+                                                     "fuzzylite_res1000", "compensator_step")},
+        "compute_wall_ns": compute_wall,
+        "fuzzylite_res100_max_abs_err": fl_err,
+        "transport_rtt_us": {"shm": rtt["shm"], "udp": rtt["udp"]},
+        "loop": {"source": loop_source,
+                 "lockstep_step_us": lockstep,
+                 "realtime_latency_us": latency,
+                 "realtime_rate_hz": 1000 if latency["p50"] is not None else None,
+                 "deadline_misses": deadline_misses},
+        "rt_factor": {"inprocess": rt_inprocess, "inprocess_per_cpu_second": rt_inprocess_cpu,
+                      "distributed": rt_distributed},
+        "scale": None,
+        "ratios": {
+            "fuzzy_speedup_vs_fuzzylite_res100": ratio(compute["fuzzylite_res100"],
+                                                       compute["fuzzy"]),
+            "control_step_vs_aim": ratio(compute["control_step"], AIM_CONTROL_STEP_NS),
+            "inprocess_rt_vs_aim": ratio(rt_inprocess, AIM_INPROCESS_RT),
+            "lockstep_rmpf_vs_shm_rtt": ratio(lockstep["rmpf"], shm_p50),
+            "realtime_p50_vs_shm_rtt": ratio(latency["p50"], shm_p50),
+        },
+        "notes": notes,
+    }
+    root = a.root
+    write_atomic(os.path.join(root, "bench-results.json"), json.dumps(results, indent=2) + "\n")
+    update_doc(os.path.join(root, "docs", "performance.md"), results)
+    print(json.dumps({"compute_ns": results["compute_ns"], "rt_factor": results["rt_factor"],
+                      "transport_rtt_us": results["transport_rtt_us"], "loop": results["loop"],
+                      "ratios": results["ratios"], "notes": notes}, indent=1))
+
+
+def update_doc(path, r):
+    c = r["compute_ns"]
+    x = r["compute_ns_extra"]
+    rq = r["ratios"]
+    loop = r["loop"]
+    shm = r["transport_rtt_us"]["shm"] or {}
+    udp = r["transport_rtt_us"]["udp"] or {}
+    lat = loop["realtime_latency_us"]
+
+    def le(v, aim):
+        return None if v is None else v <= aim
+
+    def ge(v, aim):
+        return None if v is None else v >= aim
+
+    fl_err = r["fuzzylite_res100_max_abs_err"]
+    rows = [
+        ("plant RK4 step (true plant)", fmt(c["plant_step"], " ns"), "-", "-"),
+        ("MPC law", fmt(c["mpc"], " ns"), "-", "-"),
+        ("estimator update", fmt(c["estimator"], " ns"), "-", "-"),
+        ("fuzzy engine, one evaluation (exact)", fmt(c["fuzzy"], " ns"), "-", "-"),
+        ("fuzzy compensator, 4 axes", fmt(x["fuzzy_compensator_4axes"], " ns"), "-", "-"),
+        ("fuzzylite 6, centroid resolution 100", fmt(c["fuzzylite_res100"], " ns"),
+         "-", f"max abs error {fmt(fl_err)}"),
+        ("speed-up of ours over fuzzylite res 100",
+         fmt(rq["fuzzy_speedup_vs_fuzzylite_res100"], "x"), f">= {AIM_FUZZY_SPEEDUP:g}x",
+         verdict(ge(rq["fuzzy_speedup_vs_fuzzylite_res100"], AIM_FUZZY_SPEEDUP))),
+        ("whole control step (Controller::step, RMPF)", fmt(c["control_step"], " ns"),
+         f"<= {AIM_CONTROL_STEP_NS:g} ns", verdict(le(c["control_step"], AIM_CONTROL_STEP_NS))),
+        ("in-process 20 s paper scenario (wall clock)", fmt(r["rt_factor"]["inprocess"], "x real time"),
+         f">= {AIM_INPROCESS_RT:g}x", verdict(ge(r["rt_factor"]["inprocess"], AIM_INPROCESS_RT))),
+        ("same, simulated seconds per CPU second",
+         fmt(r["rt_factor"]["inprocess_per_cpu_second"], "x"), "-", "-"),
+        ("DDS round trip, SHM (p50 / p99 / max)",
+         f"{fmt(shm.get('p50'))} / {fmt(shm.get('p99'))} / {fmt(shm.get('max'))}" + (" us" if shm else ""), "-", "-"),
+        ("DDS round trip, UDP (p50 / p99 / max)",
+         f"{fmt(udp.get('p50'))} / {fmt(udp.get('p99'))} / {fmt(udp.get('max'))}" + (" us" if udp else ""), "-", "-"),
+        ("distributed lockstep step, MPC", fmt(loop["lockstep_step_us"]["mpc"], " us"), "-", "-"),
+        ("distributed lockstep step, RMPF", fmt(loop["lockstep_step_us"]["rmpf"], " us"),
+         f"<= {AIM_LOCKSTEP_VS_RTT:g}x SHM RTT p50",
+         verdict(le(rq["lockstep_rmpf_vs_shm_rtt"], AIM_LOCKSTEP_VS_RTT)) +
+         (f" ({fmt(rq['lockstep_rmpf_vs_shm_rtt'])}x)" if rq["lockstep_rmpf_vs_shm_rtt"] else "")),
+        ("distributed realtime 1 kHz, state->command latency (p50 / p99 / max)",
+         f"{fmt(lat['p50'])} / {fmt(lat['p99'])} / {fmt(lat['max'])}" + (" us" if lat["p50"] is not None else ""),
+         f"p50 <= {AIM_REALTIME_P50_VS_RTT:g}x SHM RTT p50",
+         verdict(le(rq["realtime_p50_vs_shm_rtt"], AIM_REALTIME_P50_VS_RTT)) +
+         (f" ({fmt(rq['realtime_p50_vs_shm_rtt'])}x)" if rq["realtime_p50_vs_shm_rtt"] else "")),
+        ("deadline misses in the realtime run", fmt(loop["deadline_misses"]), "0",
+         verdict(None if loop["deadline_misses"] is None else loop["deadline_misses"] == 0)),
+        ("distributed real-time factor (lockstep RMPF)",
+         fmt(r["rt_factor"]["distributed"], "x"), "-", "-"),
+    ]
+    m = r["machine"]
+    lines = [BEGIN,
+             f"Generated by `{r['command']}` on {r['date']}"
+             f"{' (QUICK run: fewer repetitions, shorter runs)' if r['quick'] else ''}; "
+             f"{m['nproc']} x {m['cpu_model']}, kernel {m['kernel']}, load average "
+             f"{m['load_average_start']} at the start, {m['load_average_end']} at the end "
+             "(shared machine: other builds were running, so the figures are noisy).",
+             "Compute rows: CPU-time medians. Full data: `bench-results.json`.",
+             "",
+             "| measurement | median | aim | verdict |",
+             "| --- | --- | --- | --- |"]
+    lines += [f"| {a} | {b} | {c_} | {d} |" for a, b, c_, d in rows]
+    if r["notes"]:
+        lines += ["", "Notes from this run:"] + [f"- {n}" for n in r["notes"]]
+    lines.append(END)
+    block = "\n".join(lines)
+    try:
+        with open(path) as f:
+            text = f.read()
+    except OSError:
+        text = f"# Performance\n\n{BEGIN}\n{END}\n"
+    pat = re.compile(re.escape(BEGIN) + r".*?" + re.escape(END), re.S)
+    if not pat.search(text):
+        text = text.rstrip("\n") + f"\n\n{BEGIN}\n{END}\n"
+    text = pat.sub(lambda _: block, text, count=1)
+    write_atomic(path, text)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
