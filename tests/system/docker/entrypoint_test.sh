@@ -7,6 +7,12 @@ set -uo pipefail
 repo=$1
 mode=${2:-run}
 entrypoint=$repo/docker/entrypoint.sh
+# `health` is pgrep over the PID namespace, as in a container: run that part in a private
+# one where possible (root), so other tests' real services do not answer for the stand-in.
+if [ "$mode" = health ] && [ -z "${UVMS_TEST_PIDNS:-}" ] &&
+  unshare --pid --fork --mount-proc true 2>/dev/null; then
+  exec unshare --pid --fork --mount-proc env UVMS_TEST_PIDNS=1 bash "$0" "$@"
+fi
 tmp=$(mktemp -d)
 pids=()
 cleanup() {
@@ -83,8 +89,12 @@ EOF
   kill "${pids[0]}"
   wait "${pids[0]}" 2>/dev/null
   sleep 0.2
-  run health disturbance
-  expect_eq "health after it stopped" 1 "$rc"
+  if [ -z "${UVMS_TEST_PIDNS:-}" ] && pgrep -x uvms-disturbanc >/dev/null; then
+    echo "no private PID namespace and another uvms-disturbance runs: 'stopped' not checked"
+  else
+    run health disturbance
+    expect_eq "health after it stopped" 1 "$rc"
+  fi
   run health bogus
   expect_usage_error "health bogus"
   printf '%d passed, %d failed\n' "$passed" "$failed"
