@@ -1,4 +1,6 @@
 # System tests: real processes talking over DDS.
 add_subdirectory(dds)
 add_subdirectory(docker)
+add_subdirectory(services_a)  # plant, reference, disturbance smoke tests
 add_subdirectory(services_b)  # mpc, fuzzy, supervisor, uvmsctl
+add_subdirectory(lockstep)  # distributed lockstep/realtime runs through uvms-launch

@@ -1,0 +1,50 @@
+#pragma once
+/// @file The disturbance injector: DisturbanceApplied(k) from a uvms::sim::DisturbanceSchedule
+/// (the scenario's `disturbances` plus runtime DisturbanceRequests), published ahead of the
+/// plant like the reference. Every request gets a RequestAck.
+#include <cstdint>
+#include <map>
+#include <string>
+
+#include <uvms/services/kit.hpp>
+#include <uvms/sim/disturbance.hpp>
+
+namespace uvms::services {
+
+struct DisturbanceServiceOptions {
+  std::uint64_t lookahead = 8;
+  int settle_ms = 250;
+  /// Largest |amplitude| and |offset| a request may ask for [N or N m].
+  double max_amplitude = 1e4;
+};
+
+class DisturbanceService {
+ public:
+  DisturbanceService(const Options& options, const DisturbanceServiceOptions& dist_options,
+                     const sim::Scenario& scenario, dds::Participant& participant,
+                     dds::Waker& waker);
+  int run();
+
+ private:
+  void publish(std::uint64_t k);
+  void handleRequests();
+  /// Applies one request; false (and nothing changed) with reason when it is invalid.
+  bool apply(const ::uvms::DisturbanceRequest& req, std::string& reason, std::uint32_t& id);
+  void forgetCleared();
+
+  const Options& options_;
+  DisturbanceServiceOptions dist_options_;
+  sim::Scenario scenario_;
+  sim::DisturbanceSchedule schedule_;
+  std::map<std::uint32_t, std::string> ids_;  ///< numeric id (acks, CLEAR_ID) -> schedule id
+  std::uint32_t next_id_ = 1;
+  dds::Writer<::uvms::DisturbanceApplied> writer_;
+  dds::Reader<::uvms::DisturbanceRequest> request_reader_;
+  dds::Writer<::uvms::RequestAck> ack_writer_;
+  AheadPublisher loop_;
+  ::uvms::DisturbanceApplied msg_;
+  std::uint64_t accepted_ = 0;
+  std::uint64_t rejected_ = 0;
+};
+
+}  // namespace uvms::services

@@ -1,0 +1,33 @@
+// uvms-plant: the true plant of the distributed loop (see docs/architecture.md).
+#include <uvms/dds/lifecycle.hpp>
+
+#include "plant_service.hpp"
+
+int main(int argc, char** argv) {
+  uvms::dds::Waker waker;
+  uvms::dds::SignalWatcher signals(waker);  // first: before any other thread exists
+  uvms::services::Options options;
+  uvms::services::PlantServiceOptions plant_options;
+  uvms::sim::Scenario scenario;
+  const int parsed = uvms::services::parseCommandLine(
+      argc, argv, "plant", options, scenario, [&](CLI::App& app) {
+        app.add_option("--min-state-readers", plant_options.min_state_readers,
+                       "PlantState readers to wait for before publishing state 0")
+            ->check(CLI::Range(0, 64))
+            ->capture_default_str();
+        app.add_option("--settle-ms", plant_options.settle_ms,
+                       "Extra wait after the peers matched [ms]")
+            ->check(CLI::Range(0, 10000))
+            ->capture_default_str();
+      });
+  if (parsed >= 0) return parsed;
+  const int code = uvms::services::runWithParticipant(
+      "plant", options, [&](uvms::dds::Participant& participant) {
+        uvms::services::PlantService service(options, plant_options, scenario, participant,
+                                             waker);
+        return service.run();
+      });
+  if (signals.signal_received() != 0)
+    spdlog::info("stopped on signal {}", signals.signal_received());
+  return code;
+}

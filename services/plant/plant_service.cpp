@@ -1,0 +1,307 @@
+#include "plant_service.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include <spdlog/spdlog.h>
+
+#include <uvms/dds/conversions.hpp>
+
+namespace uvms::services {
+
+namespace {
+constexpr std::size_t kFifo = 64;            // per reader, as the lockstep QoS per instance
+constexpr std::size_t kFutureSteps = 256;    // steps a peer may publish ahead of the plant
+constexpr std::size_t kPublishRing = 4096;   // publish times kept for latency matching
+constexpr std::size_t kMaxRunSamples = 2000000;
+constexpr auto kWait = std::chrono::milliseconds(100);
+
+std::size_t runCapacity(std::uint64_t n) {
+  return static_cast<std::size_t>(std::min<std::uint64_t>(n + 1, kMaxRunSamples));
+}
+double us(std::int64_t ns) { return static_cast<double>(ns) * 1e-3; }
+}  // namespace
+
+PlantService::PlantService(const Options& options, const PlantServiceOptions& plant_options,
+                           const sim::Scenario& scenario, dds::Participant& participant,
+                           dds::Waker& waker)
+    : options_(options),
+      plant_options_(plant_options),
+      scenario_(scenario),
+      waker_(waker),
+      plant_(scenario.plant, scenario.plant_options),
+      x_(scenario.initial),
+      n_steps_(static_cast<std::uint64_t>(scenario.steps())),
+      state_writer_(participant, dds::kPlantStateTopic),
+      cmd_reader_(participant, dds::kActuatorCommandTopic, kFifo, &waker),
+      dist_reader_(participant, dds::kDisturbanceAppliedTopic, dds::ReaderOptions{kFifo, &waker}),
+      telemetry_(participant, "plant", options.vehicle_id),
+      future_cmd_(kFutureSteps),
+      future_dist_(kFutureSteps),
+      publish_ns_(kPublishRing, 0),
+      latency_(runCapacity(n_steps_)),
+      jitter_(options.clock_mode == ClockMode::kRealtime ? runCapacity(n_steps_) : 0),
+      step_time_(options.clock_mode == ClockMode::kLockstep ? runCapacity(n_steps_) : 0) {}
+
+int PlantService::run() {
+  spdlog::info("scenario '{}': {} steps of {} s, clock {}{}", scenario_.name, n_steps_,
+               scenario_.dt, clockName(options_.clock_mode),
+               options_.clock_mode == ClockMode::kRealtime
+                   ? " at " + std::to_string(options_.rate_hz) + " Hz"
+                   : std::string());
+  telemetry_.poll(monoNs(), 0, counters_, nullptr, nullptr);
+  if (!waitForPeers()) {
+    if (waker_.stop_requested()) {
+      writeStats(false);
+      return kExitOk;
+    }
+    return kExitRuntime;
+  }
+  telemetry_.setState(::uvms::SERVICE_RUNNING);
+  const int code = options_.clock_mode == ClockMode::kRealtime ? runRealtime() : runLockstep();
+  const bool completed = last_step_ == n_steps_;
+  // The last state must reach the others before the writer goes away (they exit on it).
+  state_writer_.native()->wait_for_acknowledgments(
+      eprosima::fastrtps::Duration_t(plant_options_.ack_timeout_ms / 1000,
+                                     static_cast<std::uint32_t>(plant_options_.ack_timeout_ms %
+                                                                1000) * 1000000u));
+  telemetry_.finish(last_step_, counters_, options_.clock_mode == ClockMode::kRealtime ? &jitter_ : nullptr,
+                    &latency_);
+  writeStats(completed);
+  if (completed)
+    spdlog::info("published PlantState({}): end of scenario", last_step_);
+  else
+    spdlog::info("stopped after PlantState({}) of {}", last_step_, n_steps_);
+  return code;
+}
+
+bool PlantService::waitForPeers() {
+  const int min_readers = plant_options_.min_state_readers;
+  const std::vector<std::pair<std::string, std::function<bool()>>> conditions = {
+      {"ActuatorCommand writer on uvms/control/command (uvms-mpc)",
+       [&] { return cmd_reader_.matched() >= 1; }},
+      {"DisturbanceApplied writer on uvms/disturbance/applied (uvms-disturbance)",
+       [&] { return dist_reader_.matched() >= 1; }},
+      {std::to_string(min_readers) + " PlantState reader(s) on uvms/plant/state",
+       [&] { return state_writer_.matched() >= min_readers; }},
+  };
+  spdlog::info("waiting up to {} s for the command and disturbance writers",
+               options_.ready_timeout_s);
+  const std::vector<std::string> missing =
+      waitReady(conditions, options_.ready_timeout_s, waker_);
+  if (waker_.stop_requested()) return false;
+  if (!missing.empty()) {
+    std::string list;
+    for (const auto& m : missing) list += (list.empty() ? "" : "; ") + m;
+    spdlog::error("peers missing after {} s: {}", options_.ready_timeout_s, list);
+    return false;
+  }
+  // Matching is per endpoint pair: give each peer's other endpoints a moment to match too.
+  if (!sleepUntil(monoNs() + static_cast<std::int64_t>(plant_options_.settle_ms) * 1000000,
+                  waker_))
+    return false;
+  spdlog::info("peers matched: {} command writer(s), {} disturbance writer(s), {} state reader(s)",
+               cmd_reader_.matched(), dist_reader_.matched(), state_writer_.matched());
+  return true;
+}
+
+void PlantService::publishState(std::uint64_t step) {
+  dds::to_idl(x_, dds::Stamp{options_.vehicle_id, step, static_cast<double>(step) * scenario_.dt},
+              state_msg_);
+  const std::int64_t now = monoNs();
+  publish_ns_[step % kPublishRing] = now;
+  // A reliable KEEP_ALL writer refuses after 100 ms when a reader is 64 samples behind;
+  // in lockstep that cannot be skipped, so retry until it goes or a stop is requested.
+  bool warned = false;
+  while (!state_writer_.write(state_msg_) && !waker_.stop_requested()) {
+    if (!warned) spdlog::warn("PlantState({}) refused by DDS (a reader is behind); retrying", step);
+    warned = true;
+  }
+  last_step_ = step;
+}
+
+void PlantService::drainLockstep(std::uint64_t k) {
+  std::int64_t arrival = 0;
+  ::uvms::ActuatorCommand cmd;
+  while (cmd_reader_.pop(cmd, arrival)) {
+    if (cmd.vehicle_id() != options_.vehicle_id) continue;
+    const std::uint64_t s = cmd.step();
+    if (s < k) {
+      ++stale_;
+      continue;
+    }
+    if (s == k) {
+      if (have_cmd_) {
+        ++duplicates_;
+        continue;
+      }
+      latency_.add(us(arrival - publish_ns_[k % kPublishRing]));
+      cmd_msg_ = cmd;
+      have_cmd_ = true;
+      continue;
+    }
+    if (future_cmd_.has(s)) ++duplicates_;
+    if (!future_cmd_.put(k, s, cmd)) {
+      ++too_far_;
+      spdlog::warn("ActuatorCommand({}) is more than {} steps ahead of step {}; dropped", s,
+                   kFutureSteps, k);
+    }
+  }
+  ::uvms::DisturbanceApplied d;
+  while (dist_reader_.pop(d)) {
+    if (d.vehicle_id() != options_.vehicle_id) continue;
+    const std::uint64_t s = d.step();
+    if (s < k) {
+      ++stale_;
+      continue;
+    }
+    if (s == k) {
+      if (have_dist_) {
+        ++duplicates_;
+        continue;
+      }
+      dist_msg_ = d;
+      have_dist_ = true;
+      continue;
+    }
+    if (future_dist_.has(s)) ++duplicates_;
+    if (!future_dist_.put(k, s, d)) {
+      ++too_far_;
+      spdlog::warn("DisturbanceApplied({}) is more than {} steps ahead of step {}; dropped", s,
+                   kFutureSteps, k);
+    }
+  }
+}
+
+int PlantService::runLockstep() {
+  const double dt = scenario_.dt;
+  publishState(0);
+  for (std::uint64_t k = 0; k < n_steps_; ++k) {
+    have_cmd_ = future_cmd_.take(k, cmd_msg_);
+    have_dist_ = future_dist_.take(k, dist_msg_);
+    std::uint64_t waits_here = 0;
+    while (!(have_cmd_ && have_dist_)) {
+      drainLockstep(k);
+      if (have_cmd_ && have_dist_) break;
+      if (waker_.stop_requested()) return kExitOk;
+      if (!waker_.wait_for(kWait, [&] {
+            return cmd_reader_.queued() > 0 || dist_reader_.queued() > 0;
+          })) {
+        ++waits_;
+        if (++waits_here % 50 == 0)
+          spdlog::warn("step {}: still waiting for{}{} after {} s", k,
+                       have_cmd_ ? "" : " ActuatorCommand", have_dist_ ? "" : " DisturbanceApplied",
+                       static_cast<double>(waits_here) * 0.1);
+      }
+      telemetry_.poll(monoNs(), k, counters_, nullptr, &latency_);
+    }
+    tau_ = dds::command_tau(cmd_msg_);
+    dist_ = dds::disturbance_force(dist_msg_);
+    if (!tau_.allFinite() || !dist_.allFinite()) {
+      spdlog::error("step {}: non-finite {}; stopping", k,
+                    tau_.allFinite() ? "disturbance" : "command");
+      return kExitRuntime;
+    }
+    plant_.step(x_, static_cast<double>(k) * dt, dt, tau_, dist_);
+    publishState(k + 1);
+    counters_.steps = k + 1;
+    step_time_.add(us(publish_ns_[(k + 1) % kPublishRing] - publish_ns_[k % kPublishRing]));
+    telemetry_.poll(monoNs(), k + 1, counters_, nullptr, &latency_);
+  }
+  return kExitOk;
+}
+
+int PlantService::runRealtime() {
+  const double dt = scenario_.dt;
+  const auto period = static_cast<std::int64_t>(std::llround(1e9 / options_.rate_hz));
+  publishState(0);
+  const std::int64_t t0 = publish_ns_[0];
+  std::int64_t previous_wake = t0;
+  std::int64_t arrival = 0;
+  ::uvms::ActuatorCommand cmd;
+  ::uvms::DisturbanceApplied d;
+  for (std::uint64_t k = 1; k <= n_steps_; ++k) {
+    const std::int64_t tick = t0 + static_cast<std::int64_t>(k) * period;
+    if (!sleepUntil(tick, waker_)) break;
+    const std::int64_t now = monoNs();
+    jitter_.add(us(std::llabs((now - previous_wake) - period)));
+    previous_wake = now;
+    if (now - tick > period) ++counters_.deadline_misses;  // woke a whole period late
+
+    const std::uint64_t s = k - 1;  // the step integrated now, from state s to state k
+    bool on_time = false;
+    while (cmd_reader_.pop(cmd, arrival)) {
+      if (cmd.vehicle_id() != options_.vehicle_id) continue;
+      const std::uint64_t c = cmd.step();
+      if (c > s) {
+        ++stale_;  // for a state not published yet: a foreign or restarted writer
+        continue;
+      }
+      if (s - c < kPublishRing) latency_.add(us(arrival - publish_ns_[c % kPublishRing]));
+      if (c < s) ++counters_.late;
+      if (c == s) on_time = true;
+      if (!any_cmd_ || c >= held_cmd_step_) {
+        if (any_cmd_ && c == held_cmd_step_) ++duplicates_;
+        tau_ = dds::command_tau(cmd);
+        held_cmd_step_ = c;
+        any_cmd_ = true;
+      }
+    }
+    if (!on_time) ++counters_.missing;
+    while (dist_reader_.pop(d)) {
+      if (d.vehicle_id() != options_.vehicle_id) continue;
+      const std::uint64_t ds = d.step();
+      if (ds > s) {
+        if (!future_dist_.put(s, ds, d)) ++too_far_;
+      } else if (!any_dist_ || ds >= held_dist_step_) {
+        dist_ = dds::disturbance_force(d);
+        held_dist_step_ = ds;
+        any_dist_ = true;
+      }
+    }
+    if (future_dist_.take(s, d)) {
+      dist_ = dds::disturbance_force(d);
+      held_dist_step_ = s;
+      any_dist_ = true;
+    }
+    if (!tau_.allFinite() || !dist_.allFinite()) {
+      spdlog::error("step {}: non-finite {}; stopping", s,
+                    tau_.allFinite() ? "disturbance" : "command");
+      return kExitRuntime;
+    }
+    plant_.step(x_, static_cast<double>(s) * dt, dt, tau_, dist_);
+    publishState(k);
+    counters_.steps = k;
+    telemetry_.poll(now, k, counters_, &jitter_, &latency_);
+  }
+  return kExitOk;
+}
+
+void PlantService::writeStats(bool completed) {
+  const bool realtime = options_.clock_mode == ClockMode::kRealtime;
+  nlohmann::json j;
+  j["steps"] = counters_.steps;
+  j["n_steps"] = n_steps_;
+  j["completed"] = completed;
+  j["last_state_step"] = last_step_;
+  j["waits"] = waits_;
+  j["late"] = counters_.late;
+  j["missing"] = counters_.missing;
+  j["stale"] = stale_;
+  j["duplicates"] = duplicates_;
+  j["dropped_too_far_ahead"] = too_far_;
+  j["deadline_misses"] = counters_.deadline_misses;
+  j["commands_received"] = cmd_reader_.received();
+  j["disturbances_received"] = dist_reader_.counters().received;
+  j["state_write_failures"] = state_writer_.failures();
+  j["latency_state_to_command"] = toJson(latency_.run());
+  j["period_jitter"] = realtime ? toJson(jitter_.run()) : nlohmann::json(nullptr);
+  j["step_time"] = realtime ? nlohmann::json(nullptr) : toJson(step_time_.run());
+  if (realtime) j["rate_hz"] = options_.rate_hz;
+  j["final_state"] = {{"q", {x_.q[0], x_.q[1], x_.q[2], x_.q[3]}},
+                      {"qd", {x_.qd[0], x_.qd[1], x_.qd[2], x_.qd[3]}}};
+  writeStatsFile(options_, "plant", std::move(j));
+}
+
+}  // namespace uvms::services

@@ -1,0 +1,134 @@
+// Test peer for the plant/reference/disturbance smoke tests. Two modes:
+//  command: answers every PlantState(k), k < steps, with ActuatorCommand(k) (PD on the
+//           reference it receives, or zero without one), optionally after a delay, sent twice
+//           (duplicate) and with a stale repeat every 100 steps; exits 0 on PlantState(steps).
+//  request: sends DisturbanceRequests (an invalid axis, a NaN amplitude, a valid ADD, a
+//           CLEAR_ID of an unknown id) and prints one "ACK ..." line per RequestAck.
+#include <chrono>
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+
+#include <uvms/dds/conversions.hpp>
+#include <uvms/dds/lifecycle.hpp>
+#include <uvms/dds/participant.hpp>
+
+namespace {
+using namespace std::chrono_literals;
+namespace d = uvms::dds;
+
+int runCommand(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::uint64_t steps,
+               int delay_us, bool duplicate) {
+  d::Reader<uvms::PlantState> states(p, d::kPlantStateTopic, d::ReaderOptions{64, &waker});
+  d::Writer<uvms::ActuatorCommand> commands(p, d::kActuatorCommandTopic);
+  d::Reader<uvms::Reference> references(p, d::kReferenceTopic);  // so uvms-reference has a reader
+  uvms::PlantState s;
+  uvms::ActuatorCommand c;
+  uvms::ActuatorCommand previous;
+  bool have_previous = false;
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  while (!waker.stop_requested() && std::chrono::steady_clock::now() < deadline) {
+    if (!waker.wait_for(100ms, [&] { return states.queued() > 0; })) continue;
+    while (states.pop(s)) {
+      if (s.vehicle_id() != vehicle) continue;
+      if (s.step() >= steps) {
+        std::printf("FINAL %llu\n", static_cast<unsigned long long>(s.step()));
+        return 0;
+      }
+      if (delay_us > 0) std::this_thread::sleep_for(std::chrono::microseconds(delay_us));
+      // Damping only: keeps the free plant tame over a short run.
+      uvms::rmpf::ControlOutput out;
+      const uvms::plant::Vec4 qd = d::to_vec4(s.qd());
+      out.tau = -20.0 * qd;
+      out.tau_mpc = out.tau;
+      out.weight = 0.0;
+      d::to_idl(out, uvms::MODE_MPC, "test_peer", d::Stamp{vehicle, s.step(), s.t()}, c);
+      if (have_previous && s.step() % 100 == 50) commands.write(previous);  // stale
+      commands.write(c);
+      if (duplicate) commands.write(c);
+      previous = c;
+      have_previous = true;
+    }
+  }
+  std::printf("NO FINAL STATE\n");
+  return 1;
+}
+
+int runRequests(d::Participant& p, d::Waker& waker, std::uint32_t vehicle) {
+  d::Writer<uvms::DisturbanceRequest> requests(p, d::kDisturbanceRequestTopic);
+  d::Reader<uvms::RequestAck> acks(p, d::kRequestAckTopic, d::ReaderOptions{64, &waker});
+  if (!requests.wait_for_matched(1, 10000ms, &waker) || !acks.wait_for_matched(1, 10000ms, &waker)) {
+    std::printf("NO MATCH\n");
+    return 1;
+  }
+  std::this_thread::sleep_for(200ms);
+  auto base = [&](std::uint64_t id) {
+    uvms::DisturbanceRequest r;
+    r.vehicle_id(vehicle);
+    r.request_id(id);
+    r.requester("services_a_test");
+    r.op(uvms::DISTURBANCE_ADD);
+    r.axis(0);
+    r.shape(uvms::SHAPE_STEP);
+    r.amplitude(5.0);
+    r.start(-1.0);
+    r.duration(0.0);
+    return r;
+  };
+  uvms::DisturbanceRequest bad_axis = base(101);
+  bad_axis.axis(7);
+  uvms::DisturbanceRequest bad_amp = base(102);
+  bad_amp.amplitude(std::numeric_limits<double>::quiet_NaN());
+  uvms::DisturbanceRequest good = base(103);
+  uvms::DisturbanceRequest bad_clear = base(104);
+  bad_clear.op(uvms::DISTURBANCE_CLEAR_ID);
+  bad_clear.disturbance_id(999);
+  for (const auto* r : {&bad_axis, &bad_amp, &good, &bad_clear}) requests.write(*r);
+  int answered = 0;
+  uvms::RequestAck a;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (answered < 4 && !waker.stop_requested() && std::chrono::steady_clock::now() < deadline) {
+    waker.wait_for(100ms, [&] { return acks.queued() > 0; });
+    while (acks.pop(a)) {
+      std::printf("ACK id=%llu service=%s accepted=%d assigned=%u reason=%s\n",
+                  static_cast<unsigned long long>(a.request_id()), a.service().c_str(),
+                  a.accepted() ? 1 : 0, a.assigned_id(), a.reason().c_str());
+      ++answered;
+    }
+  }
+  std::fflush(stdout);
+  return answered == 4 ? 0 : 1;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  d::Waker waker;
+  d::SignalWatcher signals(waker);
+  std::string mode = "command";
+  std::uint32_t domain = 0;
+  std::uint32_t vehicle = 0;
+  std::uint64_t steps = 0;
+  int delay_us = 0;
+  bool duplicate = false;
+  CLI::App app{"services_a test peer"};
+  app.add_option("mode", mode)->check(CLI::IsMember({"command", "request"}));
+  std::string qos;
+  app.add_option("--domain", domain);
+  app.add_option("--qos", qos);
+  app.add_option("--vehicle-id", vehicle);
+  app.add_option("--steps", steps);
+  app.add_option("--delay-us", delay_us);
+  app.add_flag("--duplicate", duplicate);
+  CLI11_PARSE(app, argc, argv);
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  d::ParticipantOptions popts;
+  popts.domain_id = domain;
+  popts.name = "services_a_peer";
+  popts.qos_file = qos;
+  d::Participant participant(popts);
+  return mode == "command" ? runCommand(participant, waker, vehicle, steps, delay_us, duplicate)
+                           : runRequests(participant, waker, vehicle);
+}

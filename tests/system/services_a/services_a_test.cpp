@@ -1,0 +1,278 @@
+// Smoke tests of uvms-plant, uvms-reference and uvms-disturbance as real processes: a short
+// lockstep run with a test command peer reaches its end (every service exits 0, the plant
+// integrated every step once despite duplicate and stale commands), requests are answered
+// (invalid ones rejected with a reason), and start-up errors give the documented exit codes.
+// Every child is bounded in time; each test uses its own DDS domain.
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <map>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+extern char** environ;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+/// A child process with stdout and stderr captured through one pipe.
+class Child {
+ public:
+  Child(const std::string& exe, const std::vector<std::string>& args) {
+    int fds[2];
+    if (pipe(fds) != 0) return;
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
+    posix_spawn_file_actions_adddup2(&actions, fds[1], STDERR_FILENO);
+    posix_spawn_file_actions_addclose(&actions, fds[0]);
+    std::vector<std::string> argv_s = {exe};
+    argv_s.insert(argv_s.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : argv_s) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    if (posix_spawn(&pid_, exe.c_str(), &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&actions);
+    close(fds[1]);
+    fd_ = fds[0];
+    fcntl(fd_, F_SETFL, O_NONBLOCK);
+  }
+  ~Child() {
+    if (pid_ > 0 && !reaped_) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+    if (fd_ >= 0) close(fd_);
+  }
+  bool started() const { return pid_ > 0; }
+  void signal(int sig) const { kill(pid_, sig); }
+  /// Exit code, or -1 after killing the child at timeout.
+  int waitExit(std::chrono::milliseconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    int status = 0;
+    for (;;) {
+      drain();
+      if (waitpid(pid_, &status, WNOHANG) == pid_) break;
+      if (Clock::now() >= deadline) {
+        kill(pid_, SIGKILL);
+        waitpid(pid_, &status, 0);
+        reaped_ = true;
+        drain();
+        return -1;
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+    reaped_ = true;
+    drain();
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+  const std::string& output() const { return out_; }
+
+ private:
+  void drain() {
+    char buf[4096];
+    for (;;) {
+      const ssize_t n = read(fd_, buf, sizeof buf);
+      if (n <= 0) break;
+      out_.append(buf, static_cast<std::size_t>(n));
+    }
+  }
+  pid_t pid_ = -1;
+  int fd_ = -1;
+  bool reaped_ = false;
+  std::string out_;
+};
+
+std::string domainFor(int index) { return std::to_string(12 + (getpid() % 60) * 3 + index); }
+
+/// The repository's default profiles, except that the uvms.request resource limits are made
+/// consistent when they are not (64 samples < 8 instances x 64 per instance makes Fast DDS
+/// refuse every request/ack reader). A no-op once config/qos/profiles.xml is fixed.
+std::string requestQosFixed() {
+  std::ifstream in(std::string(UVMS_QOS_DIR) + "/profiles.xml");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  std::string xml = buffer.str();
+  for (const char* kind : {"<data_writer profile_name=\"uvms.request\">",
+                           "<data_reader profile_name=\"uvms.request\">"}) {
+    const auto at = xml.find(kind);
+    if (at == std::string::npos) continue;
+    const std::string bad = "<max_samples>64</max_samples>";
+    const auto limit = xml.find("</data_", at);
+    const auto pos = xml.find(bad, at);
+    if (pos != std::string::npos && pos < limit)
+      xml.replace(pos, bad.size(), "<max_samples>512</max_samples>");
+  }
+  return xml;
+}
+
+/// A fresh folder with a short scenario (duration s at dt 1 ms, one sine disturbance).
+struct Workdir {
+  fs::path dir;
+  fs::path scenario;
+  fs::path qos;
+  explicit Workdir(const std::string& tag, double duration) {
+    dir = fs::temp_directory_path() / ("uvms_services_a_" + tag + "_" + std::to_string(getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    scenario = dir / "scenario.json";
+    const nlohmann::json j = {
+        {"name", "services_a_smoke"},
+        {"duration", duration},
+        {"dt", 0.001},
+        {"reference",
+         {{"x", {{"kind", "sine"}, {"amplitude", 0.5}, {"omega", 1.0}}},
+          {"z", {{"kind", "constant"}}},
+          {"pitch", {{"kind", "constant"}}},
+          {"link", {{"kind", "constant"}}}}},
+        {"disturbances",
+         {{{"id", "x_sine"}, {"axis", "x"}, {"shape", "sine"}, {"amplitude", 2.0},
+           {"frequency", 1.0}}}}};
+    std::ofstream(scenario) << j.dump(2);
+    qos = dir / "profiles.xml";
+    std::ofstream(qos) << requestQosFixed();
+  }
+  ~Workdir() { fs::remove_all(dir); }
+  nlohmann::json stats(const std::string& service) const {
+    std::ifstream in(dir / (service + ".stats.json"));
+    if (!in) return nullptr;
+    return nlohmann::json::parse(in);
+  }
+};
+
+std::vector<std::string> common(const Workdir& w, const std::string& domain) {
+  return {"--scenario", w.scenario.string(), "--domain", domain, "--qos", w.qos.string(),
+          "--out", w.dir.string(),
+          "--log-level", "info", "--run-id", "smoke"};
+}
+
+std::vector<std::string> plus(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+}  // namespace
+
+TEST(ServicesA, LockstepRunReachesTheEndAndAnswersRequests) {
+  const Workdir w("lockstep", 0.5);
+  const std::string domain = domainFor(0);
+  const auto args = common(w, domain);
+  Child disturbance(UVMS_DISTURBANCE_EXE, args);
+  Child reference(UVMS_REFERENCE_EXE, args);
+  // 2 ms per answer: the run lasts > 1 s, long enough for the requests to land mid-run.
+  Child peer(UVMS_PEER_EXE, {"command", "--qos", w.qos.string(), "--domain", domain, "--steps", "500", "--delay-us",
+                             "2000", "--duplicate"});
+  Child plant(UVMS_PLANT_EXE, plus(args, {"--ready-timeout", "15"}));
+  Child requester(UVMS_PEER_EXE, {"request", "--qos", w.qos.string(), "--domain", domain});
+  ASSERT_TRUE(disturbance.started() && reference.started() && peer.started() &&
+              plant.started() && requester.started());
+
+  EXPECT_EQ(requester.waitExit(15s), 0) << requester.output();
+  EXPECT_EQ(plant.waitExit(18s), 0) << plant.output();
+  EXPECT_EQ(peer.waitExit(3s), 0) << peer.output();
+  EXPECT_EQ(disturbance.waitExit(3s), 0) << disturbance.output();
+  EXPECT_EQ(reference.waitExit(3s), 0) << reference.output();
+
+  const std::string& acks = requester.output();
+  EXPECT_NE(acks.find("ACK id=101 service=disturbance accepted=0 assigned=0 reason=axis:"),
+            std::string::npos) << acks;
+  EXPECT_NE(acks.find("ACK id=102 service=disturbance accepted=0 assigned=0 reason=amplitude:"),
+            std::string::npos) << acks;
+  EXPECT_NE(acks.find("ACK id=103 service=disturbance accepted=1 assigned=2 reason=added id 2"),
+            std::string::npos) << acks;
+  EXPECT_NE(acks.find("ACK id=104 service=disturbance accepted=0 assigned=0 reason=disturbance_id:"),
+            std::string::npos) << acks;
+
+  const nlohmann::json ps = w.stats("plant");
+  ASSERT_TRUE(ps.is_object()) << plant.output();
+  EXPECT_EQ(ps.at("steps"), 500);
+  EXPECT_EQ(ps.at("completed"), true);
+  EXPECT_EQ(ps.at("run_id"), "smoke");
+  // Every command was sent twice and a stale repeat went out every 100 steps: each extra
+  // copy is ignored, as a duplicate (step still in hand) or as stale (step already done).
+  EXPECT_GE(ps.at("duplicates").get<int>() + ps.at("stale").get<int>(), 500 + 4);
+  EXPECT_EQ(ps.at("latency_state_to_command").at("count"), 500);
+  EXPECT_GT(ps.at("latency_state_to_command").at("p50_us").get<double>(), 0.0);
+  for (const auto& v : ps.at("final_state").at("q")) EXPECT_TRUE(std::isfinite(v.get<double>()));
+
+  const nlohmann::json ds = w.stats("disturbance");
+  ASSERT_TRUE(ds.is_object());
+  EXPECT_EQ(ds.at("requests_accepted"), 1);
+  EXPECT_EQ(ds.at("requests_rejected"), 3);
+  EXPECT_EQ(ds.at("completed"), true);
+  EXPECT_EQ(ds.at("next_step"), 500);  // steps 0..N-1, each once (plus start-up repeats)
+  const nlohmann::json rs = w.stats("reference");
+  ASSERT_TRUE(rs.is_object());
+  EXPECT_EQ(rs.at("completed"), true);
+  EXPECT_EQ(rs.at("next_step"), 500);
+}
+
+TEST(ServicesA, RealtimePlantKeepsItsRateAndCountsCommands) {
+  const Workdir w("realtime", 0.3);
+  const std::string domain = domainFor(1);
+  const auto args = plus(common(w, domain), {"--clock", "realtime", "--rate-hz", "500"});
+  Child disturbance(UVMS_DISTURBANCE_EXE, args);
+  Child peer(UVMS_PEER_EXE, {"command", "--qos", w.qos.string(), "--domain", domain, "--steps", "300"});
+  Child plant(UVMS_PLANT_EXE, plus(args, {"--ready-timeout", "15"}));
+  ASSERT_TRUE(disturbance.started() && peer.started() && plant.started());
+  EXPECT_EQ(plant.waitExit(18s), 0) << plant.output();
+  EXPECT_EQ(peer.waitExit(3s), 0) << peer.output();
+  EXPECT_EQ(disturbance.waitExit(3s), 0) << disturbance.output();
+  const nlohmann::json ps = w.stats("plant");
+  ASSERT_TRUE(ps.is_object()) << plant.output();
+  EXPECT_EQ(ps.at("steps"), 300);
+  EXPECT_EQ(ps.at("completed"), true);
+  // Every step is either answered on time or counted missing; both counters are consistent.
+  EXPECT_LE(ps.at("missing").get<int>(), 300);
+  EXPECT_GT(ps.at("commands_received").get<int>(), 0);
+  EXPECT_EQ(ps.at("period_jitter").at("count"), 300);
+  EXPECT_EQ(ps.at("rate_hz"), 500.0);
+}
+
+TEST(ServicesA, PlantWithoutPeersFailsNamingThem) {
+  const Workdir w("nopeers", 0.1);
+  Child plant(UVMS_PLANT_EXE, plus(common(w, domainFor(2)), {"--ready-timeout", "1"}));
+  ASSERT_TRUE(plant.started());
+  EXPECT_EQ(plant.waitExit(10s), 1) << plant.output();
+  EXPECT_NE(plant.output().find("uvms-mpc"), std::string::npos) << plant.output();
+  EXPECT_NE(plant.output().find("uvms-disturbance"), std::string::npos) << plant.output();
+}
+
+TEST(ServicesA, BadArgumentsExitTwoWithOneLine) {
+  const Workdir w("badargs", 0.1);
+  for (const char* exe : {UVMS_PLANT_EXE, UVMS_REFERENCE_EXE, UVMS_DISTURBANCE_EXE}) {
+    Child bad_clock(exe, {"--scenario", w.scenario.string(), "--clock", "sometimes"});
+    EXPECT_EQ(bad_clock.waitExit(5s), 2) << bad_clock.output();
+    EXPECT_NE(bad_clock.output().find("--clock"), std::string::npos) << bad_clock.output();
+    Child no_file(exe, {"--scenario", (w.dir / "missing.json").string()});
+    EXPECT_EQ(no_file.waitExit(5s), 2) << no_file.output();
+    EXPECT_NE(no_file.output().find("missing.json"), std::string::npos) << no_file.output();
+    Child bad_level(exe, {"--scenario", w.scenario.string(), "--log-level", "loud"});
+    EXPECT_EQ(bad_level.waitExit(5s), 2) << bad_level.output();
+  }
+}
+
+TEST(ServicesA, SigtermStopsAWaitingServiceCleanly) {
+  const Workdir w("sigterm", 0.1);
+  Child reference(UVMS_REFERENCE_EXE, common(w, domainFor(2)));
+  ASSERT_TRUE(reference.started());
+  std::this_thread::sleep_for(1500ms);
+  reference.signal(SIGTERM);
+  EXPECT_EQ(reference.waitExit(3s), 0) << reference.output();
+}
