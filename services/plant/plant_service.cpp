@@ -113,6 +113,12 @@ void PlantService::publishState(std::uint64_t step) {
   publish_ns_[step % kPublishRing] = now;
   // A reliable KEEP_ALL writer refuses after 100 ms when a reader is 64 samples behind;
   // in lockstep that cannot be skipped, so retry until it goes or a stop is requested.
+  // Realtime: the tick must not wait; a refused state is counted (state_write_failures).
+  if (options_.clock_mode == ClockMode::kRealtime) {
+    state_writer_.write(state_msg_);
+    last_step_ = step;
+    return;
+  }
   bool warned = false;
   while (!state_writer_.write(state_msg_) && !waker_.stop_requested()) {
     if (!warned) spdlog::warn("PlantState({}) refused by DDS (a reader is behind); retrying", step);
