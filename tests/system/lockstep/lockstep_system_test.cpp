@@ -1,0 +1,316 @@
+// Multi-process system tests of the distributed loop (issue 3): real uvms-launch runs of
+// the recorder and the six services over DDS, each on its own domain.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <uvms/app/config.hpp>
+#include <uvms/app/io.hpp>
+#include <uvms/sim/runner.hpp>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace std::chrono_literals;
+
+namespace {
+
+const std::string kLaunch = UVMS_LAUNCH;
+const std::string kPaper = UVMS_PAPER_JSON;
+const std::string kWork = UVMS_TEST_WORK_DIR;
+
+fs::path freshDir(const std::string& name) {
+  const fs::path p = fs::path(kWork) / name;
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+/// The paper scenario with another duration, written into dir.
+std::string shortScenario(const fs::path& dir, double duration) {
+  std::ifstream in(kPaper);
+  json j = json::parse(in);
+  j["duration"] = duration;
+  // The metric windows must lie inside the run (they do not change the loop).
+  if (duration <= 10.0) {
+    j["link_switch_time"] = duration / 2;
+    j["pitch_window"] = duration / 2;
+  }
+  const fs::path out = dir / "scenario.json";
+  std::ofstream(out) << j.dump(2);
+  return out.string();
+}
+
+json readJson(const fs::path& p) {
+  std::ifstream in(p);
+  return json::parse(in);
+}
+
+/// Starts argv (stdout+stderr to log) with extra environment; returns its pid.
+pid_t start(const std::vector<std::string>& args, const std::string& log,
+            const std::vector<std::string>& env = {}) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::FILE* f = std::freopen(log.c_str(), "w", stdout);
+    (void)f;
+    dup2(fileno(stdout), STDERR_FILENO);
+    for (const auto& e : env) putenv(const_cast<char*>(e.c_str()));
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+/// Waits for pid at most timeout; returns the exit code, -sig if killed, -1000 on timeout
+/// (the process is then SIGKILLed).
+int waitExit(pid_t pid, std::chrono::seconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  int status = 0;
+  while (std::chrono::steady_clock::now() < deadline) {
+    const pid_t r = waitpid(pid, &status, WNOHANG);
+    if (r == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+    std::this_thread::sleep_for(20ms);
+  }
+  kill(-pid, SIGKILL);
+  kill(pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  return -1000;
+}
+
+int run(const std::vector<std::string>& args, const std::string& log, std::chrono::seconds timeout,
+        const std::vector<std::string>& env = {}) {
+  return waitExit(start(args, log, env), timeout);
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// Pids of live processes whose environment carries UVMS_RUN_ID=<run_id>.
+std::vector<int> processesOfRun(const std::string& run_id) {
+  std::vector<int> pids;
+  const std::string needle = "UVMS_RUN_ID=" + run_id;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || !std::isdigit(static_cast<unsigned char>(name[0]))) continue;
+    const std::string env = slurp(e.path() / "environ");
+    std::size_t pos = 0;
+    while (pos < env.size()) {
+      const std::size_t end = env.find('\0', pos);
+      if (env.compare(pos, (end == std::string::npos ? env.size() : end) - pos, needle) == 0) {
+        pids.push_back(std::stoi(name));
+        break;
+      }
+      if (end == std::string::npos) break;
+      pos = end + 1;
+    }
+  }
+  return pids;
+}
+
+class VectorSink final : public uvms::sim::SampleSink {
+ public:
+  void consume(const uvms::sim::Sample& s) override { rows.push_back(s); }
+  std::vector<uvms::sim::Sample> rows;
+};
+
+/// max |a - b| over every logged numeric signal; rows must line up step by step.
+double maxAbsDiff(const std::vector<uvms::sim::Sample>& a, const std::vector<uvms::sim::Sample>& b,
+                  long* mode_mismatches) {
+  if (a.size() != b.size()) return INFINITY;
+  double m = 0.0;
+  *mode_mismatches = 0;
+  auto upd = [&](double x, double y) {
+    const double d = x == y ? 0.0 : std::fabs(x - y);
+    m = std::max(m, std::isnan(d) ? INFINITY : d);
+  };
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    if (a[k].step != b[k].step) return INFINITY;
+    if (a[k].mode != b[k].mode) ++*mode_mismatches;
+    upd(a[k].t, b[k].t);
+    upd(a[k].weight, b[k].weight);
+    for (int i = 0; i < 4; ++i) {
+      upd(a[k].q(i), b[k].q(i));
+      upd(a[k].qd(i), b[k].qd(i));
+      upd(a[k].q_d(i), b[k].q_d(i));
+      upd(a[k].qd_d(i), b[k].qd_d(i));
+      upd(a[k].tau(i), b[k].tau(i));
+      upd(a[k].tau_mpc(i), b[k].tau_mpc(i));
+      upd(a[k].delta_est(i), b[k].delta_est(i));
+      upd(a[k].rho(i), b[k].rho(i));
+      upd(a[k].u_fuzzy(i), b[k].u_fuzzy(i));
+      upd(a[k].disturbance(i), b[k].disturbance(i));
+    }
+  }
+  return m;
+}
+
+void expectCleanReport(const json& report) {
+  for (const auto& p : report.at("processes")) {
+    if (!p.at("started").get<bool>()) continue;
+    EXPECT_EQ(p.at("exit_code").get<int>(), 0) << p.at("name") << ": " << p.at("result")
+                                               << " (log " << p.at("log") << ")";
+    EXPECT_EQ(p.at("signal").get<int>(), 0) << p.at("name");
+    EXPECT_FALSE(p.at("sigkill_sent").get<bool>()) << p.at("name");
+  }
+  EXPECT_TRUE(report.at("shm").at("left_behind").empty()) << report.at("shm").dump();
+}
+
+}  // namespace
+
+// (1) The paper scenario, shortened to 12 s (switch at 10 s inside, blend 0.5 s), run
+// distributed in lockstep for MPC, RMPF and MPC -> RMPF equals runInProcess to 1e-9.
+TEST(LockstepSystem, DistributedEqualsInProcessForMpcRmpfAndSwitch) {
+  const fs::path dir = freshDir("equals");
+  const std::string scenario = shortScenario(dir, 12.0);
+  const fs::path out = dir / "paper";
+  const int code = run({kLaunch, "paper", "--scenario", scenario, "--out", out.string(),
+                        "--no-robustness", "--switch-time", "10", "--domain", "171", "--timeout", "400"},
+                       (dir / "launch.log").string(), std::chrono::seconds(1300));
+  ASSERT_EQ(code, 0) << slurp(dir / "launch.log");
+  const json summary = readJson(out / "summary.json");
+  const json& diff = summary.at("lockstep_vs_inprocess_max_abs_diff");
+  for (const char* name : {"mpc", "rmpf", "switch"}) {
+    SCOPED_TRACE(name);
+    const json& r = diff.at("per_run").at(name);
+    EXPECT_EQ(r.at("rows").at(0).get<long>(), 12000);
+    EXPECT_EQ(r.at("rows").at(1).get<long>(), 12000);
+    EXPECT_EQ(r.at("mode_mismatches").get<long>(), 0);
+    ASSERT_TRUE(r.at("max_abs_diff").is_number()) << r.dump();
+    EXPECT_LE(r.at("max_abs_diff").get<double>(), 1e-9) << r.at("signals").dump();
+    EXPECT_TRUE(fs::exists(out / (std::string(name) + ".csv")));
+    EXPECT_TRUE(fs::exists(out / "inprocess" / (std::string(name) + ".csv")));
+  }
+  EXPECT_LE(diff.at("max").get<double>(), 1e-9);
+  EXPECT_EQ(summary.at("switch").at("switch_step").get<long>(), 10000);
+  EXPECT_TRUE(summary.at("runs").contains("switch"));
+  EXPECT_FALSE(fs::exists(out.string() + ".failed"));
+}
+
+// (2) Realtime run in MPC; `uvmsctl mode rmpf` mid-run is acknowledged, the status shows
+// rmpf and the commands switch to RMPF (weight ramps to 1).
+TEST(LockstepSystem, ModeSwitchAtRuntimeInRealtime) {
+#ifndef UVMS_CTL
+  GTEST_SKIP() << "uvmsctl is not built";
+#else
+  const fs::path dir = freshDir("mode_switch");
+  const std::string scenario = shortScenario(dir, 12.0);
+  const fs::path out = dir / "run";
+  const std::string domain_env = "UVMS_DDS_DOMAIN=175";
+  const pid_t launcher = start({kLaunch, "run", "--scenario", scenario, "--out", out.string(),
+                                "--clock", "realtime", "--mode-plan", "0:mpc", "--domain", "175",
+                                "--run-id", "lockstep-test-mode", "--timeout", "90"},
+                               (dir / "launch.log").string());
+  // Mid-run: the recorder is ready, the services have started, the plant is stepping.
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while (!fs::exists(out / "stats/recorder.ready") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(50ms);
+  std::this_thread::sleep_for(3s);
+  const int mode_code = run({UVMS_CTL, "mode", "rmpf", "--timeout", "5"},
+                            (dir / "mode.log").string(), 30s, {domain_env});
+  EXPECT_EQ(mode_code, 0) << slurp(dir / "mode.log");
+  EXPECT_NE(slurp(dir / "mode.log").find("accepted"), std::string::npos) << slurp(dir / "mode.log");
+  std::this_thread::sleep_for(1s);
+  const int status_code = run({UVMS_CTL, "status", "--json", "--timeout", "5"},
+                              (dir / "status.log").string(), 30s, {domain_env});
+  EXPECT_EQ(status_code, 0) << slurp(dir / "status.log");
+  const std::string status_text = slurp(dir / "status.log");
+  const auto brace = status_text.find('{');
+  ASSERT_NE(brace, std::string::npos) << status_text;
+  const json status = json::parse(status_text.substr(brace), nullptr, false);
+  ASSERT_FALSE(status.is_discarded()) << status_text;
+  EXPECT_EQ(status.at("mode"), "rmpf") << status.dump();
+
+  ASSERT_EQ(waitExit(launcher, 120s), 0) << slurp(dir / "launch.log");
+  expectCleanReport(readJson(out / "launch.json"));
+  const auto rows = uvms::io::readCsv((out / "run.csv").string());
+  ASSERT_GT(rows.size(), 1000u);
+  EXPECT_EQ(rows.front().mode, uvms::sim::Mode::kMpc);
+  EXPECT_EQ(rows.front().weight, 0.0);
+  EXPECT_EQ(rows.back().mode, uvms::sim::Mode::kRmpf);
+  EXPECT_EQ(rows.back().weight, 1.0);
+  // The commands really changed: the applied command differs from the MPC part at the end.
+  EXPECT_GT((rows.back().tau - rows.back().tau_mpc).cwiseAbs().maxCoeff(), 0.0);
+#endif
+}
+
+// (3) SIGTERM to the launcher mid-run: every service exits 0 within 2 s, no process of
+// the run is left, no Fast DDS SHM file is left behind.
+TEST(LockstepSystem, SigtermToLauncherStopsEverythingCleanly) {
+  const fs::path dir = freshDir("shutdown");
+  const fs::path out = dir / "run";
+  const std::string run_id = "lockstep-test-shutdown-" + std::to_string(getpid());
+  const pid_t launcher = start({kLaunch, "run", "--scenario", kPaper, "--out", out.string(),
+                                "--mode-plan", "0:rmpf", "--domain", "176", "--run-id", run_id,
+                                "--timeout", "120"},
+                               (dir / "launch.log").string());
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while (!fs::exists(out / "stats/recorder.ready") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(50ms);
+  std::this_thread::sleep_for(4s);
+  ASSERT_EQ(kill(launcher, SIGTERM), 0);
+  const auto t_term = std::chrono::steady_clock::now();
+  const int code = waitExit(launcher, 20s);
+  const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_term).count();
+  EXPECT_EQ(code, 0) << slurp(dir / "launch.log");
+  EXPECT_LT(stop_s, 3.0);
+  const json report = readJson(out / "launch.json");
+  EXPECT_TRUE(report.at("interrupted").get<bool>());
+  expectCleanReport(report);
+  int started = 0;
+  for (const auto& p : report.at("processes")) {
+    if (!p.at("started").get<bool>()) continue;
+    ++started;
+    ASSERT_TRUE(p.contains("stop_latency_s")) << p.dump();
+    EXPECT_LE(p.at("stop_latency_s").get<double>(), 2.0) << p.at("name");
+  }
+  EXPECT_EQ(started, 7);
+  EXPECT_TRUE(processesOfRun(run_id).empty());
+}
+
+// (4) A late joiner: the MPC starts 2 s after the others; lockstep waits for it and the
+// run still equals the in-process run.
+TEST(LockstepSystem, LateMpcStillGivesTheInProcessResult) {
+  const fs::path dir = freshDir("late");
+  const std::string scenario = shortScenario(dir, 3.0);
+  const fs::path out = dir / "run";
+  const int code = run({kLaunch, "run", "--scenario", scenario, "--out", out.string(),
+                        "--mode-plan", "0:rmpf", "--late", "mpc:2", "--domain", "177",
+                        "--timeout", "200"},
+                       (dir / "launch.log").string(), std::chrono::seconds(260));
+  ASSERT_EQ(code, 0) << slurp(dir / "launch.log");
+  const json report = readJson(out / "launch.json");
+  expectCleanReport(report);
+  for (const auto& p : report.at("processes"))
+    if (p.at("name") == "mpc") {
+      EXPECT_GE(p.at("delay_s").get<double>(), 2.0);
+    }
+
+  uvms::sim::Scenario s = uvms::config::loadScenarioFile(scenario);
+  VectorSink inproc;
+  uvms::sim::runInProcess(s, uvms::sim::ModePlan::constant(uvms::sim::Mode::kRmpf), inproc);
+  const auto rows = uvms::io::readCsv((out / "run.csv").string());
+  ASSERT_EQ(rows.size(), 3000u);
+  long mode_mismatches = 0;
+  EXPECT_LE(maxAbsDiff(rows, inproc.rows, &mode_mismatches), 1e-9);
+  EXPECT_EQ(mode_mismatches, 0);
+}
