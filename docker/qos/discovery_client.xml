@@ -51,15 +51,17 @@
 
     <!-- Lockstep streams (plant state, reference, disturbance applied, compensation,
          actuator command): nothing may be lost, so RELIABLE + KEEP_ALL within bounded
-         resources; a writer more than 64 samples ahead of a reader blocks up to 100 ms
-         and then write() fails, which the service sees. -->
+         resources; a writer more than 256 samples ahead of a reader blocks up to 100 ms
+         and then write() fails, which the service sees. The 5 ms heartbeat keeps acks
+         flowing: Fast DDS piggybacks heartbeats only per send-buffer's worth of data, so
+         with 100 ms a lockstep writer stalled every history's worth of steps. -->
     <data_writer profile_name="uvms.lockstep">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
         <resourceLimitsQos>
-          <max_samples>512</max_samples>
+          <max_samples>2048</max_samples>
           <max_instances>8</max_instances>
-          <max_samples_per_instance>64</max_samples_per_instance>
+          <max_samples_per_instance>256</max_samples_per_instance>
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
@@ -77,7 +79,7 @@
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <times>
-        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+        <heartbeatPeriod><sec>0</sec><nanosec>5000000</nanosec></heartbeatPeriod>
       </times>
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_writer>
@@ -85,9 +87,9 @@
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
         <resourceLimitsQos>
-          <max_samples>512</max_samples>
+          <max_samples>2048</max_samples>
           <max_instances>8</max_instances>
-          <max_samples_per_instance>64</max_samples_per_instance>
+          <max_samples_per_instance>256</max_samples_per_instance>
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
@@ -162,7 +164,7 @@
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
         <resourceLimitsQos>
-          <max_samples>64</max_samples>
+          <max_samples>512</max_samples>
           <max_instances>8</max_instances>
           <max_samples_per_instance>64</max_samples_per_instance>
           <allocated_samples>8</allocated_samples>
@@ -185,7 +187,7 @@
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
         <resourceLimitsQos>
-          <max_samples>64</max_samples>
+          <max_samples>512</max_samples>
           <max_instances>8</max_instances>
           <max_samples_per_instance>64</max_samples_per_instance>
           <allocated_samples>8</allocated_samples>

@@ -203,15 +203,18 @@ TEST(UvmsDdsQos, EndpointProfilesIdenticalInBothFilesAndAsIntended) {
     const std::string e(end);
     const auto lock = line_of(a, e + " uvms.lockstep");
     EXPECT_NE(lock.find("reliability=RELIABLE history=KEEP_ALL durability=VOLATILE"), std::string::npos) << lock;
-    EXPECT_NE(lock.find("limits=512/8/64/64 memory=PREALLOCATED "), std::string::npos) << lock;
+    EXPECT_NE(lock.find("limits=2048/8/256/64 memory=PREALLOCATED "), std::string::npos) << lock;
     const auto status = line_of(a, e + " uvms.status");
     EXPECT_NE(status.find("reliability=RELIABLE history=KEEP_LAST:1 durability=TRANSIENT_LOCAL"), std::string::npos) << status;
     const auto req = line_of(a, e + " uvms.request");
     EXPECT_NE(req.find("reliability=RELIABLE history=KEEP_ALL durability=VOLATILE"), std::string::npos) << req;
+    // max_samples must cover max_instances x max_samples_per_instance, or Fast DDS refuses
+    // to create the endpoint.
+    EXPECT_NE(req.find("limits=512/8/64/"), std::string::npos) << req;
     const auto hb = line_of(a, e + " uvms.heartbeat");
     EXPECT_NE(hb.find("reliability=BEST_EFFORT history=KEEP_LAST:1 durability=VOLATILE deadline=1.0 liveliness_lease=2.0"), std::string::npos) << hb;
-    if (e == "writer") {  // fast repair of a lost last sample (default would be 3 s)
-      EXPECT_NE(lock.find("heartbeat=0.100000000"), std::string::npos) << lock;
+    if (e == "writer") {  // acks flow every 5 ms, so KEEP_ALL never stalls the lockstep loop
+      EXPECT_NE(lock.find("heartbeat=0.005000000"), std::string::npos) << lock;
     }
     const auto bench = line_of(a, e + " uvms.bench");
     EXPECT_NE(bench.find("reliability=RELIABLE history=KEEP_LAST:1"), std::string::npos) << bench;
