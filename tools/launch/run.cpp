@@ -161,6 +161,7 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
                                  : cfg.run_id;
   const std::string ready_file = cfg.out + "/stats/recorder.ready";
   fs::remove(ready_file, ec);
+  fs::remove(ready_file + ".matched", ec);
 
   std::vector<std::pair<std::string, std::string>> env = {
       {"UVMS_DDS_DOMAIN", std::to_string(domain)}, {"UVMS_RUN_ID", run_id}};
@@ -252,6 +253,8 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
   std::vector<bool> started(children.size(), false);
   started[0] = true;
   const auto services_t0 = Clock::now();
+  Clock::time_point others_started_at{};
+  const std::string matched_file = ready_file + ".matched";
   if (failed || interrupted) stop_all(failed ? failure : "signal");
 
   // --- watch.
@@ -262,8 +265,23 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
       stop_all(std::string("launcher got ") + strsignal(sig));
     }
     const auto now = Clock::now();
+    bool others_started = true;
+    for (std::size_t i = 1; i + 1 < children.size(); ++i) others_started = others_started && started[i];
+    if (others_started && others_started_at == Clock::time_point{}) others_started_at = now;
     for (std::size_t i = 1; i < children.size() && !stopping; ++i) {
       if (started[i] || secondsBetween(services_t0, now) < delay[i]) continue;
+      if (i + 1 == children.size()) {
+        // The plant starts the loop: only once the recorder matched every other writer
+        // (VOLATILE topics: a sample written before the match would never reach it).
+        if (!others_started) continue;
+        if (access(matched_file.c_str(), F_OK) != 0) {
+          if (secondsBetween(others_started_at, now) < 30.0) continue;
+          failed = true;
+          failure = "the recorder did not match the services' writers within 30 s";
+          stop_all(failure);
+          continue;
+        }
+      }
       started[i] = true;
       if (std::string err = spawn(children[i], env); !err.empty()) {
         failed = true;

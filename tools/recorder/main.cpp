@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
   app.add_option("--run-id", o.run_id, "Tag written into the stats");
   app.add_option("--csv", o.csv, "CSV to write (default <out>/recording.csv)");
   app.add_option("--duration", o.duration, "Realtime: stop after this many wall seconds (0: at the final state)");
-  app.add_option("--ready-file", o.ready_file, "Created once the readers exist (for launchers)");
+  app.add_option("--ready-file", o.ready_file, "Created once the readers exist; FILE.matched once every writer but the plant's matched");
   app.add_option("--qos", o.qos, "Fast DDS XML profiles (default $FASTRTPS_DEFAULT_PROFILES_FILE)");
   app.add_option("--domain", o.domain, "DDS domain (default $UVMS_DDS_DOMAIN or 0)");
   try {
@@ -133,6 +133,13 @@ int main(int argc, char** argv) {
                                              : uvms::recording::Clock::kLockstep;
     ropts.join.final_step = scenario.steps();
     ropts.duration = std::chrono::milliseconds(static_cast<long>(o.duration * 1000.0));
+    if (!o.ready_file.empty()) {
+      const std::string matched_file = o.ready_file + ".matched";
+      ropts.on_writers_matched = [matched_file] {
+        spdlog::info("every writer but the plant's matched");
+        uvms::io::writeFileAtomic(matched_file, "matched\n");
+      };
+    }
 
     int code = 0;
     {

@@ -76,7 +76,13 @@ RecordResult Recorder::run() {
   clock::time_point final_seen_at{};
   const std::uint32_t v = options_.vehicle_id;
   Streams& s = *streams_;
+  bool matched_reported = !options_.on_writers_matched;
   for (;;) {
+    if (!matched_reported && s.ref.reader.matched() > 0 && s.cmd.reader.matched() > 0 &&
+        s.comp.reader.matched() > 0 && s.dist.reader.matched() > 0 && s.status.matched() > 0) {
+      matched_reported = true;
+      options_.on_writers_matched();
+    }
     // Order matters only for back-pressure: the state stream goes last so a row's other
     // parts are in before its state can close it (realtime).
     s.ref.feed(joiner_, v);

@@ -4,6 +4,7 @@
 /// and stops at the end of the run, on a stop request or after a wall-clock duration.
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 
 #include <uvms/dds/participant.hpp>
@@ -19,6 +20,11 @@ struct RecorderOptions {
   /// After PlantState(N), how long to wait for parts still missing before writing them.
   std::chrono::milliseconds finish_grace{3000};
   std::size_t fifo_capacity = 256;  ///< per-topic reader FIFO
+  /// Called once from run() when the reference, command, compensation, disturbance and
+  /// status readers each matched a writer. The lockstep topics are VOLATILE: a launcher
+  /// starts the plant (which starts the loop) only after this, so no step-0 sample is
+  /// written before the recorder can receive it.
+  std::function<void()> on_writers_matched;
 };
 
 struct RecordResult {
