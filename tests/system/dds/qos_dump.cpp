@@ -28,7 +28,10 @@ std::string history(const fdds::HistoryQosPolicy& p) {
 }
 std::string duration(const eprosima::fastrtps::Duration_t& d) {
   if (d == eprosima::fastrtps::c_TimeInfinite) return "inf";
-  return std::to_string(d.seconds) + "." + std::to_string(d.nanosec);
+  if (d.nanosec == 0) return std::to_string(d.seconds) + ".0";
+  char ns[16];
+  std::snprintf(ns, sizeof ns, "%09u", static_cast<unsigned>(d.nanosec));  // 5 ms = .005000000
+  return std::to_string(d.seconds) + "." + ns;
 }
 std::string limits(const fdds::ResourceLimitsQosPolicy& p) {
   return std::to_string(p.max_samples) + "/" + std::to_string(p.max_instances) + "/" +
