@@ -12,6 +12,8 @@ target_link_libraries(uvms_bench_plant PRIVATE benchmark::benchmark_main uvms::p
 include(UvmsFuzzylite)
 uvms_add_bench(uvms_bench_fuzzy fuzzy_bench.cpp)
 target_link_libraries(uvms_bench_fuzzy PRIVATE benchmark::benchmark_main uvms::fuzzy PkgConfig::fuzzylite)
+# The fuzzylite oracle engine is shared with the fuzzy tests.
+target_include_directories(uvms_bench_fuzzy PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/fuzzy)
 
 uvms_add_bench(uvms_bench_control control_bench.cpp)
 target_link_libraries(uvms_bench_control PRIVATE benchmark::benchmark_main uvms::rmpf)

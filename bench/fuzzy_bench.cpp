@@ -12,6 +12,8 @@
 #include <uvms/control/fuzzy.hpp>
 #include <vector>
 
+#include "fuzzylite_oracle.hpp"
+
 namespace {
 
 using uvms::fuzzy::EngineConfig;
@@ -38,42 +40,7 @@ const std::vector<Input>& inputs() {
   return v;
 }
 
-std::unique_ptr<fl::Engine> buildFuzzylite(const EngineConfig& c, int resolution) {
-  auto engine = std::make_unique<fl::Engine>("bench");
-  auto addInput = [&](const char* name, const TermSet& terms) {
-    auto* v = new fl::InputVariable(name, -1.0, 1.0);
-    v->setLockValueInRange(true);
-    for (int k = 0; k < kTerms; ++k) {
-      v->addTerm(new fl::Triangle(kTermNames[k], terms[k].a, terms[k].b, terms[k].c));
-    }
-    engine->addInputVariable(v);
-  };
-  addInput("e", c.e_terms);
-  addInput("edot", c.edot_terms);
-  auto* rho = new fl::OutputVariable("rho", c.output_min, c.output_max);
-  for (int k = 0; k < kTerms; ++k) {
-    const auto& t = c.output_terms[k];
-    rho->addTerm(new fl::Triangle(kTermNames[k], t.a, t.b, t.c));
-  }
-  rho->setDefuzzifier(new fl::Centroid(resolution));
-  rho->setAggregation(new fl::Maximum);
-  rho->setDefaultValue(0.0);
-  engine->addOutputVariable(rho);
-  auto* rules = new fl::RuleBlock("rules");
-  rules->setConjunction(new fl::Minimum);
-  rules->setImplication(new fl::Minimum);
-  rules->setActivation(new fl::General);
-  for (int i = 0; i < kTerms; ++i) {
-    for (int j = 0; j < kTerms; ++j) {
-      rules->addRule(fl::Rule::parse(std::string("if e is ") + kTermNames[j] + " and edot is " +
-                                         kTermNames[i] + " then rho is " +
-                                         kTermNames[c.rules[i][j]],
-                                     engine.get()));
-    }
-  }
-  engine->addRuleBlock(rules);
-  return engine;
-}
+using uvms::fuzzy::oracle::buildFuzzylite;
 
 double evalFuzzylite(fl::Engine& engine, const Input& in) {
   engine.getInputVariable(0)->setValue(in.e);
