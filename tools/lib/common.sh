@@ -11,6 +11,7 @@ UVMS_APT_PACKAGES=(
   libeigen3-dev libspdlog-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev libfuzzylite-dev
   python3 python3-matplotlib python3-numpy docker-compose
+  cyclonedds-dev cyclonedds-tools tcpdump openssl iproute2 nftables
 )
 
 uvms_log() { printf '[uvms] %s\n' "$*" >&2; }

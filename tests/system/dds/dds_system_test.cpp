@@ -117,9 +117,9 @@ class Child {
   std::string output_;
 };
 
-/// A domain per test and per run (pid), in the range UDP port mapping allows.
+/// A domain per test and per run (pid) inside this suite's range 10..29 (docs/testing.md).
 std::string domain_for(int test_index) {
-  return std::to_string(10 + (getpid() % 50) * 4 + test_index);
+  return std::to_string(10 + (getpid() % 5) * 4 + test_index);
 }
 
 std::map<std::string, std::string> profile_env(const char* file) {

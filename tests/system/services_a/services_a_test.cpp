@@ -99,7 +99,8 @@ class Child {
   std::string out_;
 };
 
-std::string domainFor(int index) { return std::to_string(12 + (getpid() % 60) * 3 + index); }
+// Domains 30..44 belong to this suite (docs/testing.md); the index keeps its tests apart.
+std::string domainFor(int index) { return std::to_string(30 + (getpid() % 5) * 3 + index); }
 
 /// The repository's default profiles, except that the uvms.request resource limits are made
 /// consistent when they are not (64 samples < 8 instances x 64 per instance makes Fast DDS

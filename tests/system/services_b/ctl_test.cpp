@@ -70,8 +70,11 @@ class SupervisorCtl : public ::testing::Test {
   void SetUp() override {
     dir_ = fs::temp_directory_path() / ("uvms_services_b_" + std::to_string(getpid()));
     fs::create_directories(dir_);
-    // A private domain per test process, so concurrent tests do not cross-talk.
-    setenv("UVMS_DDS_DOMAIN", std::to_string(100 + getpid() % 100).c_str(), 1);
+    // This suite owns domains 45..59 (docs/testing.md). Tests that may run at the same time
+    // get different slots, so "no supervisor" never sees the other test's supervisor.
+    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    const int slot = name == "NoSupervisorGivesExit3" ? 0 : name == "RequestIsAckedAndChangesTheStatus" ? 1 : 2;
+    setenv("UVMS_DDS_DOMAIN", std::to_string(45 + (getpid() % 5) * 3 + slot).c_str(), 1);
     setenv("UVMS_LOG_LEVEL", "info", 1);
     setenv("FASTRTPS_DEFAULT_PROFILES_FILE", UVMS_B_QOS_FILE, 1);
   }
