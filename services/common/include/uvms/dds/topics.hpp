@@ -49,6 +49,9 @@ inline constexpr TopicSpec kModeRequestTopic{"uvms/supervisor/mode_request",
                                              "uvms::ModeRequest", profile::kRequest};
 inline constexpr TopicSpec kDisturbanceRequestTopic{
     "uvms/disturbance/request", "uvms::DisturbanceRequest", profile::kRequest};
+/// The injector's schedule and limits (transient-local: `uvmsctl list` and inject's checks).
+inline constexpr TopicSpec kDisturbanceListTopic{
+    "uvms/disturbance/active", "uvms::DisturbanceList", profile::kStatus};
 /// One ack topic for every responder (RequestAck.service tells who answered).
 inline constexpr TopicSpec kRequestAckTopic{"uvms/request/ack", "uvms::RequestAck",
                                             profile::kRequest};
@@ -84,6 +87,7 @@ UVMS_DDS_TYPE_TRAITS(DisturbanceRequest);
 UVMS_DDS_TYPE_TRAITS(RequestAck);
 UVMS_DDS_TYPE_TRAITS(LoopStats);
 UVMS_DDS_TYPE_TRAITS(Heartbeat);
+UVMS_DDS_TYPE_TRAITS(DisturbanceList);
 #undef UVMS_DDS_TYPE_TRAITS
 
 }  // namespace uvms::dds
