@@ -96,9 +96,12 @@ void SupervisorService::handleRequest(svc::Context& ctx, const ::uvms::ModeReque
   const auto arrival = svc::SteadyClock::now();
   const std::string who = std::string(req.requester().c_str());
   if (req.vehicle_id() != ctx.options.vehicle_id) {
-    ack(req, false, "vehicle " + std::to_string(req.vehicle_id()) + " is not served here (vehicle " +
-                        std::to_string(ctx.options.vehicle_id) + ")");
-    spdlog::warn("rejected request {} from '{}': wrong vehicle {}", req.request_id(), who, req.vehicle_id());
+    // Several vehicles share one domain, each with its own supervisor: a request for
+    // another vehicle is that vehicle's supervisor's to answer, so it is ignored (no ack:
+    // a rejection from here would race with the real answer).
+    ++ignored_;
+    spdlog::debug("ignored request {} from '{}' for vehicle {}", req.request_id(), who,
+                  req.vehicle_id());
     return;
   }
   const auto m = static_cast<int>(req.mode());
@@ -247,6 +250,7 @@ void SupervisorService::finish(svc::Context& ctx) {
                                     {"status_write_failures", status_->failures()},
                                     {"requests_accepted", accepted_},
                                     {"requests_rejected", rejected_},
+                                    {"requests_other_vehicles_ignored", ignored_},
                                     {"switches", planner_->switchCount()},
                                     {"promised_through_step", planner_->promised()},
                                     {"state_to_status_us", react_.json()}});

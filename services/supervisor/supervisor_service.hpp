@@ -55,6 +55,7 @@ class SupervisorService final : public svc::Service {
   std::uint64_t published_ = 0;
   std::uint64_t accepted_ = 0;
   std::uint64_t rejected_ = 0;
+  std::uint64_t ignored_ = 0;  ///< requests for other vehicles (not answered)
   std::uint64_t last_step_ = 0;
   bool finished_run_ = false;
   svc::DurationStats react_;  ///< state arrival -> status written [us] (lockstep)

@@ -136,8 +136,9 @@ TEST_F(SupervisorCtl, RequestIsAckedAndChangesTheStatus) {
 
   ASSERT_EQ(ctl({"mode", "rmpf", "--timeout", "10"}, out), 0) << out;
   EXPECT_NE(out.find("already rmpf"), std::string::npos) << out;
-  ASSERT_EQ(ctl({"mode", "rmpf", "--vehicle-id", "7", "--timeout", "10"}, out), 4) << out;
-  EXPECT_NE(out.find("rejected"), std::string::npos) << out;
+  // Another vehicle's request is ignored (its own supervisor answers it), not rejected.
+  ASSERT_EQ(ctl({"mode", "rmpf", "--vehicle-id", "7", "--timeout", "2"}, out), 3) << out;
+  EXPECT_NE(out.find("no supervisor answered"), std::string::npos) << out;
 
   kill(sup.pid, SIGTERM);
   EXPECT_EQ(waitFor(sup, 5.0), 0) << slurp((dir_ / "supervisor.log").string());
@@ -147,7 +148,8 @@ TEST_F(SupervisorCtl, RequestIsAckedAndChangesTheStatus) {
   EXPECT_EQ(log["switches"][1]["source"], "request");
   const auto stats = nlohmann::json::parse(slurp(out_dir + "/supervisor.stats.json"));
   EXPECT_EQ(stats["requests_accepted"], 2);
-  EXPECT_EQ(stats["requests_rejected"], 1);
+  EXPECT_EQ(stats["requests_rejected"], 0);
+  EXPECT_EQ(stats["requests_other_vehicles_ignored"], 1);
 }
 
 }  // namespace
