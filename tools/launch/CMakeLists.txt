@@ -1,5 +1,5 @@
 # uvms-launch: process launcher of the distributed run and the distributed paper comparison.
-add_executable(uvms-launch main.cpp process.cpp run.cpp paper.cpp compare.cpp)
+add_executable(uvms-launch main.cpp process.cpp run.cpp paper.cpp compare.cpp compare_command.cpp)
 target_link_libraries(uvms-launch PRIVATE uvms::sim uvms::config uvms::io CLI11::CLI11
   spdlog::spdlog nlohmann_json::nlohmann_json)
 uvms_set_warnings(uvms-launch)

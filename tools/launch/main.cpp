@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "compare_command.hpp"
 #include "paper.hpp"
 #include "process.hpp"
 #include "run.hpp"
@@ -63,6 +64,20 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   addCommon(paper, pc.base, paper_late);
 
+  uvms::launch::CompareConfig cc;
+  CLI::App* compare = app.add_subcommand(
+      "compare", "A recording made elsewhere (containers, other hosts) vs the in-process run");
+  compare->add_option("--scenario", cc.scenario, "Scenario JSON the recording ran")
+      ->required()
+      ->check(CLI::ExistingFile);
+  compare->add_option("--csv", cc.csv, "The recording (uvms-recorder --csv)")->required()->check(CLI::ExistingFile);
+  compare->add_option("--mode-plan", cc.mode_plan, "TIME:MODE,... as for run (default: scenario's)");
+  compare->add_option("--tolerance", cc.tolerance, "Largest |recorded - in-process| accepted")
+      ->check(CLI::Range(0.0, 1e300))
+      ->capture_default_str();
+  compare->add_option("--out", cc.out, "Also write the comparison JSON to this file");
+  compare->add_option("--inprocess-csv", cc.inprocess_csv, "Also write the in-process run here");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -84,6 +99,7 @@ int main(int argc, char** argv) {
   const std::string& level = *run ? rc.log_level : pc.base.log_level;
   if (!level.empty()) spdlog::set_level(spdlog::level::from_str(level));
   try {
+    if (*compare) return uvms::launch::runCompare(cc);
     if (*run) return uvms::launch::runDistributed(rc);
     return uvms::launch::runPaper(pc);
   } catch (const std::exception& e) {
