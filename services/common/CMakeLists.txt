@@ -3,7 +3,8 @@
 add_library(uvms_dds
   src/participant.cpp
   src/lifecycle.cpp
-  src/conversions.cpp)
+  src/conversions.cpp
+  src/security.cpp)
 add_library(uvms::dds ALIAS uvms_dds)
 target_include_directories(uvms_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(uvms_dds

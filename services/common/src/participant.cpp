@@ -1,4 +1,5 @@
 #include <uvms/dds/participant.hpp>
+#include <uvms/dds/security.hpp>
 
 #include <cstdlib>
 #include <fstream>
@@ -85,6 +86,11 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
     qos = factory->get_default_participant_qos();
   }
   qos.name(options.name);
+  // Security comes from the environment (docs/security.md): one credentials folder for
+  // every process, each picking its own identity, with any QoS file.
+  const SecuritySettings security = apply_security(qos, options.name);
+  if (security.enabled)
+    spdlog::info("dds: security on, identity '{}' from {}", security.identity, security.dir);
 
   // TypeObjects let discovery tools and other vendors introspect our types. Registered
   // once per process and BEFORE any participant exists: Fast DDS's TypeObject factory is
