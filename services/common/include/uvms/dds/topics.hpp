@@ -52,6 +52,9 @@ inline constexpr TopicSpec kDisturbanceRequestTopic{
 /// The injector's schedule and limits (transient-local: `uvmsctl list` and inject's checks).
 inline constexpr TopicSpec kDisturbanceListTopic{
     "uvms/disturbance/active", "uvms::DisturbanceList", profile::kStatus};
+/// Supervisor's view of every service (state for late joiners, like the status).
+inline constexpr TopicSpec kHealthStatusTopic{"uvms/health/status", "uvms::HealthStatus",
+                                              profile::kStatus};
 /// One ack topic for every responder (RequestAck.service tells who answered).
 inline constexpr TopicSpec kRequestAckTopic{"uvms/request/ack", "uvms::RequestAck",
                                             profile::kRequest};
@@ -88,6 +91,7 @@ UVMS_DDS_TYPE_TRAITS(RequestAck);
 UVMS_DDS_TYPE_TRAITS(LoopStats);
 UVMS_DDS_TYPE_TRAITS(Heartbeat);
 UVMS_DDS_TYPE_TRAITS(DisturbanceList);
+UVMS_DDS_TYPE_TRAITS(HealthStatus);
 #undef UVMS_DDS_TYPE_TRAITS
 
 }  // namespace uvms::dds
