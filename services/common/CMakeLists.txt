@@ -3,6 +3,7 @@
 add_library(uvms_dds
   src/participant.cpp
   src/lifecycle.cpp
+  src/realtime.cpp
   src/conversions.cpp
   src/security.cpp)
 add_library(uvms::dds ALIAS uvms_dds)

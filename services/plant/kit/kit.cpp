@@ -65,6 +65,12 @@ int parseCommandLine(int argc, char** argv, const std::string& service, Options&
                  "Bounded wait for the peers' endpoints before starting [s]")
       ->check(CLI::Range(0.0, 3600.0))
       ->capture_default_str();
+  app.add_option("--rt-priority", o.realtime.priority,
+                 "SCHED_FIFO priority 1..99 for every thread (0 = default scheduler); a warning "
+                 "when not permitted")
+      ->capture_default_str();
+  app.add_option("--cpu-affinity", o.realtime.cpu_affinity,
+                 "CPUs for every thread, e.g. 1 or 0-1,3 (default: all)");
   if (extra) extra(app);
   try {
     app.parse(argc, argv);
@@ -89,8 +95,16 @@ int parseCommandLine(int argc, char** argv, const std::string& service, Options&
     usage(service, e.what());
     return kExitUsage;
   }
+  try {
+    dds::validate_realtime(o.realtime);
+  } catch (const std::invalid_argument& e) {
+    usage(service, e.what());
+    return kExitUsage;
+  }
   // The scenario format has no clock key (yet): its default is lockstep.
   o.clock_mode = o.clock == "realtime" ? ClockMode::kRealtime : ClockMode::kLockstep;
+  // Before the participant: the Fast DDS threads it starts inherit policy and affinity.
+  dds::log_realtime(dds::apply_realtime(o.realtime));
   return -1;
 }
 

@@ -28,6 +28,11 @@ void addCommonOptions(CLI::App& app, Options& o) {
   app.add_option("--qos", o.qos_file,
                  "Fast DDS XML profiles (default: $FASTRTPS_DEFAULT_PROFILES_FILE)");
   app.add_option("--domain", o.domain, "DDS domain id (default: $UVMS_DDS_DOMAIN or 0)");
+  app.add_option("--rt-priority", o.realtime.priority,
+                 "SCHED_FIFO priority 1..99 for every thread (0 = default scheduler); a warning "
+                 "when not permitted");
+  app.add_option("--cpu-affinity", o.realtime.cpu_affinity,
+                 "CPUs for every thread, e.g. 1 or 0-1,3 (default: all)");
 }
 
 std::uint32_t resolveDomain(std::int64_t option) {
@@ -61,6 +66,11 @@ void validateCommon(Options& o, Context& ctx) {
   } catch (const dds::ConfigError&) {
     throw UsageError("--log-level: '" + o.log_level +
                      "' is not allowed (trace, debug, info, warn, error)");
+  }
+  try {
+    dds::validate_realtime(o.realtime);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
   }
   try {
     ctx.scenario = config::loadScenarioFile(o.scenario_file);
@@ -107,6 +117,8 @@ int runService(int argc, char** argv, const std::string& name, const std::string
     return kExitUsage;
   }
 
+  // Before the participant: the Fast DDS threads it starts inherit policy and affinity.
+  dds::log_realtime(dds::apply_realtime(options.realtime));
   std::unique_ptr<dds::Participant> participant;
   int code = kExitOk;
   try {

@@ -20,6 +20,7 @@
 
 #include <uvms/dds/inbox.hpp>
 #include <uvms/dds/participant.hpp>
+#include <uvms/dds/realtime.hpp>
 #include <uvms/sim/scenario.hpp>
 
 namespace uvms::services {
@@ -44,10 +45,12 @@ struct Options {
   std::string qos_file;           ///< --qos: Fast DDS XML (else $FASTRTPS_DEFAULT_PROFILES_FILE)
   std::uint32_t domain_id = 0;    ///< --domain (else $UVMS_DDS_DOMAIN, else 0)
   double ready_timeout_s = 30.0;  ///< --ready-timeout: bounded wait for peers [s]
+  dds::RealtimeOptions realtime;  ///< --rt-priority, --cpu-affinity (uvms/dds/realtime.hpp)
 };
 
 /// Parses argv into options (extra adds service-specific options), loads and validates the
-/// scenario and sets up logging. Returns -1 to go on, otherwise the exit code to return
+/// scenario, sets up logging and applies --rt-priority / --cpu-affinity (a warning when not
+/// permitted). Returns -1 to go on, otherwise the exit code to return
 /// (0 for --help, 2 with one line on stderr for anything invalid).
 int parseCommandLine(int argc, char** argv, const std::string& service, Options& options,
                      sim::Scenario& scenario,

@@ -19,6 +19,7 @@
 #include <uvms/dds/inbox.hpp>
 #include <uvms/dds/lifecycle.hpp>
 #include <uvms/dds/participant.hpp>
+#include <uvms/dds/realtime.hpp>
 #include <uvms/sim/mode_schedule.hpp>
 #include <uvms/sim/scenario.hpp>
 
@@ -52,6 +53,7 @@ struct Options {
   std::string run_id;              ///< --run-id: tag for logs
   std::string qos_file;            ///< --qos (else $FASTRTPS_DEFAULT_PROFILES_FILE)
   std::int64_t domain = -1;        ///< --domain (else $UVMS_DDS_DOMAIN, else 0)
+  dds::RealtimeOptions realtime;   ///< --rt-priority, --cpu-affinity (uvms/dds/realtime.hpp)
 };
 
 /// Adds the common options to app.
