@@ -12,8 +12,9 @@ int main(int argc, char** argv) {
   const int parsed = uvms::services::parseCommandLine(
       argc, argv, "plant", options, scenario, [&](CLI::App& app) {
         app.add_option("--min-state-readers", plant_options.min_state_readers,
-                       "PlantState readers to wait for before publishing state 0")
-            ->check(CLI::Range(0, 64))
+                       "PlantState readers to wait for before publishing state 0 (6 per "
+                       "vehicle in the domain)")
+            ->check(CLI::Range(0, 4096))
             ->capture_default_str();
         app.add_option("--settle-ms", plant_options.settle_ms,
                        "Extra wait after the peers matched [ms]")
