@@ -32,6 +32,9 @@ void addCommon(CLI::App* cmd, uvms::launch::RunConfig& rc, std::vector<std::stri
   cmd->add_option("--log-level", rc.log_level, "trace|debug|info|warn|error (every process)")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   cmd->add_option("--bin-dir", rc.bin_dir, "Where the uvms-* executables are (default: next to uvms-launch)");
+  cmd->add_option("--security", rc.security_dir,
+                  "DDS Security credentials folder (tools/security/gen-credentials) for every "
+                  "process (UVMS_DDS_SECURITY_DIR; docs/security.md)");
 }
 
 }  // namespace

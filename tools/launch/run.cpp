@@ -38,6 +38,23 @@ json readJson(const std::string& path) {
   return j;
 }
 
+// --security DIR: every file a launched process will read (docs/security.md), so a bad
+// folder is one usage error before anything starts. Returns "" or the error; abs = DIR made absolute.
+std::string checkSecurityDir(const std::string& dir, const std::vector<std::string>& identities,
+                             std::string& abs) {
+  std::error_code ec;
+  abs = fs::absolute(dir, ec).lexically_normal().string();
+  std::vector<std::string> files = {"identity_ca.pem", "permissions_ca.pem", "governance.p7s"};
+  for (const auto& id : identities)
+    for (const char* f : {"identity.pem", "identity.key", "permissions.p7s"})
+      files.push_back(id + "/" + f);
+  for (const auto& f : files)
+    if (!fs::is_regular_file(fs::path(abs) / f, ec))
+      return "--security: " + (fs::path(abs) / f).string() +
+             " not found (need a folder written by tools/security/gen-credentials)";
+  return "";
+}
+
 }  // namespace
 
 const std::vector<std::string>& serviceNames() {
@@ -141,6 +158,15 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
     spdlog::error("domain: must be 0..232 (got {})", domain);
     return kUsage;
   }
+  std::string security_dir;
+  if (!cfg.security_dir.empty()) {
+    std::vector<std::string> identities = serviceNames();
+    identities.push_back("recorder");
+    if (std::string err = checkSecurityDir(cfg.security_dir, identities, security_dir); !err.empty()) {
+      spdlog::error("{}", err);
+      return kUsage;
+    }
+  }
   std::error_code ec;
   fs::create_directories(cfg.out + "/logs", ec);
   fs::create_directories(cfg.out + "/stats", ec);
@@ -166,6 +192,7 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
   std::vector<std::pair<std::string, std::string>> env = {
       {"UVMS_DDS_DOMAIN", std::to_string(domain)}, {"UVMS_RUN_ID", run_id}};
   if (!cfg.profile.empty()) env.emplace_back("FASTRTPS_DEFAULT_PROFILES_FILE", cfg.profile);
+  if (!security_dir.empty()) env.emplace_back("UVMS_DDS_SECURITY_DIR", security_dir);
 
   auto common_args = [&](const std::string& exe) {
     std::vector<std::string> a = {bin + "/" + exe,  "--scenario", scenario_copy,
@@ -345,6 +372,11 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
   report["scenario"] = cfg.scenario;
   report["mode_plan"] = scenario_json.value("mode_plan", json::array());
   report["out"] = cfg.out;
+  {
+    const char* inherited = std::getenv("UVMS_DDS_SECURITY_DIR");
+    report["security"] = !security_dir.empty() ? security_dir
+                         : (inherited != nullptr ? std::string(inherited) : std::string());
+  }
   report["interrupted"] = interrupted;
   report["timed_out"] = timed_out;
   report["failure"] = failure;

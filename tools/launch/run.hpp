@@ -40,6 +40,7 @@ struct RunConfig {
   std::string log_level;
   std::string bin_dir;         ///< where uvms-* live ("" = next to uvms-launch)
   double recorder_duration_s = 0.0;  ///< realtime: recorder --duration (0 = until final state)
+  std::string security_dir;    ///< --security: DDS Security credentials for every process
 };
 
 /// The six services in start order (the plant last: it starts the loop).
