@@ -12,6 +12,7 @@
 #include "paper.hpp"
 #include "process.hpp"
 #include "run.hpp"
+#include "vehicles.hpp"
 
 namespace {
 
@@ -32,6 +33,10 @@ void addCommon(CLI::App* cmd, uvms::launch::RunConfig& rc, std::vector<std::stri
   cmd->add_option("--log-level", rc.log_level, "trace|debug|info|warn|error (every process)")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   cmd->add_option("--bin-dir", rc.bin_dir, "Where the uvms-* executables are (default: next to uvms-launch)");
+  cmd->add_option("--rt-priority", rc.rt_priority,
+                  "SCHED_FIFO priority of every service, 1..99 (0 = default; a warning if not permitted)")
+      ->check(CLI::Range(0, 99));
+  cmd->add_option("--cpu-affinity", rc.cpu_affinity, "CPU list of every service, e.g. 1 or 0-1");
   cmd->add_option("--security", rc.security_dir,
                   "DDS Security credentials folder (tools/security/gen-credentials) for every "
                   "process (UVMS_DDS_SECURITY_DIR; docs/security.md)");
@@ -55,6 +60,13 @@ int main(int argc, char** argv) {
   run->add_option("--mode-plan", rc.mode_plan, "TIME:MODE,... e.g. 0:mpc,10:rmpf (default: scenario's)");
   run->add_option("--record-duration", rc.recorder_duration_s,
                   "Realtime: the recorder stops after S wall seconds (default: at the final state)");
+  run->add_option("--vehicles", rc.vehicles,
+                  "N vehicles in the domain (ids --vehicle-id ..+N-1), one set of services each; "
+                  "their runs in DIR/vehicle-<id>/")
+      ->check(CLI::Range(1, 256));
+  run->add_option("--fleet-size", rc.fleet_size,
+                  "This run is one vehicle of a fleet of N in the domain (set by --vehicles)")
+      ->check(CLI::Range(1, 256));
   addCommon(run, rc, late);
 
   uvms::launch::PaperConfig pc;
@@ -103,6 +115,7 @@ int main(int argc, char** argv) {
   if (!level.empty()) spdlog::set_level(spdlog::level::from_str(level));
   try {
     if (*compare) return uvms::launch::runCompare(cc);
+    if (*run && rc.vehicles > 1) return uvms::launch::runVehicles(rc);
     if (*run) return uvms::launch::runDistributed(rc);
     return uvms::launch::runPaper(pc);
   } catch (const std::exception& e) {

@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -72,8 +73,12 @@ bool reap(Child& child) {
   if (child.exited) return true;
   if (child.pid <= 0) return false;
   int status = 0;
-  const pid_t r = waitpid(child.pid, &status, WNOHANG);
+  rusage usage{};
+  const pid_t r = wait4(child.pid, &status, WNOHANG, &usage);  // rusage: the bench's CPU and RSS
   if (r != child.pid) return false;
+  child.max_rss_kb = usage.ru_maxrss;
+  child.cpu_user_s = static_cast<double>(usage.ru_utime.tv_sec) + 1e-6 * static_cast<double>(usage.ru_utime.tv_usec);
+  child.cpu_sys_s = static_cast<double>(usage.ru_stime.tv_sec) + 1e-6 * static_cast<double>(usage.ru_stime.tv_usec);
   child.exited = true;
   child.running = false;
   child.ended = Clock::now();

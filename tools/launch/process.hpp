@@ -26,6 +26,9 @@ struct Child {
   Clock::time_point term_sent_at{};
   bool term_sent = false;
   bool kill_sent = false;
+  long max_rss_kb = 0;    ///< peak resident set size (wait4 rusage), once reaped
+  double cpu_user_s = 0;  ///< user CPU time, once reaped
+  double cpu_sys_s = 0;   ///< system CPU time, once reaped
   bool ok() const { return exited && term_signal == 0 && exit_code == 0; }
 };
 

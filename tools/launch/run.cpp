@@ -205,6 +205,16 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
       a.push_back("--log-level");
       a.push_back(cfg.log_level);
     }
+    if (exe != "uvms-recorder") {  // the scheduling options of every service (realtime.hpp)
+      if (cfg.rt_priority > 0) {
+        a.push_back("--rt-priority");
+        a.push_back(std::to_string(cfg.rt_priority));
+      }
+      if (!cfg.cpu_affinity.empty()) {
+        a.push_back("--cpu-affinity");
+        a.push_back(cfg.cpu_affinity);
+      }
+    }
     return a;
   };
 
@@ -230,9 +240,19 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
     c.name = s;
     c.argv = common_args("uvms-" + s);
     if (s == "plant") {
-      // Every PlantState reader: reference, disturbance, supervisor, fuzzy, mpc, recorder.
+      // Every PlantState reader: reference, disturbance, supervisor, fuzzy, mpc, recorder;
+      // of every vehicle in the domain (a reader of the topic matches whatever its key), so
+      // with a fleet state 0 waits until the whole fleet is up and none of ours is missing.
       c.argv.push_back("--min-state-readers");
-      c.argv.push_back("6");
+      c.argv.push_back(std::to_string(6 * cfg.fleet_size));
+      if (cfg.fleet_size > 1) {
+        // Start-up of a fleet is long on a small machine: the plant's bounded wait for its
+        // peers grows with it, and a settle lets the other vehicles' matches complete.
+        c.argv.push_back("--ready-timeout");
+        c.argv.push_back(std::to_string(30 + 5 * cfg.fleet_size));
+        c.argv.push_back("--settle-ms");
+        c.argv.push_back("1000");
+      }
     }
     double d = 0.0;
     for (const auto& l : cfg.late)
@@ -356,7 +376,10 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
   std::vector<std::string> shm_new;
   std::set_difference(shm_after.begin(), shm_after.end(), shm_before.begin(), shm_before.end(),
                       std::back_inserter(shm_new));
-  const std::vector<std::string> shm_left = unusedShm(shm_new);
+  // In a fleet the other vehicles' processes come and go in the same /dev/shm: which files
+  // are ours cannot be told, so the fleet's launcher checks once every vehicle is done.
+  const std::vector<std::string> shm_left =
+      cfg.fleet_size > 1 ? std::vector<std::string>{} : unusedShm(shm_new);
 
   bool killed = false;
   for (const auto& c : children) killed = killed || c.kill_sent;
@@ -399,6 +422,10 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
       k["started_s"] = secondsBetween(t0, c.started);
       if (c.exited) k["ended_s"] = secondsBetween(t0, c.ended);
       if (c.exited && c.term_sent) k["stop_latency_s"] = secondsBetween(c.term_sent_at, c.ended);
+      if (c.exited) {
+        k["max_rss_kb"] = c.max_rss_kb;
+        k["cpu_s"] = c.cpu_user_s + c.cpu_sys_s;
+      }
     }
     kids.push_back(k);
   }

@@ -40,6 +40,10 @@ struct RunConfig {
   std::string log_level;
   std::string bin_dir;         ///< where uvms-* live ("" = next to uvms-launch)
   double recorder_duration_s = 0.0;  ///< realtime: recorder --duration (0 = until final state)
+  int vehicles = 1;            ///< --vehicles: vehicles in the domain, one set of services each
+  int fleet_size = 1;          ///< --fleet-size: this run is one of that many vehicles in the domain
+  int rt_priority = 0;         ///< --rt-priority for every service (0 = default scheduler)
+  std::string cpu_affinity;    ///< --cpu-affinity for every service ("" = all CPUs)
   std::string security_dir;    ///< --security: DDS Security credentials for every process
 };
 

@@ -1,0 +1,191 @@
+#include "vehicles.hpp"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <iterator>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <spdlog/spdlog.h>
+
+#include <uvms/app/io.hpp>
+
+#include "process.hpp"
+
+namespace uvms::launch {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+double secondsBetween(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+std::string num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.17g", v);
+  return buf;
+}
+
+// The argv of one vehicle's `uvms-launch run`: everything of config, for one vehicle id.
+std::vector<std::string> vehicleArgs(const RunConfig& cfg, const std::string& self,
+                                     std::uint32_t id, const std::string& out, int domain,
+                                     const std::string& run_id) {
+  std::vector<std::string> a = {self,          "run",
+                                "--scenario",  cfg.scenario,
+                                "--out",       out,
+                                "--vehicle-id", std::to_string(id),
+                                "--domain",    std::to_string(domain),
+                                "--fleet-size", std::to_string(cfg.vehicles),
+                                "--run-id",    run_id,
+                                "--grace",     num(cfg.grace_s),
+                                "--rate-hz",   num(cfg.rate_hz)};
+  auto opt = [&](const char* name, const std::string& v) {
+    if (!v.empty()) {
+      a.push_back(name);
+      a.push_back(v);
+    }
+  };
+  opt("--clock", cfg.clock);
+  opt("--mode-plan", cfg.mode_plan);
+  opt("--profile", cfg.profile);
+  opt("--log-level", cfg.log_level);
+  opt("--bin-dir", cfg.bin_dir);
+  opt("--cpu-affinity", cfg.cpu_affinity);
+  if (cfg.rt_priority > 0) opt("--rt-priority", std::to_string(cfg.rt_priority));
+  if (cfg.timeout_s > 0.0) opt("--timeout", num(cfg.timeout_s));
+  if (cfg.recorder_duration_s > 0.0) opt("--record-duration", num(cfg.recorder_duration_s));
+  for (const auto& l : cfg.late) opt("--late", l.service + ":" + num(l.seconds));
+  return a;
+}
+
+}  // namespace
+
+int runVehicles(const RunConfig& cfg) {
+  const auto t0 = Clock::now();
+  int domain = cfg.domain;
+  if (domain < 0) {
+    const char* env = std::getenv("UVMS_DDS_DOMAIN");
+    domain = (env != nullptr && *env != '\0') ? std::atoi(env) : 20 + static_cast<int>(getpid() % 200);
+  }
+  if (domain < 0 || domain > 232) {
+    spdlog::error("domain: must be 0..232 (got {})", domain);
+    return kUsage;
+  }
+  std::error_code ec;
+  fs::create_directories(cfg.out, ec);
+  if (ec) {
+    spdlog::error("cannot create {}: {}", cfg.out, ec.message());
+    return kCannotStart;
+  }
+  const std::string self = selfDir() + "/uvms-launch";
+  const std::string run_id = cfg.run_id.empty()
+                                 ? fs::path(cfg.out).filename().string() + "-" + std::to_string(getpid())
+                                 : cfg.run_id;
+  std::vector<Child> runs(static_cast<std::size_t>(cfg.vehicles));
+  for (int i = 0; i < cfg.vehicles; ++i) {
+    const std::uint32_t id = cfg.vehicle_id + static_cast<std::uint32_t>(i);
+    Child& c = runs[static_cast<std::size_t>(i)];
+    c.name = "vehicle-" + std::to_string(id);
+    const std::string out = cfg.out + "/" + c.name;
+    c.argv = vehicleArgs(cfg, self, id, out, domain, run_id + "-v" + std::to_string(id));
+    c.log = cfg.out + "/" + c.name + ".log";
+  }
+  spdlog::info("run '{}': {} vehicles (ids {}..{}) on domain {}, output {}", run_id, cfg.vehicles,
+               cfg.vehicle_id, cfg.vehicle_id + static_cast<std::uint32_t>(cfg.vehicles) - 1,
+               domain, cfg.out);
+
+  const std::vector<std::string> shm_before = shmSegments();
+  bool interrupted = false, stopping = false;
+  // A vehicle's launcher stops its own services within its grace; allow it that and more.
+  const double parent_grace = 3.0 * cfg.grace_s + 10.0;
+  auto stop_all = [&](const std::string& why) {
+    if (!stopping) spdlog::info("stopping every vehicle ({})", why);
+    stopping = true;
+    for (auto& c : runs) {
+      if (c.running && !c.term_sent) {
+        signalGroup(c, SIGTERM);
+        c.term_sent = true;
+        c.term_sent_at = Clock::now();
+      }
+    }
+  };
+  for (auto& c : runs) {
+    if (std::string err = spawn(c, {}); !err.empty()) {
+      spdlog::error("cannot start {}: {}", c.name, err);
+      stop_all("start failure");
+      break;
+    }
+  }
+  for (;;) {
+    const int sig = waitSignal(std::chrono::milliseconds(50));
+    if ((sig == SIGINT || sig == SIGTERM) && !stopping) {
+      interrupted = true;
+      stop_all(std::string("launcher got ") + strsignal(sig));
+    }
+    bool all_done = true;
+    const auto now = Clock::now();
+    for (auto& c : runs) {
+      if (c.pid <= 0) continue;
+      if (!c.exited && reap(c))
+        spdlog::log(c.ok() ? spdlog::level::info : spdlog::level::warn, "{} ended: {}", c.name,
+                    describe(c));
+      if (!c.exited) all_done = false;
+      if (!c.exited && c.term_sent && !c.kill_sent && secondsBetween(c.term_sent_at, now) > parent_grace) {
+        spdlog::warn("{} still running {:.0f} s after SIGTERM: SIGKILL", c.name, parent_grace);
+        signalGroup(c, SIGKILL);
+        c.kill_sent = true;
+      }
+    }
+    if (all_done) break;
+  }
+
+  int code = kOk;
+  json vehicles = json::array();
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const Child& c = runs[i];
+    int vc = c.pid <= 0 ? kCannotStart : (c.exited && c.term_signal == 0 ? c.exit_code : kServiceFailed);
+    if (code == kOk && vc != kOk) code = vc;
+    json v = {{"vehicle_id", cfg.vehicle_id + static_cast<std::uint32_t>(i)},
+              {"out", cfg.out + "/" + c.name},
+              {"log", c.log},
+              {"result", describe(c)},
+              {"exit_code", vc}};
+    if (c.pid > 0 && c.exited) v["wall_seconds"] = secondsBetween(c.started, c.ended);
+    vehicles.push_back(v);
+  }
+  // Fast DDS SHM files that appeared during the fleet's run and no live process holds.
+  const std::vector<std::string> shm_after = shmSegments();
+  std::vector<std::string> shm_new;
+  std::set_difference(shm_after.begin(), shm_after.end(), shm_before.begin(), shm_before.end(),
+                      std::back_inserter(shm_new));
+  const std::vector<std::string> shm_left = unusedShm(shm_new);
+  for (const auto& s : shm_left) spdlog::warn("left behind in /dev/shm: {}", s);
+  if (code == kOk && !shm_left.empty()) code = kShmLeftover;
+  json report = {{"run_id", run_id},
+                 {"domain", domain},
+                 {"vehicles", cfg.vehicles},
+                 {"first_vehicle_id", cfg.vehicle_id},
+                 {"interrupted", interrupted},
+                 {"exit_code", code},
+                 {"wall_seconds", secondsBetween(t0, Clock::now())},
+                 {"runs", vehicles},
+                 {"shm", {{"new", shm_new}, {"left_behind", shm_left}}}};
+  try {
+    uvms::io::writeFileAtomic(cfg.out + "/launch.json", report.dump(2) + "\n");
+  } catch (const std::exception& e) {
+    spdlog::error("cannot write launch.json: {}", e.what());
+  }
+  spdlog::info("run '{}': {} vehicles {} in {:.1f} s (exit {})", run_id, cfg.vehicles,
+               code == kOk ? "done" : "FAILED", report["wall_seconds"].get<double>(), code);
+  if (interrupted && code == kOk) return kOk;
+  return code;
+}
+
+}  // namespace uvms::launch
