@@ -52,7 +52,7 @@
     <!-- Lockstep streams (plant state, reference, disturbance applied, compensation,
          actuator command): nothing may be lost, so RELIABLE + KEEP_ALL within bounded
          resources; a writer more than 256 samples ahead of a reader blocks up to 100 ms
-         and then write() fails, which the service sees. The 5 ms heartbeat keeps acks
+         and then Fast DDS refuses the sample; lockstep writers retry (docs/qos.md). The 5 ms heartbeat keeps acks
          flowing: Fast DDS piggybacks heartbeats only per send-buffer's worth of data, so
          with 100 ms a lockstep writer stalled every history's worth of steps. -->
     <data_writer profile_name="uvms.lockstep">

@@ -152,6 +152,7 @@ void FuzzyService::finish(svc::Context& ctx) {
                                     {"missed_status_ramps", tracker_.missedRamps()},
                                     {"statuses", tracker_.absorbed()},
                                     {"write_failures", write_failures_ + out_->failures()},
+                                    {"write_retries", out_->retries()},
                                     {"compute_us", compute_.json()},
                                     {"latency_us", latency_.json()},
                                     {"period_us", period_.json()}});

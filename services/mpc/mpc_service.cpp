@@ -220,6 +220,7 @@ void MpcService::finish(svc::Context& ctx) {
                      {"missed_status_ramps", tracker_.missedRamps()},
                      {"statuses", tracker_.absorbed()},
                      {"write_failures", write_failures_ + cmd_->failures()},
+                     {"write_retries", cmd_->retries()},
                      {"compute_us", compute_.json()},
                      {"latency_us", latency_.json()},
                      {"period_us", period_.json()}});

@@ -25,7 +25,10 @@ int ReferenceService::run() {
   AheadPublisher::Hooks hooks;
   hooks.publish = [this](std::uint64_t k) { publish(k); };
   hooks.matched = [this] { return writer_.matched(); };
-  hooks.stats = [this](nlohmann::json& j) { j["write_failures"] = writer_.failures(); };
+  hooks.stats = [this](nlohmann::json& j) {
+    j["write_failures"] = writer_.failures();
+    j["write_retries"] = writer_.retries();
+  };
   return loop_.run(hooks);
 }
 

@@ -367,7 +367,7 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
     if (!stopping && plant.exited && children[0].exited) stop_all("plant and recorder finished");
     if (!stopping && cfg.timeout_s > 0.0 && secondsBetween(t0, now) > cfg.timeout_s) {
       timed_out = true;
-      stop_all("timeout " + std::to_string(cfg.timeout_s) + " s");
+      stop_all(fmt::format("timeout {:g} s", cfg.timeout_s));
     }
   }
 

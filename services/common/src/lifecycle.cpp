@@ -49,6 +49,7 @@ SignalWatcher::SignalWatcher(Waker& waker) : waker_(waker) {
       const int sig = sigtimedwait(&set, nullptr, &period);
       if (sig > 0) {
         signal_.store(sig);
+        request_process_stop();  // ends lossless writers' retries too
         waker_.request_stop();
       }
     }

@@ -1,7 +1,9 @@
 #include <uvms/dds/participant.hpp>
 #include <uvms/dds/security.hpp>
 
+#include <atomic>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <thread>
 
@@ -73,7 +75,15 @@ QosSource load_qos_profiles(const std::string& qos_file) {
   return source;
 }
 
-Participant::Participant(const ParticipantOptions& options) : domain_id_(options.domain_id) {
+namespace {
+std::atomic<bool> g_process_stop{false};
+}  // namespace
+
+bool process_stop_requested() { return g_process_stop.load(std::memory_order_relaxed); }
+void request_process_stop() { g_process_stop.store(true); }
+
+Participant::Participant(const ParticipantOptions& options)
+    : domain_id_(options.domain_id), lossless_retry_(options.lossless_retry) {
   qos_source_ = load_qos_profiles(options.qos_file);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
 
@@ -160,6 +170,13 @@ std::string Participant::transport_summary() const {
 }
 
 namespace detail {
+
+void warn_write_retry(const TopicSpec& spec) {
+  spdlog::warn("{}: a reader is behind and the writer's history is full; retrying (lockstep "
+               "streams are lossless)", spec.name);
+}
+
+bool is_lossless(const TopicSpec& spec) { return std::strcmp(spec.profile, profile::kLockstep) == 0; }
 
 fdds::DataWriter* create_writer(Participant& participant, fdds::Topic* topic,
                                 const TopicSpec& spec) {

@@ -116,6 +116,7 @@ int runWithParticipant(const std::string& service, const Options& o,
     popts.domain_id = o.domain_id;
     popts.name = "uvms_" + service;
     popts.qos_file = o.qos_file;
+    popts.lossless_retry = o.clock_mode == ClockMode::kLockstep;
     participant = std::make_unique<dds::Participant>(popts);
   } catch (const std::exception& e) {
     spdlog::error("cannot start DDS: {}", e.what());

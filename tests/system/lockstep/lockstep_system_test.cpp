@@ -127,6 +127,26 @@ std::vector<int> processesOfRun(const std::string& run_id) {
   return pids;
 }
 
+/// The last lines of every service log and stats file under root: what CI prints when a
+/// run fails, since the run folder itself is gone with the CI machine.
+std::string failureContext(const fs::path& root, std::size_t lines = 12) {
+  std::string text;
+  if (!fs::exists(root)) return text;
+  for (const auto& e : fs::recursive_directory_iterator(root)) {
+    const std::string ext = e.path().extension().string();
+    if (!e.is_regular_file() || (ext != ".log" && ext != ".json")) continue;
+    std::vector<std::string> tail;
+    std::ifstream in(e.path());
+    for (std::string line; std::getline(in, line);) {
+      tail.push_back(line);
+      if (tail.size() > lines) tail.erase(tail.begin());
+    }
+    text += "---- " + e.path().string() + "\n";
+    for (const auto& l : tail) text += l.substr(0, 300) + "\n";
+  }
+  return text;
+}
+
 class VectorSink final : public uvms::sim::SampleSink {
  public:
   void consume(const uvms::sim::Sample& s) override { rows.push_back(s); }
@@ -186,7 +206,7 @@ TEST(LockstepSystem, DistributedEqualsInProcessForMpcRmpfAndSwitch) {
   const int code = run({kLaunch, "paper", "--scenario", scenario, "--out", out.string(),
                         "--no-robustness", "--switch-time", "10", "--domain", "171", "--timeout", "400"},
                        (dir / "launch.log").string(), std::chrono::seconds(1300));
-  ASSERT_EQ(code, 0) << slurp(dir / "launch.log");
+  ASSERT_EQ(code, 0) << slurp(dir / "launch.log") << failureContext(out.string() + ".failed");
   const json summary = readJson(out / "summary.json");
   const json& diff = summary.at("lockstep_vs_inprocess_max_abs_diff");
   for (const char* name : {"mpc", "rmpf", "switch"}) {
@@ -310,6 +330,71 @@ TEST(LockstepSystem, LateMpcStillGivesTheInProcessResult) {
   uvms::sim::runInProcess(s, uvms::sim::ModePlan::constant(uvms::sim::Mode::kRmpf), inproc);
   const auto rows = uvms::io::readCsv((out / "run.csv").string());
   ASSERT_EQ(rows.size(), 3000u);
+  long mode_mismatches = 0;
+  EXPECT_LE(maxAbsDiff(rows, inproc.rows, &mode_mismatches), 1e-9);
+  EXPECT_EQ(mode_mismatches, 0);
+}
+
+namespace {
+/// The pid of the run's process whose command line starts with exe ("" if none).
+int processOfRun(const std::string& run_id, const std::string& exe) {
+  for (int pid : processesOfRun(run_id)) {
+    const std::string cmd = slurp(fs::path("/proc") / std::to_string(pid) / "cmdline");
+    const std::string argv0 = cmd.substr(0, cmd.find('\0'));
+    if (fs::path(argv0).filename() == exe) return pid;
+  }
+  return 0;
+}
+}  // namespace
+
+// (5) A consumer off the critical path stops for 8 s (SIGSTOP of the recorder): the loop
+// runs ahead until the reliable KEEP_ALL histories towards it are full (a few hundred
+// steps, 2-5 ms of wall time each here, so 8 s is always enough). The Reference and
+// DisturbanceApplied writers, published W steps ahead, are refused first; they retry
+// (lockstep streams are lossless) instead of dropping a step. Before they retried, the
+// refused Reference(k) was lost and the MPC waited for it for ever (CI hang, 2026-12-13).
+// When the recorder resumes, the run completes and still equals the in-process run.
+TEST(LockstepSystem, FrozenRecorderSlowsTheRunButLosesNoStep) {
+  const fs::path dir = freshDir("frozen");
+  const std::string scenario = shortScenario(dir, 6.0);
+  const fs::path out = dir / "run";
+  const std::string run_id = "lockstep-test-frozen-" + std::to_string(getpid());
+  const pid_t launcher = start({kLaunch, "run", "--scenario", scenario, "--out", out.string(),
+                                "--mode-plan", "0:mpc", "--domain", "178", "--run-id", run_id,
+                                "--timeout", "200"},
+                               (dir / "launch.log").string());
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  // The plant matched every peer and is stepping, and a second more.
+  while (slurp(out / "logs/plant.log").find("peers matched") == std::string::npos &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(50ms);
+  std::this_thread::sleep_for(1s);
+  const int recorder = processOfRun(run_id, "uvms-recorder");
+  ASSERT_GT(recorder, 0) << slurp(dir / "launch.log");
+  ASSERT_EQ(kill(recorder, SIGSTOP), 0);
+  std::this_thread::sleep_for(8s);
+  ASSERT_EQ(kill(recorder, SIGCONT), 0);
+  ASSERT_EQ(waitExit(launcher, 260s), 0) << slurp(dir / "launch.log") << failureContext(out);
+  expectCleanReport(readJson(out / "launch.json"));
+
+  // The stall really reached the writers (else this test proved nothing): each lossless
+  // writer logs its first retry once.
+  int retried = 0;
+  for (const auto& e : fs::directory_iterator(out / "logs"))
+    if (slurp(e.path()).find("retrying (lockstep streams are lossless)") != std::string::npos)
+      ++retried;
+  EXPECT_GT(retried, 0) << "the 8 s stop never filled a writer's history\n" << failureContext(out);
+  std::uint64_t failures = 0;
+  for (const char* name : {"mpc", "fuzzy", "reference", "disturbance"})
+    failures += readJson(out / "stats" / (std::string(name) + ".stats.json")).value("write_failures", std::uint64_t{0});
+  failures += readJson(out / "stats" / "plant.stats.json").value("state_write_failures", std::uint64_t{0});
+  EXPECT_EQ(failures, 0u);
+
+  uvms::sim::Scenario s = uvms::config::loadScenarioFile(scenario);
+  VectorSink inproc;
+  uvms::sim::runInProcess(s, uvms::sim::ModePlan::constant(uvms::sim::Mode::kMpc), inproc);
+  const auto rows = uvms::io::readCsv((out / "run.csv").string());
+  ASSERT_EQ(rows.size(), 6000u);
   long mode_mismatches = 0;
   EXPECT_LE(maxAbsDiff(rows, inproc.rows, &mode_mismatches), 1e-9);
   EXPECT_EQ(mode_mismatches, 0);

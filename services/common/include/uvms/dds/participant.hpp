@@ -40,7 +40,18 @@ struct ParticipantOptions {
   /// DDS's built-in participant defaults (and endpoint creation then fails loudly).
   std::string qos_file;
   std::string participant_profile = kParticipantProfile;
+  /// Lockstep runs: writers of the lossless streams (profile uvms.lockstep) retry a refused
+  /// write until it is accepted or the process is asked to stop, instead of dropping the
+  /// sample. A dropped step can never be recomputed, so every consumer would wait for it
+  /// forever; a retry only slows the writer down to the slowest reader (back-pressure).
+  /// Off for real-time runs, whose loops must not wait.
+  bool lossless_retry = false;
 };
+
+/// Set once a stop was requested for this process (SignalWatcher sets it on SIGINT and
+/// SIGTERM); ends the lossless writers' retries.
+bool process_stop_requested();
+void request_process_stop();
 
 /// Which XML file the process loaded ("" = none) and the participant profile used.
 struct QosSource {
@@ -67,6 +78,7 @@ class Participant {
   eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
   const QosSource& qos_source() const { return qos_source_; }
   std::uint32_t domain_id() const { return domain_id_; }
+  bool lossless_retry() const { return lossless_retry_; }
 
   /// Registers T (once) and returns the topic for spec (created once, shared).
   template <class T>
@@ -85,6 +97,7 @@ class Participant {
                                             eprosima::fastdds::dds::TypeSupport (*make)());
 
   std::uint32_t domain_id_ = 0;
+  bool lossless_retry_ = false;
   QosSource qos_source_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
@@ -107,6 +120,9 @@ void delete_reader(Participant& participant, eprosima::fastdds::dds::DataReader*
 bool wait_matched(const eprosima::fastdds::dds::DataWriter* writer,
                   const eprosima::fastdds::dds::DataReader* reader, int count,
                   std::chrono::milliseconds timeout, const Waker* waker);
+/// Logs (once per writer) that a lossless write is being retried.
+void warn_write_retry(const TopicSpec& spec);
+bool is_lossless(const TopicSpec& spec);
 }  // namespace detail
 
 /// Typed DataWriter on spec's topic with spec's data_writer profile.
@@ -115,16 +131,26 @@ class Writer {
  public:
   Writer(Participant& participant, const TopicSpec& spec)
       : participant_(participant),
+        spec_(spec),
+        retry_(participant.lossless_retry() && detail::is_lossless(spec)),
         writer_(detail::create_writer(participant, participant.topic<T>(spec), spec)) {}
   ~Writer() { detail::delete_writer(participant_, writer_); }
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
-  /// Publishes sample. False if Fast DDS refused it (e.g. a reliable KEEP_ALL reader is
-  /// too far behind for longer than max_blocking_time); counted in failures().
+  /// Publishes sample. Fast DDS refuses it when a reliable KEEP_ALL reader is too far
+  /// behind for longer than max_blocking_time. A lossless writer (see
+  /// ParticipantOptions::lossless_retry) then tries again, each attempt blocking up to
+  /// max_blocking_time, until accepted or the process stops (counted in retries()). False
+  /// if the sample was not published; counted in failures().
   bool write(const T& sample) {
     // Fast DDS 2.9 takes a non-const void*; it does not modify the sample.
-    const bool ok = writer_->write(const_cast<T*>(&sample));
+    void* data = const_cast<T*>(&sample);
+    bool ok = writer_->write(data);
+    while (!ok && retry_ && !process_stop_requested()) {
+      if (retries_.fetch_add(1, std::memory_order_relaxed) == 0) detail::warn_write_retry(spec_);
+      ok = writer_->write(data);
+    }
     (ok ? written_ : failures_).fetch_add(1, std::memory_order_relaxed);
     return ok;
   }
@@ -141,11 +167,16 @@ class Writer {
   }
   std::uint64_t written() const { return written_.load(); }
   std::uint64_t failures() const { return failures_.load(); }
+  /// Refused attempts of a lossless writer that were retried (the sample then went out).
+  std::uint64_t retries() const { return retries_.load(); }
   eprosima::fastdds::dds::DataWriter* native() const { return writer_; }
 
  private:
   Participant& participant_;
+  TopicSpec spec_;
+  bool retry_;
   eprosima::fastdds::dds::DataWriter* writer_;
+  std::atomic<std::uint64_t> retries_{0};
   std::atomic<std::uint64_t> written_{0};
   std::atomic<std::uint64_t> failures_{0};
 };
