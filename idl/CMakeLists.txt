@@ -24,7 +24,10 @@ add_custom_command(
   # fastddsgen refuses an output directory that does not exist yet.
   COMMAND ${CMAKE_COMMAND} -E make_directory ${UVMS_IDL_GEN_DIR}
   COMMAND ${UVMS_FASTDDSGEN} -typeobject -replace -d ${UVMS_IDL_GEN_DIR} ${UVMS_IDL_FILE}
-  DEPENDS ${UVMS_IDL_FILE}
+  # Every struct constructor re-registered every TypeObject: once per process instead.
+  COMMAND ${CMAKE_COMMAND} -DFILE=${UVMS_IDL_GEN_DIR}/uvms.cxx
+          -P ${PROJECT_SOURCE_DIR}/cmake/UvmsIdlRegisterOnce.cmake
+  DEPENDS ${UVMS_IDL_FILE} ${PROJECT_SOURCE_DIR}/cmake/UvmsIdlRegisterOnce.cmake
   COMMENT "fastddsgen: generating C++ for uvms.idl"
   VERBATIM)
 
