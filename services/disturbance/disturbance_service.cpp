@@ -10,26 +10,6 @@
 
 namespace uvms::services {
 
-namespace {
-std::string number(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
-
-bool shapeFromIdl(std::int64_t shape, sim::DisturbanceShape& out) {
-  switch (shape) {
-    case ::uvms::SHAPE_STEP: out = sim::DisturbanceShape::kStep; return true;
-    case ::uvms::SHAPE_SINE: out = sim::DisturbanceShape::kSine; return true;
-    case ::uvms::SHAPE_SQUARE: out = sim::DisturbanceShape::kSquare; return true;
-    case ::uvms::SHAPE_RAMP: out = sim::DisturbanceShape::kRamp; return true;
-    case ::uvms::SHAPE_PULSE: out = sim::DisturbanceShape::kPulse; return true;
-    case ::uvms::SHAPE_NOISE: out = sim::DisturbanceShape::kNoise; return true;
-    default: return false;
-  }
-}
-}  // namespace
 
 DisturbanceService::DisturbanceService(const Options& options,
                                        const DisturbanceServiceOptions& dist_options,
@@ -41,6 +21,8 @@ DisturbanceService::DisturbanceService(const Options& options,
       writer_(participant, dds::kDisturbanceAppliedTopic),
       request_reader_(participant, dds::kDisturbanceRequestTopic, dds::ReaderOptions{64, &waker}),
       ack_writer_(participant, dds::kRequestAckTopic),
+      list_writer_(participant, dds::kDisturbanceListTopic),
+      limits_(limitsFor(dist_options.max_amplitude, scenario.dt)),
       loop_(options, scenario, participant, waker, "disturbance",
             dds::kDisturbanceAppliedTopic.name, dist_options.lookahead, dist_options.settle_ms) {
   // The scenario was validated when parsed; building the schedule validates each spec again.
@@ -52,6 +34,41 @@ DisturbanceService::DisturbanceService(const Options& options,
                  spec.amplitude, spec.start);
     ids_[next_id_++] = spec.id;
   }
+  if (schedule_.list().size() > limits_.max_entries)
+    throw std::runtime_error("disturbances: at most " + std::to_string(limits_.max_entries) +
+                             " (got " + std::to_string(schedule_.list().size()) + ")");
+  publishList();  // transient-local: `uvmsctl list` works before the loop starts
+}
+
+void DisturbanceService::publishList() {
+  ::uvms::DisturbanceList list;
+  list.vehicle_id(options_.vehicle_id);
+  list.revision(++revision_);
+  const std::uint64_t k = loop_.nextStep();
+  list.step(k);
+  list.t(static_cast<double>(k) * scenario_.dt);
+  list.dt(scenario_.dt);
+  list.max_amplitude(limits_.max_amplitude);
+  list.max_frequency_hz(limits_.max_frequency_hz);
+  list.max_entries(limits_.max_entries);
+  for (const auto& [id, name] : ids_) {  // std::map: ascending id
+    for (const auto& d : schedule_.list()) {
+      if (d.id != name) continue;
+      list.id().push_back(id);
+      list.name().push_back(name.substr(0, 32));
+      list.axis().push_back(static_cast<std::uint32_t>(d.axis));
+      list.shape().push_back(static_cast<std::uint32_t>(shapeToIdl(d.shape)));
+      list.amplitude().push_back(d.amplitude);
+      list.frequency_hz().push_back(d.frequency);
+      list.phase().push_back(d.phase);
+      list.offset().push_back(d.offset);
+      list.start().push_back(d.start);
+      list.duration().push_back(std::isfinite(d.duration) ? d.duration : 0.0);  // 0 = until cleared
+      list.width().push_back(d.pulse_width);
+      list.seed().push_back(static_cast<std::uint32_t>(d.seed));
+    }
+  }
+  if (!list_writer_.write(list)) spdlog::warn("disturbance list revision {} refused by DDS", revision_);
 }
 
 void DisturbanceService::publish(std::uint64_t k) {
@@ -85,41 +102,17 @@ bool DisturbanceService::apply(const ::uvms::DisturbanceRequest& req, std::strin
   }
   switch (op) {
     case ::uvms::DISTURBANCE_ADD: {
-      sim::DisturbanceSpec spec;
-      if (!shapeFromIdl(static_cast<std::int64_t>(req.shape()), spec.shape)) {
-        reason = "shape: must be one of STEP, SINE, SQUARE, RAMP, PULSE, NOISE (got " +
-                 std::to_string(static_cast<std::int64_t>(req.shape())) + ")";
+      if (std::string err = checkAdd(req, limits_); !err.empty()) {
+        reason = err;
         return false;
       }
-      const double limit = dist_options_.max_amplitude;
-      if (std::isfinite(req.amplitude()) && std::fabs(req.amplitude()) > limit) {
-        reason = "amplitude: must be within +-" + number(limit) + " (got " +
-                 number(req.amplitude()) + ")";
+      if (schedule_.list().size() >= limits_.max_entries) {
+        reason = "disturbances: at most " + std::to_string(limits_.max_entries) +
+                 " at once (clear some first)";
         return false;
       }
-      if (std::isfinite(req.offset()) && std::fabs(req.offset()) > limit) {
-        reason = "offset: must be within +-" + number(limit) + " (got " + number(req.offset()) + ")";
-        return false;
-      }
-      if (std::isnan(req.start()) || req.start() == HUGE_VAL) {
-        reason = "start: must be a finite number [s], < 0 = now (got " + number(req.start()) + ")";
-        return false;
-      }
-      if (std::isnan(req.duration())) {
-        reason = "duration: must be a number [s], <= 0 = until cleared (got nan)";
-        return false;
-      }
-      spec.id = "request_" + std::to_string(next_id_);
-      spec.axis = static_cast<int>(req.axis());
-      spec.amplitude = req.amplitude();
-      spec.frequency = req.frequency_hz();
-      spec.phase = req.phase();
-      spec.offset = req.offset();
-      spec.start = req.start() < 0.0 ? static_cast<double>(k) * scenario_.dt : req.start();
-      // IDL contract: duration <= 0 means until cleared.
-      spec.duration = req.duration() > 0.0 ? req.duration() : HUGE_VAL;
-      spec.pulse_width = req.width();
-      spec.seed = req.seed();
+      const sim::DisturbanceSpec spec =
+          toSpec(req, static_cast<double>(k) * scenario_.dt, "request_" + std::to_string(next_id_));
       if (std::string err = schedule_.add(spec); !err.empty()) {  // sim validation
         reason = err;
         return false;
@@ -127,8 +120,8 @@ bool DisturbanceService::apply(const ::uvms::DisturbanceRequest& req, std::strin
       id = next_id_++;
       ids_[id] = spec.id;
       reason = "added id " + std::to_string(id) + ": " + sim::shapeName(spec.shape) + " on " +
-               plant::kAxisNames[spec.axis] + " amplitude " + number(spec.amplitude) +
-               " from t = " + number(spec.start) + " s, effective" + from;
+               plant::kAxisNames[spec.axis] + " amplitude " + formatNumber(spec.amplitude) +
+               " from t = " + formatNumber(spec.start) + " s, effective" + from;
       return true;
     }
     case ::uvms::DISTURBANCE_CLEAR_ID: {
@@ -172,6 +165,7 @@ void DisturbanceService::handleRequests() {
     std::uint32_t id = 0;
     const bool ok = apply(req, reason, id);
     (ok ? accepted_ : rejected_) += 1;
+    if (ok) publishList();
     if (ok)
       spdlog::info("request {} from '{}' accepted at state step {}: {}", req.request_id(),
                    req.requester().c_str(), loop_.stateStep(), reason);

@@ -1,13 +1,16 @@
 #pragma once
 /// @file The disturbance injector: DisturbanceApplied(k) from a uvms::sim::DisturbanceSchedule
 /// (the scenario's `disturbances` plus runtime DisturbanceRequests), published ahead of the
-/// plant like the reference. Every request gets a RequestAck.
+/// plant like the reference. Every request gets a RequestAck; the schedule and the limits are
+/// republished (DisturbanceList, transient-local) after every change.
 #include <cstdint>
 #include <map>
 #include <string>
 
 #include <uvms/services/kit.hpp>
 #include <uvms/sim/disturbance.hpp>
+
+#include "request_check.hpp"
 
 namespace uvms::services {
 
@@ -31,6 +34,8 @@ class DisturbanceService {
   /// Applies one request; false (and nothing changed) with reason when it is invalid.
   bool apply(const ::uvms::DisturbanceRequest& req, std::string& reason, std::uint32_t& id);
   void forgetCleared();
+  /// Writes the current schedule and limits to the DisturbanceList topic.
+  void publishList();
 
   const Options& options_;
   DisturbanceServiceOptions dist_options_;
@@ -41,6 +46,9 @@ class DisturbanceService {
   dds::Writer<::uvms::DisturbanceApplied> writer_;
   dds::Reader<::uvms::DisturbanceRequest> request_reader_;
   dds::Writer<::uvms::RequestAck> ack_writer_;
+  dds::Writer<::uvms::DisturbanceList> list_writer_;
+  DisturbanceLimits limits_;
+  std::uint64_t revision_ = 0;
   AheadPublisher loop_;
   ::uvms::DisturbanceApplied msg_;
   std::uint64_t accepted_ = 0;

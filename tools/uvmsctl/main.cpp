@@ -1,4 +1,4 @@
-// uvmsctl: operate a running uvms-rmpf system (mode, status; more subcommands later).
+// uvmsctl: operate a running uvms-rmpf system (mode, status, inject, clear, list, ...).
 #include <cstdio>
 #include <exception>
 #include <vector>
@@ -36,7 +36,10 @@ int main(int argc, char** argv) {
   app.add_option("--domain", g.domain, "DDS domain id (default: $UVMS_DDS_DOMAIN or 0)");
   app.add_option("--log-level", g.log_level, "trace|debug|info|warn|error (default warn)");
   app.require_subcommand(1);
-  std::vector<Command> commands{addModeCommand(app), addStatusCommand(app)};
+  std::vector<Command> commands{addModeCommand(app),   addStatusCommand(app),
+                                addInjectCommand(app), addClearCommand(app),
+                                addListCommand(app),   addTopicsCommand(app),
+                                addEchoCommand(app),   addRecordCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

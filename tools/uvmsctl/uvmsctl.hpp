@@ -36,6 +36,12 @@ struct Command {
 
 Command addModeCommand(CLI::App& app);
 Command addStatusCommand(CLI::App& app);
+Command addInjectCommand(CLI::App& app);  // disturbance_commands.cpp
+Command addClearCommand(CLI::App& app);   // disturbance_commands.cpp
+Command addListCommand(CLI::App& app);    // disturbance_commands.cpp
+Command addTopicsCommand(CLI::App& app);  // monitor_commands.cpp
+Command addEchoCommand(CLI::App& app);    // monitor_commands.cpp
+Command addRecordCommand(CLI::App& app);  // monitor_commands.cpp
 
 /// Participant for a tool (domain/QoS from the globals). Throws on DDS errors.
 std::unique_ptr<dds::Participant> makeParticipant(const Global& g, const std::string& name);
