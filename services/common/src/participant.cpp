@@ -1,4 +1,5 @@
 #include <uvms/dds/participant.hpp>
+#include <uvms/dds/statistics.hpp>
 #include <uvms/dds/security.hpp>
 
 #include <atomic>
@@ -113,6 +114,15 @@ Participant::Participant(const ParticipantOptions& options)
   if (participant_ == nullptr)
     throw DdsError("cannot create DDS participant on domain " +
                    std::to_string(options.domain_id));
+  // Fast DDS statistics topics (for Fast DDS Monitor) when UVMS_DDS_STATISTICS asks for them.
+  try {
+    if (const std::size_t n = enable_statistics_from_env(participant_); n > 0)
+      spdlog::info("dds: {} Fast DDS statistics writer(s) enabled (UVMS_DDS_STATISTICS)", n);
+  } catch (const std::exception& e) {
+    factory->delete_participant(participant_);
+    participant_ = nullptr;
+    throw DdsError(e.what());
+  }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (publisher_ == nullptr || subscriber_ == nullptr) {
