@@ -39,7 +39,10 @@ x-uvms-service: &uvms-service
 services:
   plant:
     <<: *uvms-service
-    command: ["plant"]
+    # Lockstep topics are VOLATILE: state 0 must wait until every PlantState reader
+    # (reference, disturbance, supervisor, fuzzy, mpc) matched, or a reader that matched
+    # later never sees it and the loop never starts. 6 with a recorder in the domain.
+    command: ["plant", "--min-state-readers", "5"]
     healthcheck:
       <<: *uvms-health
       test: ["CMD", "uvms-entrypoint", "health", "plant"]

@@ -14,7 +14,8 @@
 #   UVMS_CONFIG_DIR  [/usr/local/share/uvms/config] scenario files and qos/
 #   UVMS_QOS         [udp]  udp: qos/udp.xml (UDP only; shared memory does not cross
 #                    container IPC namespaces); default: qos/profiles.xml (SHM+UDP);
-#                    discovery: qos/discovery_client.xml (UDP, Fast DDS discovery server).
+#                    discovery: qos/discovery_client.xml (UDP, Fast DDS discovery server;
+#                    the server itself, SERVICE discovery, gets qos/udp.xml).
 #                    An explicit FASTRTPS_DEFAULT_PROFILES_FILE wins over UVMS_QOS.
 #   UVMS_DOMAIN_ID   [0]    DDS domain id 0..232, exported as UVMS_DDS_DOMAIN (what the
 #                    services read); an explicit UVMS_DDS_DOMAIN wins.
@@ -109,7 +110,16 @@ qos=${UVMS_QOS:-udp}
 case $qos in
   udp) qos_file=$UVMS_CONFIG_DIR/qos/udp.xml ;;
   default) qos_file=$UVMS_CONFIG_DIR/qos/profiles.xml ;;
-  discovery) qos_file=$UVMS_CONFIG_DIR/qos/discovery_client.xml ;;
+  discovery)
+    # The server is not a client of itself: discovery_client.xml's default participant
+    # names `discovery` (this very server, same GUID prefix) as its remote server. It
+    # gets udp.xml: UDP only, like its clients.
+    if [ "$service" = discovery ]; then
+      qos_file=$UVMS_CONFIG_DIR/qos/udp.xml
+    else
+      qos_file=$UVMS_CONFIG_DIR/qos/discovery_client.xml
+    fi
+    ;;
   *) die 2 "UVMS_QOS '$qos' is not one of: udp default discovery" ;;
 esac
 export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$qos_file}"

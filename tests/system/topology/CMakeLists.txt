@@ -1,0 +1,25 @@
+# The compose topology in network namespaces (docs/deploy.md): each participant in its own
+# namespace on one bridge, started by docker/entrypoint.sh with the image's UDP-only QoS; a
+# short paper scenario in lockstep must equal the in-process run. Needs root and
+# `ip netns` (skipped with exit 77 otherwise); domains 80-99.
+find_program(UVMS_BASH bash REQUIRED)
+set(_deps uvms-launch uvms-recorder uvms-plant uvms-reference uvms-disturbance uvms-mpc
+  uvms-fuzzy uvms-supervisor uvmsctl)
+foreach(_t IN LISTS _deps)
+  if(NOT TARGET ${_t})
+    return()  # a build without the DDS services has no topology to test
+  endif()
+endforeach()
+
+function(uvms_topology_test name discovery domain)
+  add_test(NAME ${name}
+    COMMAND ${UVMS_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/topology_test.sh ${PROJECT_SOURCE_DIR}
+      $<TARGET_FILE_DIR:uvms-launch> ${discovery} ${domain}
+      ${CMAKE_CURRENT_BINARY_DIR}/work/${name} ${ARGN})
+  # A whole multi-process loop: serialised with the other loops (2 cores).
+  set_tests_properties(${name} PROPERTIES LABELS "system;topology" TIMEOUT 240
+    SKIP_RETURN_CODE 77 RESOURCE_LOCK uvms_cpu)
+endfunction()
+
+uvms_topology_test(uvms_topology_multicast_uvmsctl multicast 82 ctl)
+uvms_topology_test(uvms_topology_discovery_server_uvmsctl server 83 ctl)

@@ -1,0 +1,284 @@
+#!/usr/bin/env bash
+# The container topology of docker/compose.yaml without a Docker engine: every DDS
+# participant in its own network namespace, joined by veths to one Linux bridge, started
+# with the image's entry point (docker/entrypoint.sh), environment and UDP-only QoS file;
+# the scenario runs in lockstep and its recording must equal the in-process run.
+#
+#   topology_test.sh REPO BIN_DIR DISCOVERY DOMAIN WORK [ctl] [DURATION]
+#     DISCOVERY  multicast: SPDP multicast over the bridge (compose's default network)
+#                server:    a Fast DDS discovery server in its own namespace, every
+#                           participant its client (UVMS_QOS=discovery), multicast dropped
+#                           by nftables in every participant's namespace (a cloud network)
+#     ctl        a seventh namespace runs `uvmsctl status` and `uvmsctl mode rmpf --at T`
+#                during the run (scenario plan 0:mpc); compared with the in-process run
+#                of plan 0:mpc, T':rmpf, T' the step the supervisor acknowledged
+#     DURATION   simulated seconds (default 2: the paper scenario, shortened)
+# Nothing outside the test's own namespaces is touched: the bridge lives in a namespace of
+# its own too, so no interface of the host is created, changed or seen. Names carry the
+# pid; everything is torn down on exit, also on failure or a signal. Exit 77 (skip): not
+# root, no `ip netns`, or (server) no nft.
+set -uo pipefail
+
+repo=$1 bin=$2 discovery=$3 domain=$4 work=$5 ctl=${6:-} duration=${7:-2}
+[ "$ctl" = ctl ] || [ -z "$ctl" ] || { echo "usage: $0 REPO BIN DISCOVERY DOMAIN WORK [ctl] [DURATION]"; exit 2; }
+case $discovery in multicast | server) ;; *) echo "DISCOVERY must be multicast or server"; exit 2 ;; esac
+
+skip() { echo "SKIP: $*"; exit 77; }
+[ "$(id -u)" = 0 ] || skip "needs root (network namespaces)"
+command -v ip >/dev/null || skip "no ip (iproute2)"
+[ "$discovery" = multicast ] || command -v nft >/dev/null || skip "no nft (nftables) to block multicast"
+command -v fastdds >/dev/null || [ "$discovery" = multicast ] || skip "no fastdds (fastdds-tools)"
+
+entrypoint=$repo/docker/entrypoint.sh
+tag=uvt$$                       # namespace prefix, unique per run
+net=$tag-net                    # holds the bridge: the "docker network"
+subnet=10.231.$((domain % 250))  # private to these namespaces, never routed anywhere
+steps=$(awk -v d="$duration" 'BEGIN { printf "%d", d / 0.001 + 0.5 }')
+
+namespaces=()
+pids=()
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+note() { echo "[$(date +%T)] $*"; }
+
+teardown() {
+  local ns p
+  for ns in "${namespaces[@]}"; do
+    for p in $(ip netns pids "$ns" 2>/dev/null); do kill -TERM "$p" 2>/dev/null; done
+  done
+  sleep 0.3
+  for ns in "${namespaces[@]}"; do
+    for p in $(ip netns pids "$ns" 2>/dev/null); do kill -KILL "$p" 2>/dev/null; done
+  done
+  for p in "${pids[@]}"; do wait "$p" 2>/dev/null; done
+  # Deleting a namespace destroys its veth ends (and with the last, the bridge's ports).
+  for ns in "${namespaces[@]}"; do
+    ip netns del "$ns" 2>/dev/null
+    rm -rf "/etc/netns/$ns"
+  done
+}
+trap teardown EXIT
+trap 'exit 130' INT TERM
+
+t_setup=$SECONDS
+rm -rf "$work"
+mkdir -p "$work/logs" "$work/stats" "$work/out"
+
+# --- The image's file layout: config/ with docker/qos/discovery_client.xml in config/qos
+# (the Dockerfile's COPY lines), the scenario shortened.
+mkdir -p "$work/image"
+cp -r "$repo/config" "$work/image/config"
+cp "$repo/docker/qos/discovery_client.xml" "$work/image/config/qos/discovery_client.xml"
+plan='[{"time": 0.0, "mode": "rmpf"}]'
+[ -n "$ctl" ] && plan='[{"time": 0.0, "mode": "mpc"}]'
+python3 - "$repo/config/paper.json" "$work/scenario.json" "$duration" "$plan" <<'EOF' || exit 1
+import json, sys
+s = json.load(open(sys.argv[1]))
+s["duration"] = float(sys.argv[3])
+s["mode_plan"] = json.loads(sys.argv[4])
+s["link_switch_time"] = s["pitch_window"] = s["duration"] / 2  # metrics windows inside the run
+s.pop("clock", None)  # lockstep, the services' default
+json.dump(s, open(sys.argv[2], "w"), indent=2)
+EOF
+
+# --- Network: one namespace per participant, each with lo + eth0 on the bridge.
+ip netns add "$net" 2>/dev/null || skip "ip netns add failed (no network namespace support)"
+namespaces+=("$net")
+ip -n "$net" link set lo up
+ip -n "$net" link add br0 type bridge mcast_snooping 0
+ip -n "$net" link set br0 up
+
+participants=(supervisor reference disturbance fuzzy mpc plant recorder)
+[ -n "$ctl" ] && participants+=(ctl)
+[ "$discovery" = server ] && participants=(discovery "${participants[@]}")
+declare -A address
+i=10
+for p in "${participants[@]}"; do
+  ip netns add "$tag-$p" || { fail "ip netns add $tag-$p"; exit 1; }
+  namespaces+=("$tag-$p")
+  address[$p]=$subnet.$i
+  i=$((i + 1))
+done
+# One `ip -batch` per namespace (each ip call is slow on a loaded machine).
+for p in "${participants[@]}"; do
+  printf 'link add v-%s type veth peer name eth0 netns %s\nlink set v-%s master br0 up\n' "$p" "$tag-$p" "$p"
+done | ip -n "$net" -batch - || { fail "veths on the bridge"; exit 1; }
+for p in "${participants[@]}"; do
+  # SPDP and user multicast leave through the bridge (no default route in here).
+  ip -n "$tag-$p" -batch - <<EOF || { fail "addresses in $p"; exit 1; }
+link set lo up
+addr add ${address[$p]}/24 dev eth0
+link set eth0 up
+route add 224.0.0.0/4 dev eth0
+EOF
+done
+if [ "$discovery" = server ]; then
+  # The server's name from configuration, as compose's DNS gives it: `discovery` in the
+  # hosts file every client namespace sees (ip netns exec bind-mounts /etc/netns/NS/hosts).
+  for p in "${participants[@]}"; do
+    mkdir -p "/etc/netns/$tag-$p"
+    printf '127.0.0.1 localhost\n%s discovery\n' "${address[discovery]}" >"/etc/netns/$tag-$p/hosts"
+  done
+fi
+# Counted multicast: accepted (multicast: proves discovery went that way) or dropped
+# (server: as on a cloud network without multicast), in every participant's namespace.
+verdict=accept
+[ "$discovery" = server ] && verdict=drop
+for p in "${participants[@]}"; do
+  [ "$p" = discovery ] && continue
+  command -v nft >/dev/null || break
+  nsenter --net="/run/netns/$tag-$p" nft -f - <<EOF || fail "nft rules in $p"
+table inet uvms_topology {
+  chain out { type filter hook output priority 0; ip daddr 224.0.0.0/4 counter $verdict; }
+  chain in { type filter hook input priority 0; ip daddr 224.0.0.0/4 counter $verdict; }
+}
+EOF
+done
+
+# --- The containers' environment (docker/compose.yaml x-uvms-service, the Dockerfile's
+# ENV), nothing inherited from this shell.
+qos=udp
+[ "$discovery" = server ] && qos=discovery
+container_env=(env -i PATH=/usr/local/bin:/usr/bin:/bin HOME=/tmp
+  UVMS_BIN_DIR="$bin" UVMS_CONFIG_DIR="$work/image/config"
+  UVMS_QOS=$qos UVMS_DOMAIN_ID="$domain" UVMS_SCENARIO="$work/scenario.json"
+  UVMS_OUT="$work/out" UVMS_CLOCK= UVMS_VEHICLE_ID= UVMS_LOG_LEVEL=info UVMS_DISCOVERY_WAIT=10)
+profile=$work/image/config/qos/udp.xml
+[ "$discovery" = server ] && profile=$work/image/config/qos/discovery_client.xml
+
+declare -A pid_of
+start() {  # start NAME COMMAND...: in NAME's namespace, output to logs/NAME.log
+  local name=$1
+  shift
+  ip netns exec "$tag-$name" "${container_env[@]}" "$@" </dev/null >"$work/logs/$name.log" 2>&1 &
+  pid_of[$name]=$!
+  pids+=($!)
+}
+in_ns() {  # in_ns NAME COMMAND...: a command in NAME's namespace, the container env
+  local name=$1
+  shift
+  ip netns exec "$tag-$name" "${container_env[@]}" "$@"
+}
+wait_file() {  # wait_file FILE SECONDS PID: 0 when FILE exists, 1 on timeout or PID gone
+  local deadline=$((SECONDS + $2))
+  while [ ! -e "$1" ]; do
+    kill -0 "$3" 2>/dev/null || return 1
+    [ "$SECONDS" -lt "$deadline" ] || return 1
+    sleep 0.1
+  done
+}
+show_logs() {
+  local f
+  for f in "$work"/logs/*.log; do
+    echo "---- ${f##*/} (last lines)"
+    tail -n 15 "$f"
+  done
+}
+
+# --- The profile is UDP-only: no shared memory could be what makes this work.
+if [ "$(in_ns plant env UVMS_ENTRYPOINT_DRY_RUN=1 sh "$entrypoint" plant | sed -n 's/^env FASTRTPS_DEFAULT_PROFILES_FILE=//p')" != "$profile" ]; then
+  fail "the entry point does not select $profile for UVMS_QOS=$qos"
+fi
+grep -q '<useBuiltinTransports>false</useBuiltinTransports>' "$profile" ||
+  fail "$profile keeps Fast DDS's builtin transports (SHM)"
+grep -o '<type>[A-Za-z0-9]*</type>' "$profile" | grep -qv '<type>UDPv4</type>' &&
+  fail "$profile declares a transport other than UDPv4"
+
+note "namespaces, bridge and rules set up in $((SECONDS - t_setup)) s"
+t0=$SECONDS
+if [ "$discovery" = server ]; then
+  start discovery sh "$entrypoint" discovery
+  sleep 0.5
+fi
+# The recorder first, its readers ready before any writer exists (as uvms-launch does).
+ready=$work/stats/recorder.ready
+start recorder env FASTRTPS_DEFAULT_PROFILES_FILE="$profile" "$bin/uvms-recorder" \
+  --scenario "$work/scenario.json" --domain "$domain" --csv "$work/run.csv" \
+  --ready-file "$ready" --out "$work/stats"
+wait_file "$ready" 30 "${pid_of[recorder]}" || { fail "recorder not ready"; show_logs; exit 1; }
+for s in supervisor reference disturbance fuzzy mpc; do start "$s" sh "$entrypoint" "$s"; done
+# The plant starts the loop once the recorder matched every other writer (VOLATILE topics)
+# and waits for all six PlantState readers, as uvms-launch starts it.
+wait_file "$ready.matched" 60 "${pid_of[recorder]}" ||
+  { fail "the recorder did not match the services' writers in 60 s"; show_logs; exit 1; }
+note "discovery done in $((SECONDS - t0)) s; starting the plant"
+start plant sh "$entrypoint" plant --min-state-readers 6
+
+# No participant maps a Fast DDS shared-memory segment (checked while the loop runs).
+sleep 0.5
+for s in supervisor reference disturbance fuzzy mpc plant recorder; do
+  p=${pid_of[$s]}
+  if grep -q 'fastrtps_' "/proc/$p/maps" 2>/dev/null; then fail "$s maps a Fast DDS SHM segment"; fi
+done
+
+mode_plan=
+if [ -n "$ctl" ]; then
+  switch_at=$(awk -v d="$duration" 'BEGIN { printf "%.3f", d * 0.75 }')
+  in_ns ctl sh "$entrypoint" uvmsctl mode rmpf --at "$switch_at" --timeout 20 >"$work/logs/ctl-mode.log" 2>&1 ||
+    fail "uvmsctl mode rmpf (exit $?): $(head -c 300 "$work/logs/ctl-mode.log")"
+  in_ns ctl sh "$entrypoint" uvmsctl status --timeout 20 >"$work/logs/ctl-status.log" 2>&1 ||
+    fail "uvmsctl status (exit $?): $(head -c 300 "$work/logs/ctl-status.log")"
+  note "uvmsctl mode: $(cat "$work/logs/ctl-mode.log")"
+  note "uvmsctl status: $(tr '\n' ' ' <"$work/logs/ctl-status.log" | head -c 300)"
+  # "accepted: switch to rmpf scheduled at step N": the in-process plan uses that step.
+  step=$(sed -n 's/.*scheduled at step \([0-9]*\).*/\1/p' "$work/logs/ctl-mode.log")
+  requested=$(awk -v t="$switch_at" 'BEGIN { printf "%d", t / 0.001 + 0.5 }')
+  if [ -z "$step" ]; then
+    fail "uvmsctl mode printed no scheduled step"
+  else
+    [ "$step" -ge "$requested" ] || fail "switch scheduled at step $step, before the requested $requested"
+    [ "$step" -lt "$steps" ] || fail "switch scheduled at step $step, after the end of the run"
+    mode_plan=0:mpc,$(awk -v k="$step" 'BEGIN { printf "%.3f", k * 0.001 }'):rmpf
+  fi
+fi
+
+# --- The run ends with the plant's final state; the others exit on it.
+deadline=$((SECONDS + 150))
+for s in plant recorder supervisor reference disturbance fuzzy mpc; do
+  p=${pid_of[$s]}
+  while kill -0 "$p" 2>/dev/null && [ "$SECONDS" -lt "$deadline" ]; do sleep 0.2; done
+  if kill -0 "$p" 2>/dev/null; then
+    fail "$s still running $((SECONDS - t0)) s after the start"
+    kill -TERM "$p" 2>/dev/null
+  fi
+  wait "$p"
+  rc=$?
+  [ "$rc" = 0 ] || fail "$s exited $rc"
+done
+note "loop of $steps steps done in $((SECONDS - t0)) s"
+if [ "$discovery" = server ] && ! kill -0 "${pid_of[discovery]}" 2>/dev/null; then
+  fail "the discovery server died during the run"
+fi
+[ "$failures" = 0 ] || { show_logs; exit 1; }
+
+# --- Proof that the traffic crossed the bridge: every service's port carried at least one
+# packet a step (lockstep: each publishes every step) and multicast went as intended.
+declare -A rx_of
+while read -r port packets; do rx_of[${port#v-}]=$packets; done < <(ip -n "$net" -s -j link show |
+  python3 -c 'import json, sys; [print(l["ifname"], l["stats64"]["rx"]["packets"]) for l in json.load(sys.stdin)]')
+for s in supervisor reference disturbance fuzzy mpc plant; do
+  rx=${rx_of[$s]:-0}
+  [ "$rx" -ge "$steps" ] || fail "$s sent $rx packets over the bridge, fewer than the $steps steps"
+  mc=$(nsenter --net="/run/netns/$tag-$s" nft list chain inet uvms_topology out 2>/dev/null | sed -n 's/.*packets \([0-9]*\).*/\1/p')
+  note "$s: $rx packets onto the bridge, multicast ($verdict rule): ${mc:-?} packets"
+  if [ "$discovery" = multicast ]; then
+    [ "${mc:-0}" -gt 0 ] || fail "$s sent no multicast (SPDP) although multicast discovery was used"
+  fi
+done
+
+# --- Equal to the in-process run (uvms-launch compare: the same compareRuns as paper).
+cmp_args=(--scenario "$work/scenario.json" --csv "$work/run.csv" --out "$work/compare.json")
+[ -n "$mode_plan" ] && cmp_args+=(--mode-plan "$mode_plan")
+if "$bin/uvms-launch" compare "${cmp_args[@]}" >"$work/logs/compare.log" 2>&1; then
+  note "recording = in-process: $(python3 -c 'import json,sys; c=json.load(open(sys.argv[1])); print("rows", c["rows"], "max_abs_diff", c["max_abs_diff"], "mode_mismatches", c["mode_mismatches"])' "$work/compare.json")"
+else
+  fail "recording differs from the in-process run: $(head -c 600 "$work/logs/compare.log")"
+fi
+rows=$(($(wc -l <"$work/run.csv") - 1))
+[ "$rows" = "$steps" ] || fail "run.csv has $rows rows, expected $steps"
+if [ -n "$mode_plan" ]; then
+  grep -q 'rmpf' "$work/run.csv" || fail "the recording never switched to rmpf"
+fi
+
+[ "$failures" = 0 ] || { show_logs; exit 1; }
+note "PASS ($discovery discovery${ctl:+, uvmsctl}) in $((SECONDS - t0)) s"
