@@ -1,0 +1,20 @@
+# Performance properties that are pass/fail (speed itself is for tools/bench): the service
+# loops allocate no heap memory once running, and N vehicles share one domain with each
+# vehicle's result equal to its in-process run. Domains 140-169.
+add_library(uvms_alloc_counter MODULE alloc_counter.cpp)
+target_link_libraries(uvms_alloc_counter PRIVATE ${CMAKE_DL_LIBS})
+uvms_set_warnings(uvms_alloc_counter)
+
+add_executable(uvms_perf_system_test perf_system_test.cpp)
+target_link_libraries(uvms_perf_system_test PRIVATE uvms::sim uvms::config uvms::io
+  nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(uvms_perf_system_test PRIVATE
+  UVMS_LAUNCH="$<TARGET_FILE:uvms-launch>"
+  UVMS_ALLOC_COUNTER="$<TARGET_FILE:uvms_alloc_counter>"
+  UVMS_PAPER_JSON="${PROJECT_SOURCE_DIR}/config/paper.json"
+  UVMS_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work")
+add_dependencies(uvms_perf_system_test uvms_alloc_counter uvms-launch uvms-recorder uvms-plant
+  uvms-reference uvms-disturbance uvms-mpc uvms-fuzzy uvms-supervisor)
+uvms_set_warnings(uvms_perf_system_test)
+gtest_discover_tests(uvms_perf_system_test PROPERTIES
+  TIMEOUT 240 RESOURCE_LOCK uvms_cpu LABELS "system;perf")
