@@ -8,6 +8,13 @@ target_link_libraries(uvms_service_kit
   PRIVATE uvms::config uvms::io spdlog::spdlog)
 uvms_set_warnings(uvms_service_kit)
 
+# Input guard and fail-safe hold law: pure (Eigen + plant model), unit-tested on its own.
+add_library(uvms_plant_safety safety.cpp)
+add_library(uvms::plant_safety ALIAS uvms_plant_safety)
+target_include_directories(uvms_plant_safety PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(uvms_plant_safety PUBLIC uvms::plant uvms::sim)
+uvms_set_warnings(uvms_plant_safety)
+
 add_executable(uvms-plant main.cpp plant_service.cpp)
-target_link_libraries(uvms-plant PRIVATE uvms::service_kit uvms::plant spdlog::spdlog)
+target_link_libraries(uvms-plant PRIVATE uvms::service_kit uvms::plant uvms::plant_safety spdlog::spdlog)
 uvms_set_warnings(uvms-plant)

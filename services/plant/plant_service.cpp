@@ -16,6 +16,8 @@ constexpr std::size_t kFutureSteps = 256;    // steps a peer may publish ahead o
 constexpr std::size_t kPublishRing = 4096;   // publish times kept for latency matching
 constexpr std::size_t kMaxRunSamples = 2000000;
 constexpr auto kWait = std::chrono::milliseconds(100);
+constexpr std::size_t kMaxEpisodes = 256;    // hold episodes kept for the stats file
+constexpr std::uint64_t kRejoinSteps = 2;    // a command this many steps old still rejoins
 
 std::size_t runCapacity(std::uint64_t n) {
   return static_cast<std::size_t>(std::min<std::uint64_t>(n + 1, kMaxRunSamples));
@@ -40,9 +42,12 @@ PlantService::PlantService(const Options& options, const PlantServiceOptions& pl
       future_cmd_(kFutureSteps),
       future_dist_(kFutureSteps),
       publish_ns_(kPublishRing, 0),
+      hold_(scenario.controller.nominal, scenario.safety),
       latency_(runCapacity(n_steps_)),
       jitter_(options.clock_mode == ClockMode::kRealtime ? runCapacity(n_steps_) : 0),
-      step_time_(options.clock_mode == ClockMode::kLockstep ? runCapacity(n_steps_) : 0) {}
+      step_time_(options.clock_mode == ClockMode::kLockstep ? runCapacity(n_steps_) : 0) {
+  episodes_.reserve(kMaxEpisodes);
+}
 
 int PlantService::run() {
   spdlog::info("scenario '{}': {} steps of {} s, clock {}{}", scenario_.name, n_steps_,
@@ -127,11 +132,33 @@ void PlantService::publishState(std::uint64_t step) {
   last_step_ = step;
 }
 
+bool PlantService::admit(const ::uvms::ActuatorCommand& cmd, plant::Vec4& tau) {
+  if (cmd.vehicle_id() != options_.vehicle_id) {
+    ++foreign_;
+    return false;
+  }
+  const InputVerdict v = guardInput(dds::command_tau(cmd), scenario_.safety.actuator_limit, tau);
+  cmd_guard_.count(v);
+  return v != InputVerdict::kRejected;
+}
+
+bool PlantService::admit(const ::uvms::DisturbanceApplied& d, plant::Vec4& force) {
+  if (d.vehicle_id() != options_.vehicle_id) {
+    ++foreign_;
+    return false;
+  }
+  const InputVerdict v =
+      guardInput(dds::disturbance_force(d), scenario_.safety.disturbance_limit, force);
+  dist_guard_.count(v);
+  return v != InputVerdict::kRejected;
+}
+
 void PlantService::drainLockstep(std::uint64_t k) {
   std::int64_t arrival = 0;
   ::uvms::ActuatorCommand cmd;
   while (cmd_reader_.pop(cmd, arrival)) {
-    if (cmd.vehicle_id() != options_.vehicle_id) continue;
+    plant::Vec4 checked;
+    if (!admit(cmd, checked)) continue;  // never integrated, never blocks a step
     const std::uint64_t s = cmd.step();
     if (s < k) {
       ++stale_;
@@ -156,7 +183,8 @@ void PlantService::drainLockstep(std::uint64_t k) {
   }
   ::uvms::DisturbanceApplied d;
   while (dist_reader_.pop(d)) {
-    if (d.vehicle_id() != options_.vehicle_id) continue;
+    plant::Vec4 checked;
+    if (!admit(d, checked)) continue;
     const std::uint64_t s = d.step();
     if (s < k) {
       ++stale_;
@@ -202,8 +230,9 @@ int PlantService::runLockstep() {
       }
       telemetry_.poll(monoNs(), k, counters_, nullptr, &latency_);
     }
-    tau_ = dds::command_tau(cmd_msg_);
-    dist_ = dds::disturbance_force(dist_msg_);
+    // Saturated to the limits (finite: rejected samples never got here).
+    (void)guardInput(dds::command_tau(cmd_msg_), scenario_.safety.actuator_limit, tau_);
+    (void)guardInput(dds::disturbance_force(dist_msg_), scenario_.safety.disturbance_limit, dist_);
     if (!tau_.allFinite() || !dist_.allFinite()) {
       spdlog::error("step {}: non-finite {}; stopping", k,
                     tau_.allFinite() ? "disturbance" : "command");
@@ -224,6 +253,7 @@ int PlantService::runRealtime() {
   publishState(0);
   const std::int64_t t0 = publish_ns_[0];
   std::int64_t previous_wake = t0;
+  last_fresh_ns_ = t0;  // no command within the timeout of state 0 holds too
   std::int64_t arrival = 0;
   ::uvms::ActuatorCommand cmd;
   ::uvms::DisturbanceApplied d;
@@ -238,7 +268,8 @@ int PlantService::runRealtime() {
     const std::uint64_t s = k - 1;  // the step integrated now, from state s to state k
     bool on_time = false;
     while (cmd_reader_.pop(cmd, arrival)) {
-      if (cmd.vehicle_id() != options_.vehicle_id) continue;
+      plant::Vec4 checked;
+      if (!admit(cmd, checked)) continue;
       const std::uint64_t c = cmd.step();
       if (c > s) {
         ++stale_;  // for a state not published yet: a foreign or restarted writer
@@ -249,25 +280,30 @@ int PlantService::runRealtime() {
       if (c == s) on_time = true;
       if (!any_cmd_ || c >= held_cmd_step_) {
         if (any_cmd_ && c == held_cmd_step_) ++duplicates_;
-        tau_ = dds::command_tau(cmd);
+        // In hold, only a command for one of the newest states rejoins: a backlog from a
+        // stalled controller must not drive the plant.
+        if (in_hold_ && c + kRejoinSteps < s) continue;
+        if (!(any_cmd_ && c == held_cmd_step_)) last_fresh_ns_ = arrival;
+        tau_ = checked;
         held_cmd_step_ = c;
         any_cmd_ = true;
       }
     }
     if (!on_time) ++counters_.missing;
     while (dist_reader_.pop(d)) {
-      if (d.vehicle_id() != options_.vehicle_id) continue;
+      plant::Vec4 checked;
+      if (!admit(d, checked)) continue;
       const std::uint64_t ds = d.step();
       if (ds > s) {
         if (!future_dist_.put(s, ds, d)) ++too_far_;
       } else if (!any_dist_ || ds >= held_dist_step_) {
-        dist_ = dds::disturbance_force(d);
+        dist_ = checked;
         held_dist_step_ = ds;
         any_dist_ = true;
       }
     }
     if (future_dist_.take(s, d)) {
-      dist_ = dds::disturbance_force(d);
+      (void)guardInput(dds::disturbance_force(d), scenario_.safety.disturbance_limit, dist_);
       held_dist_step_ = s;
       any_dist_ = true;
     }
@@ -276,12 +312,44 @@ int PlantService::runRealtime() {
                     tau_.allFinite() ? "disturbance" : "command");
       return kExitRuntime;
     }
-    plant_.step(x_, static_cast<double>(s) * dt, dt, tau_, dist_);
+    updateFailsafe(now, s);
+    plant_.step(x_, static_cast<double>(s) * dt, dt, in_hold_ ? hold_.command(x_) : tau_, dist_);
     publishState(k);
     counters_.steps = k;
     telemetry_.poll(now, k, counters_, &jitter_, &latency_);
   }
   return kExitOk;
+}
+
+void PlantService::updateFailsafe(std::int64_t now, std::uint64_t s) {
+  const auto timeout_ns =
+      static_cast<std::int64_t>(std::llround(scenario_.safety.command_timeout * 1e9));
+  const bool fresh = now - last_fresh_ns_ <= timeout_ns;
+  if (!in_hold_ && !fresh) {
+    in_hold_ = true;
+    hold_.engage(x_.q);
+    if (episodes_.size() < kMaxEpisodes)
+      episodes_.push_back(HoldEpisode{s, 0, static_cast<double>(now - last_fresh_ns_) * 1e-6, 0.0,
+                                      now, false});
+    spdlog::warn("step {}: no fresh command for {:.1f} ms (timeout {:.1f} ms): fail-safe hold", s,
+                 static_cast<double>(now - last_fresh_ns_) * 1e-6,
+                 scenario_.safety.command_timeout * 1e3);
+    telemetry_.setState(::uvms::SERVICE_FAULT);
+  } else if (in_hold_ && fresh) {
+    in_hold_ = false;
+    double held_ms = 0.0;
+    if (!episodes_.empty() && !episodes_.back().ended) {
+      HoldEpisode& e = episodes_.back();
+      e.end_step = s;
+      e.ended = true;
+      e.duration_ms = static_cast<double>(now - e.start_ns) * 1e-6;
+      held_ms = e.duration_ms;
+    }
+    spdlog::warn("step {}: fresh command (step {}): controller back after {:.1f} ms of hold", s,
+                 held_cmd_step_, held_ms);
+    telemetry_.setState(::uvms::SERVICE_RUNNING);
+  }
+  if (in_hold_) ++hold_steps_;
 }
 
 void PlantService::writeStats(bool completed) {
@@ -298,6 +366,26 @@ void PlantService::writeStats(bool completed) {
   j["duplicates"] = duplicates_;
   j["dropped_too_far_ahead"] = too_far_;
   j["deadline_misses"] = counters_.deadline_misses;
+  j["foreign_vehicle"] = foreign_;
+  auto guard = [](const GuardCounters& g) {
+    return nlohmann::json{{"accepted", g.accepted}, {"saturated", g.saturated},
+                          {"rejected_non_finite", g.rejected}};
+  };
+  j["commands"] = guard(cmd_guard_);
+  j["disturbances"] = guard(dist_guard_);
+  nlohmann::json episodes = nlohmann::json::array();
+  const std::int64_t end_ns = monoNs();
+  for (const HoldEpisode& e : episodes_)
+    episodes.push_back({{"start_step", e.start_step},
+                        {"end_step", e.ended ? nlohmann::json(e.end_step) : nlohmann::json(nullptr)},
+                        {"detection_ms", e.detection_ms},
+                        {"duration_ms", e.ended ? e.duration_ms
+                                                : static_cast<double>(end_ns - e.start_ns) * 1e-6}});
+  j["failsafe"] = {{"command_timeout_s", scenario_.safety.command_timeout},
+                   {"hold_episodes", episodes_.size()},
+                   {"hold_steps", hold_steps_},
+                   {"in_hold_at_end", in_hold_},
+                   {"episodes", episodes}};
   j["commands_received"] = cmd_reader_.received();
   j["disturbances_received"] = dist_reader_.counters().received;
   j["state_write_failures"] = state_writer_.failures();

@@ -8,6 +8,8 @@
 #include <uvms/services/kit.hpp>
 #include <uvms/sim/scenario.hpp>
 
+#include "safety.hpp"
+
 namespace uvms::services {
 
 struct PlantServiceOptions {
@@ -35,6 +37,22 @@ class PlantService {
   /// stale ones counted. `current` is the step the loop needs.
   void drainLockstep(std::uint64_t current);
   void writeStats(bool completed);
+  /// Our vehicle and finite (then saturated into out): counted either way. False = drop it.
+  bool admit(const ::uvms::ActuatorCommand& cmd, plant::Vec4& tau);
+  bool admit(const ::uvms::DisturbanceApplied& d, plant::Vec4& force);
+  /// Realtime fail-safe: engages the hold law when no fresh command came for the timeout,
+  /// releases it on a fresh one (docs/reliability.md).
+  void updateFailsafe(std::int64_t now_ns, std::uint64_t s);
+
+  /// One fail-safe hold episode (realtime).
+  struct HoldEpisode {
+    std::uint64_t start_step = 0;   ///< first step integrated with the hold law
+    std::uint64_t end_step = 0;     ///< first step back on the controller (0 = never)
+    double detection_ms = 0.0;      ///< last fresh command arrived -> hold engaged
+    double duration_ms = 0.0;       ///< hold engaged -> released (or end of run)
+    std::int64_t start_ns = 0;
+    bool ended = false;
+  };
 
   Options options_;
   PlantServiceOptions plant_options_;
@@ -69,6 +87,14 @@ class PlantService {
   std::uint64_t duplicates_ = 0;  ///< second sample for the step in hand
   std::uint64_t too_far_ = 0;     ///< future samples beyond the buffer (dropped)
   std::uint64_t waits_ = 0;       ///< 100 ms waits that timed out
+  std::uint64_t foreign_ = 0;     ///< samples for another vehicle (ignored)
+  GuardCounters cmd_guard_;       ///< commands: accepted / saturated / rejected (non-finite)
+  GuardCounters dist_guard_;      ///< disturbances: the same
+  HoldLaw hold_;
+  bool in_hold_ = false;
+  std::int64_t last_fresh_ns_ = 0;  ///< arrival of the newest command applied [ns]
+  std::uint64_t hold_steps_ = 0;    ///< steps integrated with the hold law
+  std::vector<HoldEpisode> episodes_;
   std::uint64_t last_step_ = 0;
   SampleSet latency_;  ///< state k published -> command k arrived [us]
   SampleSet jitter_;   ///< realtime: |period - nominal| [us]
