@@ -324,7 +324,7 @@ class Parser {
     object(j, "",
            {"name", "description", "duration", "dt", "initial_state", "reference", "plant",
             "controller", "blend_time", "disturbances", "mode_plan", "link_switch_time",
-            "pitch_window", "claims"},
+            "pitch_window", "claims", "safety"},
            {"name", "duration", "dt", "reference"});
     sim::Scenario s;
     s.name = string(j, "", "name", "", true);
@@ -392,6 +392,20 @@ class Parser {
                                 [duration](double v) { return v >= 0.0 && v < duration; },
                                 " >= 0 and < duration [s]");
     s.pitch_window = number(j, "", "pitch_window", 10.0, kPositive, " > 0 [s]");
+
+    const json& sj = child(j, "safety");
+    object(sj, "safety",
+           {"actuator_limit", "disturbance_limit", "command_timeout", "hold_kp", "hold_kd"});
+    const sim::SafetyConfig sd;
+    s.safety.actuator_limit = vec4(sj, "safety", "actuator_limit", sd.actuator_limit, kPositive,
+                                   " > 0 [N, N, N m, N m]");
+    s.safety.disturbance_limit = vec4(sj, "safety", "disturbance_limit", sd.disturbance_limit,
+                                      kPositive, " > 0 [N, N, N m, N m]");
+    s.safety.command_timeout =
+        number(sj, "safety", "command_timeout", sd.command_timeout,
+               [](double v) { return v > 0.0 && v <= 10.0; }, " > 0 and <= 10 [s]");
+    s.safety.hold_kp = vec4(sj, "safety", "hold_kp", sd.hold_kp, kNonNegative, " >= 0");
+    s.safety.hold_kd = vec4(sj, "safety", "hold_kd", sd.hold_kd, kNonNegative, " >= 0");
 
     const json& cj = child(j, "claims");
     object(cj, "claims",

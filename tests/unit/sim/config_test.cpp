@@ -117,6 +117,16 @@ TEST(Config, OneLineErrorsNameTheKey) {
        "test.json: controller.estimator.xi: must be positive definite"},
       {"xi diagonal element", [](auto& j) { j["controller"]["estimator"]["xi"] = {1, 1, -1, 1}; },
        "test.json: controller.estimator.xi[2]: must be a number > 0"},
+      {"zero actuator limit", [](auto& j) { j["safety"]["actuator_limit"] = {100, 100, 0, 100}; },
+       "test.json: safety.actuator_limit[2]: must be a number > 0"},
+      {"short disturbance limit", [](auto& j) { j["safety"]["disturbance_limit"] = {1, 2}; },
+       "test.json: safety.disturbance_limit: must be an array of 4 numbers"},
+      {"zero command timeout", [](auto& j) { j["safety"]["command_timeout"] = 0; },
+       "test.json: safety.command_timeout: must be a number > 0 and <= 10 [s] (got 0)"},
+      {"negative hold gain", [](auto& j) { j["safety"]["hold_kd"] = {1, 1, 1, -1}; },
+       "test.json: safety.hold_kd[3]: must be a number >= 0"},
+      {"unknown safety key", [](auto& j) { j["safety"]["timeout"] = 1; },
+       "test.json: safety.timeout: unknown key"},
   };
   for (const auto& c : cases) {
     nlohmann::json j = paperJson();
@@ -149,6 +159,23 @@ TEST(Config, OptionalKeysTakeDefaults) {
   EXPECT_DOUBLE_EQ(s.controller.prediction_time, 1.0);
   ASSERT_EQ(s.mode_plan.switches.size(), 1u);
   EXPECT_EQ(s.mode_plan.switches[0].mode, sim::Mode::kRmpf);
+  EXPECT_EQ(s.safety.actuator_limit, sim::SafetyConfig().actuator_limit);
+  EXPECT_DOUBLE_EQ(s.safety.command_timeout, sim::SafetyConfig().command_timeout);
+}
+
+TEST(Config, SafetySectionIsRead) {
+  nlohmann::json j = paperJson();
+  j["safety"] = {{"actuator_limit", {500, 600, 70, 80}},
+                 {"disturbance_limit", {50, 60, 7, 8}},
+                 {"command_timeout", 0.015},
+                 {"hold_kp", {1, 2, 3, 4}},
+                 {"hold_kd", {5, 6, 7, 8}}};
+  const sim::Scenario s = parseScenario(j.dump(), "test.json");
+  EXPECT_EQ(s.safety.actuator_limit, plant::Vec4(500, 600, 70, 80));
+  EXPECT_EQ(s.safety.disturbance_limit, plant::Vec4(50, 60, 7, 8));
+  EXPECT_DOUBLE_EQ(s.safety.command_timeout, 0.015);
+  EXPECT_EQ(s.safety.hold_kp, plant::Vec4(1, 2, 3, 4));
+  EXPECT_EQ(s.safety.hold_kd, plant::Vec4(5, 6, 7, 8));
 }
 
 }  // namespace

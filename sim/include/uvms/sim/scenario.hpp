@@ -36,6 +36,20 @@ struct ClaimThresholds {
   double c2_mpc_peak_ratio_min = 0.02;  ///< C2: MPC pitch peak ratio > this
 };
 
+/// What the plant service enforces whatever its inputs say (docs/reliability.md). The
+/// defaults change nothing: no limit binds and the timeout only acts in realtime runs.
+struct SafetyConfig {
+  /// |tau_i| <= actuator_limit[i]: commands are saturated to it [N, N, N m, N m] (> 0).
+  plant::Vec4 actuator_limit = plant::Vec4::Constant(1e6);
+  /// |force_i| <= disturbance_limit[i]: injected forces are saturated to it (> 0).
+  plant::Vec4 disturbance_limit = plant::Vec4::Constant(1e6);
+  /// Realtime: no fresh command for this long -> the plant's own hold law [s] (> 0).
+  double command_timeout = 0.02;
+  /// Hold law tau = h0(q) + kp (q_hold - q) - kd qd (h0: nominal gravity/buoyancy).
+  plant::Vec4 hold_kp = plant::Vec4(400.0, 400.0, 200.0, 200.0);
+  plant::Vec4 hold_kd = plant::Vec4(200.0, 200.0, 80.0, 80.0);
+};
+
 struct Scenario {
   std::string name = "scenario";
   double duration = 20.0;  ///< [s] > 0
@@ -51,6 +65,7 @@ struct Scenario {
   ClaimThresholds claims;
   double link_switch_time = 10.0;  ///< [s] start of the link RMSE window (C1)
   double pitch_window = 10.0;      ///< [s] end of the pitch peak-ratio window (C2)
+  SafetyConfig safety;             ///< plant-side limits and fail-safe (optional "safety")
 
   /// Number of steps N = round(duration / dt).
   long steps() const;
