@@ -51,6 +51,10 @@ void FuzzyService::drain(svc::Context& ctx) {
   ::uvms::Reference r;
   while ((!lockstep || !have_newest_ref_ || newest_ref_.step() < next_ + 450) && ref_->pop(r)) {
     if (r.vehicle_id() != me) continue;
+    if (!dds::all_finite(r)) {  // never stored: it would replace the real sample of its step
+      ++rejected_refs_;
+      continue;
+    }
     if (!refs_.put(r.step(), r, next_)) ++ring_overflow_;
     if (!have_newest_ref_ || r.step() >= newest_ref_.step()) {
       newest_ref_ = r;
@@ -149,6 +153,7 @@ void FuzzyService::finish(svc::Context& ctx) {
                                     {"skipped_states", skipped_states_},
                                     {"stale_references", stale_refs_},
                                     {"ring_overflows", ring_overflow_},
+                                    {"rejected_references", rejected_refs_},
                                     {"missed_status_ramps", tracker_.missedRamps()},
                                     {"statuses", tracker_.absorbed()},
                                     {"write_failures", write_failures_ + out_->failures()},

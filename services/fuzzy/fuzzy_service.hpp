@@ -43,6 +43,7 @@ class FuzzyService final : public svc::Service {
   std::uint64_t steps_ = 0;
   std::uint64_t waits_ = 0;
   std::uint64_t ring_overflow_ = 0;
+  std::uint64_t rejected_refs_ = 0;  ///< references with NaN/inf (dropped)
   std::uint64_t skipped_states_ = 0;
   std::uint64_t write_failures_ = 0;
   std::uint64_t stale_refs_ = 0;

@@ -57,6 +57,10 @@ void MpcService::drain(svc::Context& ctx) {
   ::uvms::Reference r;
   while (ref_->pop(r)) {
     if (r.vehicle_id() != me) continue;
+    if (!dds::all_finite(r)) {  // never stored: it would replace the real sample of its step
+      ++rejected_refs_;
+      continue;
+    }
     if (!refs_.put(r.step(), r, next_)) ++ring_overflow_;
     if (!have_newest_ref_ || r.step() >= newest_ref_.step()) {
       newest_ref_ = r;
@@ -217,6 +221,7 @@ void MpcService::finish(svc::Context& ctx) {
                      {"missing_compensations", no_comp_},
                      {"skipped_states", skipped_states_},
                      {"ring_overflows", ring_overflow_},
+                     {"rejected_references", rejected_refs_},
                      {"missed_status_ramps", tracker_.missedRamps()},
                      {"statuses", tracker_.absorbed()},
                      {"write_failures", write_failures_ + cmd_->failures()},

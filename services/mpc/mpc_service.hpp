@@ -64,6 +64,7 @@ class MpcService final : public svc::Service {
   std::uint64_t stale_comp_ = 0;      ///< realtime: older compensation used
   std::uint64_t no_comp_ = 0;         ///< realtime: w != 0 and no compensation at all
   std::uint64_t ring_overflow_ = 0;
+  std::uint64_t rejected_refs_ = 0;   ///< references with NaN/inf (dropped)
   std::uint64_t skipped_states_ = 0;  ///< realtime: states superseded before computed
   std::uint64_t write_failures_ = 0;
   svc::DurationStats compute_;  ///< MpcLaw + combine [us]

@@ -41,6 +41,10 @@ void from_idl(const ::uvms::PlantState& in, plant::State& out);
 /// control::Reference (q, qd, qdd) <-> Reference.
 void to_idl(const control::Reference& r, const Stamp& stamp, ::uvms::Reference& out);
 void from_idl(const ::uvms::Reference& in, control::Reference& out);
+/// True when q, qd and qdd are all finite (a consumer drops any other Reference, counted).
+inline bool all_finite(const ::uvms::Reference& r) {
+  return to_vec4(r.q()).allFinite() && to_vec4(r.qd()).allFinite() && to_vec4(r.qdd()).allFinite();
+}
 
 /// rmpf::Compensation plus the weight the compensator assumed <-> Compensation.
 void to_idl(const rmpf::Compensation& c, double weight, const Stamp& stamp,
