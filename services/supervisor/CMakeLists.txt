@@ -1,5 +1,5 @@
 # The supervisor's decisions without DDS (unit-tested against the in-process runner).
-add_library(uvms_supervisor_core planner.cpp)
+add_library(uvms_supervisor_core planner.cpp health.cpp)
 add_library(uvms::supervisor_core ALIAS uvms_supervisor_core)
 target_include_directories(uvms_supervisor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uvms_supervisor_core PUBLIC uvms::idl uvms::sim PRIVATE uvms::dds)

@@ -1,6 +1,9 @@
 #include "supervisor_service.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <ctime>
+#include <fstream>
 
 #include <spdlog/spdlog.h>
 
@@ -44,10 +47,64 @@ void SupervisorService::configure(svc::Context& ctx) {
       plan.push_back(sw);
     }
   }
+  if (ctx.clock == svc::Clock::kRealtime) loadJournal(ctx, plan);
   planner_ = std::make_unique<Planner>(std::move(plan), sim::blendSteps(ctx.scenario.blend_time, dt),
                                        opts_.lookahead, ctx.clock == svc::Clock::kLockstep);
   probes_.reserve(64);
   react_.reserve(static_cast<std::size_t>(ctx.scenario.steps()) + 16);
+}
+
+namespace {
+// Field of a journal object, or "" / fallback (no json::value(): GCC warns through it).
+std::string textOf(const nlohmann::json& o, const char* key) {
+  const auto it = o.find(key);
+  return it != o.end() && it->is_string() ? it->get<std::string>() : std::string();
+}
+}  // namespace
+
+void SupervisorService::loadJournal(svc::Context& ctx, std::vector<PlannedSwitch>& plan) {
+  const std::string path = ctx.outPath("supervisor.journal.json");
+  std::ifstream in(path);
+  if (!in) return;
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  const bool ours = j.is_object() && textOf(j, "run_id") == ctx.options.run_id &&
+                    j.contains("vehicle_id") && j.at("vehicle_id").is_number_unsigned() &&
+                    j.at("vehicle_id").get<std::uint64_t>() == ctx.options.vehicle_id &&
+                    j.contains("requests") && j.at("requests").is_array();
+  if (!ours) {
+    spdlog::info("{}: not this run's journal (run id, vehicle), starting fresh", path);
+    return;
+  }
+  for (const auto& e : j.at("requests")) {
+    ::uvms::Mode mode;
+    if (!e.is_object() || !e.contains("step") || !e.at("step").is_number_unsigned() ||
+        !dds::mode_from_string(textOf(e, "mode"), mode))
+      throw svc::UsageError(path + ": malformed entry " + e.dump() + " (move the file away)");
+    PlannedSwitch sw;
+    sw.step = e.at("step").get<std::uint64_t>();
+    sw.mode = mode;
+    sw.reason = textOf(e, "reason") + " (recovered)";
+    // After every plan switch of the same step, as Planner::schedule put it.
+    auto it = std::upper_bound(plan.begin(), plan.end(), sw.step,
+                               [](std::uint64_t st, const PlannedSwitch& q) { return st < q.step; });
+    plan.insert(it, sw);
+    journal_.push_back(e);
+  }
+  recovered_ = true;
+  spdlog::warn("restart: replayed {} accepted request(s) from {}", journal_.size(), path);
+}
+
+void SupervisorService::appendJournal(svc::Context& ctx, const PlannedSwitch& sw,
+                                      std::uint64_t step) {
+  if (ctx.clock != svc::Clock::kRealtime) return;
+  journal_.push_back({{"step", step},
+                      {"mode", dds::to_string(sw.mode)},
+                      {"request_id", sw.request_id},
+                      {"reason", sw.reason}});
+  svc::writeJsonFile(ctx.outPath("supervisor.journal.json"),
+                     nlohmann::json{{"run_id", ctx.options.run_id},
+                                    {"vehicle_id", ctx.options.vehicle_id},
+                                    {"requests", journal_}});
 }
 
 void SupervisorService::open(svc::Context& ctx) {
@@ -60,6 +117,79 @@ void SupervisorService::open(svc::Context& ctx) {
       p, dds::kActuatorCommandTopic, dds::ReaderOptions{64, ctx.waker});
   status_ = std::make_unique<dds::Writer<::uvms::SupervisorStatus>>(p, dds::kSupervisorStatusTopic);
   acks_ = std::make_unique<dds::Writer<::uvms::RequestAck>>(p, dds::kRequestAckTopic);
+  vehicle_id_ = ctx.options.vehicle_id;
+  // Health: heartbeats (plant, reference, disturbance), the output streams of the two
+  // services without one (mpc: commands, above; fuzzy: compensation) and the references
+  // for the tracking error. FIFOs large enough for a lockstep look-ahead window.
+  health_ = std::make_unique<HealthTable>(
+      std::vector<HealthTable::Expected>{{"plant", LivenessSource::kHeartbeat},
+                                         {"reference", LivenessSource::kHeartbeat},
+                                         {"disturbance", LivenessSource::kHeartbeat},
+                                         {"mpc", LivenessSource::kStream},
+                                         {"fuzzy", LivenessSource::kStream}},
+      HealthWindows{});
+  beats_ = std::make_unique<dds::Reader<::uvms::Heartbeat>>(p, dds::kHeartbeatTopic,
+                                                            dds::ReaderOptions{64, ctx.waker});
+  loop_stats_ = std::make_unique<dds::Reader<::uvms::LoopStats>>(
+      p, dds::kLoopStatsTopic, dds::ReaderOptions{64, ctx.waker});
+  comps_ = std::make_unique<dds::Reader<::uvms::Compensation>>(
+      p, dds::kCompensationTopic, dds::ReaderOptions{256, ctx.waker});
+  refs_ = std::make_unique<dds::Reader<::uvms::Reference>>(p, dds::kReferenceTopic,
+                                                           dds::ReaderOptions{1024, ctx.waker});
+  health_writer_ = std::make_unique<dds::Writer<::uvms::HealthStatus>>(p, dds::kHealthStatusTopic);
+}
+
+namespace {
+std::int64_t monoNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             svc::SteadyClock::now().time_since_epoch())
+      .count();
+}
+}  // namespace
+
+void SupervisorService::healthState(const ::uvms::PlantState& state) {
+  health_->plantStep(monoNs(), state.step());
+  if (const auto* q_ref = ref_q_.get(state.step())) health_->tracking(state.step(), state.q(), *q_ref);
+}
+
+void SupervisorService::pollHealth(svc::Context& ctx, bool force) {
+  const std::uint32_t me = ctx.options.vehicle_id;
+  const std::int64_t now = monoNs();
+  ::uvms::Heartbeat b;
+  while (beats_->pop(b))
+    if (b.vehicle_id() == me)
+      health_->heard(b.service().c_str(), now, b.step(), b.state(), b.detail().c_str());
+  ::uvms::LoopStats ls;
+  while (loop_stats_->pop(ls))
+    if (ls.vehicle_id() == me) health_->loopStats(ls);
+  ::uvms::Compensation c;
+  while (comps_->pop(c))
+    if (c.vehicle_id() == me) health_->heard("fuzzy", now, c.step(), ::uvms::SERVICE_RUNNING, "");
+  ::uvms::Reference r;
+  while (refs_->pop(r))
+    if (r.vehicle_id() == me && dds::all_finite(r)) (void)ref_q_.put(r.step(), r.q(), last_step_);
+  health_->writersAlive("mpc", commands_->counters().writers_alive);
+  health_->writersAlive("fuzzy", comps_->counters().writers_alive);
+  const auto t = svc::SteadyClock::now();
+  if (!force && t < next_health_) return;
+  next_health_ = t + std::chrono::milliseconds(250);
+  health_->evaluate(now, health_sample_);
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  health_sample_.vehicle_id(me);
+  health_sample_.seq(health_sample_.seq() + 1);
+  health_sample_.wall_time_ns(static_cast<std::uint64_t>(ts.tv_sec) * 1000000000ULL +
+                              static_cast<std::uint64_t>(ts.tv_nsec));
+  health_sample_.mode(planner_->mode());
+  health_sample_.t(static_cast<double>(health_sample_.step()) * ctx.scenario.dt);
+  if (!health_writer_->write(health_sample_)) spdlog::warn("health write refused");
+  if (health_->unhealthy() != last_unhealthy_) {
+    if (health_->unhealthy().empty())
+      spdlog::info("health: every service alive and progressing");
+    else
+      spdlog::warn("health: {}", health_->unhealthy());
+    last_unhealthy_ = health_->unhealthy();
+  }
 }
 
 void SupervisorService::publish(svc::Context& ctx, std::uint64_t j) {
@@ -128,6 +258,7 @@ void SupervisorService::handleRequest(svc::Context& ctx, const ::uvms::ModeReque
   sw.arrival = arrival;
   sw.reason = "request " + std::to_string(req.request_id()) + " from " + who;
   const std::uint64_t step = planner_->schedule(sw, req.at_time(), ctx.scenario.dt);
+  appendJournal(ctx, sw, step);
   ack(req, true, std::string("switch to ") + dds::to_string(req.mode()) + " scheduled at step " +
                      std::to_string(step));
   spdlog::info("request {} from '{}': {} scheduled at step {} (t = {:.6g} s)", req.request_id(), who,
@@ -137,6 +268,8 @@ void SupervisorService::handleRequest(svc::Context& ctx, const ::uvms::ModeReque
 void SupervisorService::checkCommands() {
   ::uvms::ActuatorCommand cmd;
   while (commands_->pop(cmd)) {
+    if (cmd.vehicle_id() == vehicle_id_)
+      health_->heard("mpc", monoNs(), cmd.step(), ::uvms::SERVICE_RUNNING, "");
     for (auto& probe : probes_) {
       if (probe.done) continue;
       const AppliedSwitch& a = planner_->applied()[probe.applied_index];
@@ -157,9 +290,13 @@ int SupervisorService::run(svc::Context& ctx) {
   const auto status_period = std::chrono::duration_cast<std::chrono::nanoseconds>(
       std::chrono::duration<double>(1.0 / opts_.status_hz));
   // Status at start (late-joining tools see the mode at once; lockstep consumers may begin).
-  planner_->advance(0);
-  logNewSwitches(ctx);
-  publish(ctx, 0);
+  // After a restart (journal replayed) the first status waits for a state: one for step 0
+  // would announce the plan's mode, not the one in force.
+  if (!recovered_) {
+    planner_->advance(0);
+    logNewSwitches(ctx);
+    publish(ctx, 0);
+  }
   auto last_publish = svc::SteadyClock::now();
 
   ::uvms::PlantState state;
@@ -177,6 +314,7 @@ int SupervisorService::run(svc::Context& ctx) {
       if (state.vehicle_id() != ctx.options.vehicle_id) continue;
       const auto arrival = svc::SteadyClock::now();
       ++states_;
+      healthState(state);
       have_state = true;
       newest = std::max(newest, state.step());
       if (lockstep) {  // every state in order: one status per state
@@ -197,10 +335,12 @@ int SupervisorService::run(svc::Context& ctx) {
       }
     }
     (void)have_state;
+    pollHealth(ctx, false);
     last_step_ = newest;
     if (last_step_ >= n && states_ > 0) {
       spdlog::info("final state {} seen: done", last_step_);
       checkCommands();
+      pollHealth(ctx, true);
       finished_run_ = true;
       break;
     }

@@ -8,6 +8,7 @@
 
 #include <uvms/svc/kit.hpp>
 
+#include "health.hpp"
 #include "planner.hpp"
 
 namespace uvms::supervisor {
@@ -39,6 +40,15 @@ class SupervisorService final : public svc::Service {
   void ack(const ::uvms::ModeRequest& req, bool accepted, const std::string& reason);
   void logNewSwitches(svc::Context& ctx);
   void checkCommands();
+  /// Takes heartbeats, loop stats, compensation and references into the health table and
+  /// publishes HealthStatus when due (4 Hz) or when force.
+  void pollHealth(svc::Context& ctx, bool force);
+  /// The health view of one plant state (loop progress, tracking error).
+  void healthState(const ::uvms::PlantState& state);
+  /// Realtime restart: the requests accepted earlier in this run (same --out, --run-id), from
+  /// <out>/supervisor.journal.json, merged into the plan so the ramps come out identical.
+  void loadJournal(svc::Context& ctx, std::vector<PlannedSwitch>& plan);
+  void appendJournal(svc::Context& ctx, const PlannedSwitch& sw, std::uint64_t step);
 
   SupervisorOptions opts_;
   std::unique_ptr<Planner> planner_;
@@ -49,6 +59,16 @@ class SupervisorService final : public svc::Service {
   std::unique_ptr<dds::Reader<::uvms::ActuatorCommand>> commands_;
   std::unique_ptr<dds::Writer<::uvms::SupervisorStatus>> status_;
   std::unique_ptr<dds::Writer<::uvms::RequestAck>> acks_;
+  std::unique_ptr<HealthTable> health_;
+  std::unique_ptr<dds::Reader<::uvms::Heartbeat>> beats_;
+  std::unique_ptr<dds::Reader<::uvms::LoopStats>> loop_stats_;
+  std::unique_ptr<dds::Reader<::uvms::Compensation>> comps_;
+  std::unique_ptr<dds::Reader<::uvms::Reference>> refs_;
+  std::unique_ptr<dds::Writer<::uvms::HealthStatus>> health_writer_;
+  svc::StepRing<std::array<double, 4>, 1024> ref_q_;  ///< reference positions by step
+  ::uvms::HealthStatus health_sample_;
+  svc::SteadyClock::time_point next_health_{};
+  std::string last_unhealthy_;
   ::uvms::SupervisorStatus status_sample_;
   ::uvms::RequestAck ack_sample_;
   std::uint64_t states_ = 0;
@@ -58,6 +78,9 @@ class SupervisorService final : public svc::Service {
   std::uint64_t ignored_ = 0;  ///< requests for other vehicles (not answered)
   std::uint64_t last_step_ = 0;
   bool finished_run_ = false;
+  std::uint32_t vehicle_id_ = 0;  ///< --vehicle-id (set in open)
+  bool recovered_ = false;        ///< journal replayed: first status waits for a state
+  nlohmann::json journal_ = nlohmann::json::array();
   svc::DurationStats react_;  ///< state arrival -> status written [us] (lockstep)
 };
 
