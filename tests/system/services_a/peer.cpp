@@ -4,6 +4,13 @@
 //           (duplicate) and with a stale repeat every 100 steps; exits 0 on PlantState(steps).
 //  request: sends DisturbanceRequests (an invalid axis, a NaN amplitude, a valid ADD, a
 //           CLEAR_ID of an unknown id) and prints one "ACK ..." line per RequestAck.
+//  flood:   the hostile publisher of the reliability tests: for every PlantState(j) it sees,
+//           floods commands, disturbances and references with NaN/inf for the pending steps
+//           j..j+3, huge values for other vehicles and for stale steps (j-2, twice), and
+//           every 10 ms invalid mode and disturbance requests; exits 0 on PlantState(steps)
+//           after writing what it sent to --report. Everything it sends must be filtered:
+//           a finite in-range sample for a pending step is indistinguishable from the real
+//           controller's without DDS Security (docs/reliability.md).
 #include <chrono>
 #include <cstdio>
 #include <limits>
@@ -55,6 +62,133 @@ int runCommand(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::u
   }
   std::printf("NO FINAL STATE\n");
   return 1;
+}
+
+int runFlood(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::uint64_t steps,
+             const std::string& report) {
+  d::Reader<uvms::PlantState> states(p, d::kPlantStateTopic, d::ReaderOptions{64, &waker});
+  d::Writer<uvms::ActuatorCommand> commands(p, d::kActuatorCommandTopic);
+  d::Writer<uvms::DisturbanceApplied> disturbances(p, d::kDisturbanceAppliedTopic);
+  d::Writer<uvms::Reference> references(p, d::kReferenceTopic);
+  d::Writer<uvms::ModeRequest> modes(p, d::kModeRequestTopic);
+  d::Writer<uvms::DisturbanceRequest> dist_requests(p, d::kDisturbanceRequestTopic);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  std::uint64_t n_cmd = 0, n_dist = 0, n_ref = 0, n_req = 0;
+  auto command = [&](std::uint32_t v, std::uint64_t k, double value) {
+    uvms::ActuatorCommand c;
+    c.vehicle_id(v);
+    c.step(k);
+    c.t(static_cast<double>(k) * 0.001);
+    c.tau({value, -value, value, value});
+    c.tau_mpc({value, value, value, value});
+    c.source("hostile");
+    commands.write(c);
+    ++n_cmd;
+  };
+  auto disturbance = [&](std::uint32_t v, std::uint64_t k, double value) {
+    uvms::DisturbanceApplied x;
+    x.vehicle_id(v);
+    x.step(k);
+    x.force({value, value, -value, value});
+    disturbances.write(x);
+    ++n_dist;
+  };
+  auto reference = [&](std::uint32_t v, std::uint64_t k, double value) {
+    uvms::Reference r;
+    r.vehicle_id(v);
+    r.step(k);
+    r.q({value, 0.0, value, 0.0});
+    r.qd({0.0, value, 0.0, 0.0});
+    r.qdd({0.0, 0.0, 0.0, value});
+    references.write(r);
+    ++n_ref;
+  };
+  std::uint64_t request_id = 1000;
+  auto requests = [&] {
+    uvms::ModeRequest m;
+    m.vehicle_id(vehicle);
+    m.request_id(request_id++);
+    m.requester("hostile");
+    m.mode(static_cast<uvms::Mode>(9));  // no such mode
+    m.at_time(-1.0);
+    modes.write(m);
+    m.request_id(request_id++);
+    m.mode(uvms::MODE_HOLD);
+    m.at_time(nan);
+    modes.write(m);
+    m.request_id(request_id++);
+    m.vehicle_id(vehicle + 1);  // someone else's vehicle
+    m.at_time(-1.0);
+    modes.write(m);
+    uvms::DisturbanceRequest r;
+    r.vehicle_id(vehicle);
+    r.request_id(request_id++);
+    r.requester("hostile");
+    r.op(uvms::DISTURBANCE_ADD);
+    r.axis(0);
+    r.shape(uvms::SHAPE_STEP);
+    r.amplitude(inf);
+    dist_requests.write(r);
+    r.request_id(request_id++);
+    r.amplitude(1.0);
+    r.axis(9);
+    dist_requests.write(r);
+    n_req += 5;
+  };
+  uvms::PlantState s;
+  std::uint64_t newest = 0;
+  bool seen = false;
+  auto next_requests = std::chrono::steady_clock::now();
+  const auto deadline = std::chrono::steady_clock::now() + 90s;
+  while (!waker.stop_requested() && std::chrono::steady_clock::now() < deadline) {
+    waker.wait_for(1ms, [&] { return states.queued() > 0; });
+    bool advanced = false;
+    while (states.pop(s)) {
+      if (s.vehicle_id() != vehicle) continue;
+      if (!seen || s.step() > newest) advanced = true;
+      newest = seen ? std::max(newest, s.step()) : s.step();
+      seen = true;
+    }
+    if (seen && newest >= steps) break;
+    if (std::chrono::steady_clock::now() >= next_requests) {
+      requests();
+      next_requests += 10ms;
+    }
+    if (!advanced) continue;
+    const std::uint64_t j = newest;
+    for (std::uint64_t k = j; k <= j + 3; ++k) {
+      command(vehicle, k, nan);
+      command(vehicle, k, -inf);
+      disturbance(vehicle, k, inf);
+      reference(vehicle, k, nan);
+    }
+    command(vehicle + 1, j, 1e300);
+    disturbance(vehicle + 1, j, -1e300);
+    reference(vehicle + 1, j, 1e300);
+    if (j >= 2) {
+      for (int twice = 0; twice < 2; ++twice) {  // stale and duplicated
+        command(vehicle, j - 2, 1e300);
+        disturbance(vehicle, j - 2, 1e300);
+      }
+    }
+  }
+  const bool ok = seen && newest >= steps;
+  std::printf(ok ? "FINAL %llu\n" : "NO FINAL STATE (newest %llu)\n",
+              static_cast<unsigned long long>(newest));
+  if (!report.empty()) {
+    std::FILE* f = std::fopen((report + ".tmp").c_str(), "w");
+    if (f != nullptr) {
+      std::fprintf(f,
+                   "{\"commands\": %llu, \"disturbances\": %llu, \"references\": %llu, "
+                   "\"requests\": %llu}\n",
+                   static_cast<unsigned long long>(n_cmd), static_cast<unsigned long long>(n_dist),
+                   static_cast<unsigned long long>(n_ref), static_cast<unsigned long long>(n_req));
+      std::fclose(f);
+      std::rename((report + ".tmp").c_str(), report.c_str());
+    }
+  }
+  return ok ? 0 : 1;
 }
 
 int runRequests(d::Participant& p, d::Waker& waker, std::uint32_t vehicle) {
@@ -114,7 +248,9 @@ int main(int argc, char** argv) {
   int delay_us = 0;
   bool duplicate = false;
   CLI::App app{"services_a test peer"};
-  app.add_option("mode", mode)->check(CLI::IsMember({"command", "request"}));
+  app.add_option("mode", mode)->check(CLI::IsMember({"command", "request", "flood"}));
+  std::string report;
+  app.add_option("--report", report, "flood: JSON file of the counts sent");
   std::string qos;
   app.add_option("--domain", domain);
   app.add_option("--qos", qos);
@@ -129,6 +265,7 @@ int main(int argc, char** argv) {
   popts.name = "services_a_peer";
   popts.qos_file = qos;
   d::Participant participant(popts);
+  if (mode == "flood") return runFlood(participant, waker, vehicle, steps, report);
   return mode == "command" ? runCommand(participant, waker, vehicle, steps, delay_us, duplicate)
                            : runRequests(participant, waker, vehicle);
 }

@@ -1,0 +1,270 @@
+#pragma once
+// Reliability system tests: the real service executables as child processes (each killable
+// on its own, unlike under uvms-launch, which stops the whole run when one dies) and an
+// in-process observer that records every PlantState, Reference and ActuatorCommand.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include <uvms/dds/conversions.hpp>
+#include <uvms/dds/lifecycle.hpp>
+#include <uvms/dds/participant.hpp>
+
+namespace uvms::reliability_test {
+
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+inline std::int64_t nowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
+      .count();
+}
+
+/// A child process, stdout and stderr appended to log.
+class Child {
+ public:
+  Child(const std::string& exe, const std::vector<std::string>& args, const std::string& log) {
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
+                                     O_WRONLY | O_CREAT | O_APPEND, 0644);
+    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+    std::vector<std::string> argv_s = {exe};
+    argv_s.insert(argv_s.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : argv_s) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    if (posix_spawn(&pid_, exe.c_str(), &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&actions);
+  }
+  ~Child() {
+    if (pid_ > 0 && !reaped_) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+  bool started() const { return pid_ > 0; }
+  void signal(int sig) const {
+    if (pid_ > 0 && !reaped_) kill(pid_, sig);
+  }
+  /// SIGKILL and reap (the crash under test).
+  void crash() {
+    signal(SIGKILL);
+    if (pid_ > 0 && !reaped_) waitpid(pid_, nullptr, 0);
+    reaped_ = true;
+  }
+  /// Exit code; -1 after a SIGKILL at timeout; 128+N when killed by signal N.
+  int waitExit(std::chrono::milliseconds timeout) {
+    if (reaped_) return code_;
+    const auto deadline = Clock::now() + timeout;
+    int status = 0;
+    for (;;) {
+      if (waitpid(pid_, &status, WNOHANG) == pid_) break;
+      if (Clock::now() >= deadline) {
+        kill(pid_, SIGKILL);
+        waitpid(pid_, &status, 0);
+        reaped_ = true;
+        code_ = -1;
+        return code_;
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+    reaped_ = true;
+    code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    return code_;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  bool reaped_ = false;
+  int code_ = -1;
+};
+
+inline bool finite4(const std::array<double, 4>& a) {
+  for (double v : a)
+    if (!std::isfinite(v)) return false;
+  return true;
+}
+
+/// Records the loop's streams of one vehicle from its own participant (a thread pops the
+/// FIFOs all the time, so it never throttles the reliable writers).
+class Observer {
+ public:
+  struct StateRow {
+    std::uint64_t step = 0;
+    std::int64_t arrival_ns = 0;
+    std::array<double, 4> q{};
+  };
+
+  Observer(std::uint32_t domain, std::uint32_t vehicle, const std::string& qos = "")
+      : vehicle_(vehicle) {
+    dds::ParticipantOptions o;
+    o.domain_id = domain;
+    o.qos_file = qos;
+    o.name = "reliability_observer";
+    participant_ = std::make_unique<dds::Participant>(o);
+    states_ = std::make_unique<dds::Reader<::uvms::PlantState>>(
+        *participant_, dds::kPlantStateTopic, dds::ReaderOptions{256, &waker_});
+    refs_ = std::make_unique<dds::Reader<::uvms::Reference>>(
+        *participant_, dds::kReferenceTopic, dds::ReaderOptions{256, &waker_});
+    cmds_ = std::make_unique<dds::Reader<::uvms::ActuatorCommand>>(
+        *participant_, dds::kActuatorCommandTopic, dds::ReaderOptions{256, &waker_});
+    status_ = std::make_unique<dds::Reader<::uvms::SupervisorStatus>>(
+        *participant_, dds::kSupervisorStatusTopic, dds::ReaderOptions{64, &waker_});
+    health_ = std::make_unique<dds::Reader<::uvms::HealthStatus>>(
+        *participant_, dds::kHealthStatusTopic, dds::ReaderOptions{0, nullptr});
+    thread_ = std::thread([this] { loop(); });
+  }
+  ~Observer() {
+    stop_ = true;
+    waker_.notify();
+    if (thread_.joinable()) thread_.join();
+  }
+  Observer(const Observer&) = delete;
+  Observer& operator=(const Observer&) = delete;
+
+  dds::Participant& participant() { return *participant_; }
+
+  std::vector<StateRow> states() const {
+    std::lock_guard<std::mutex> l(m_);
+    return state_rows_;
+  }
+  std::uint64_t newestStep() const {
+    std::lock_guard<std::mutex> l(m_);
+    return state_rows_.empty() ? 0 : state_rows_.back().step;
+  }
+  bool anyState() const {
+    std::lock_guard<std::mutex> l(m_);
+    return !state_rows_.empty();
+  }
+  /// Reference position of step k, if seen.
+  bool reference(std::uint64_t k, std::array<double, 4>& q) const {
+    std::lock_guard<std::mutex> l(m_);
+    auto it = ref_q_.find(k);
+    if (it == ref_q_.end()) return false;
+    q = it->second;
+    return true;
+  }
+  /// Samples with a NaN or infinity anywhere (states, references, commands).
+  std::uint64_t nonFinite() const { return non_finite_.load(); }
+  /// PlantState samples with a NaN or infinity (only the plant writes states).
+  std::uint64_t nonFiniteStates() const { return non_finite_states_.load(); }
+  std::uint64_t commands() const { return commands_.load(); }
+  /// Steps of commands of our vehicle, newest arrival time per step.
+  std::int64_t lastCommandArrivalNs() const { return last_cmd_ns_.load(); }
+  bool latestStatus(::uvms::SupervisorStatus& s) const { return status_->latest(vehicle_, s); }
+  std::uint64_t statuses() const { return statuses_.load(); }
+  bool latestHealth(::uvms::HealthStatus& h) const { return health_->latest(vehicle_, h); }
+  /// One service in the latest HealthStatus (its element of the parallel sequences).
+  struct ServiceHealth {
+    bool alive = false;
+    bool progressing = false;
+    std::string detail;
+  };
+  bool serviceHealth(const std::string& service, ServiceHealth& out) const {
+    ::uvms::HealthStatus h;
+    if (!latestHealth(h)) return false;
+    for (std::size_t i = 0; i < h.service().size(); ++i)
+      if (service == h.service()[i].c_str()) {
+        out = ServiceHealth{h.alive()[i], h.progressing()[i], h.detail()[i].c_str()};
+        return true;
+      }
+    return false;
+  }
+
+ private:
+  void loop() {
+    ::uvms::PlantState s;
+    ::uvms::Reference r;
+    ::uvms::ActuatorCommand c;
+    ::uvms::SupervisorStatus st;
+    while (!stop_) {
+      waker_.wait_for(20ms, [&] {
+        return stop_ || states_->queued() > 0 || refs_->queued() > 0 || cmds_->queued() > 0;
+      });
+      const std::int64_t now = nowNs();
+      while (states_->pop(s)) {
+        if (s.vehicle_id() != vehicle_) continue;
+        if (!finite4(s.q()) || !finite4(s.qd()) || !std::isfinite(s.t())) {
+          ++non_finite_;
+          ++non_finite_states_;
+        }
+        std::lock_guard<std::mutex> l(m_);
+        state_rows_.push_back(StateRow{s.step(), now, s.q()});
+      }
+      while (refs_->pop(r)) {
+        if (r.vehicle_id() != vehicle_) continue;
+        if (!finite4(r.q()) || !finite4(r.qd()) || !finite4(r.qdd())) {
+          ++non_finite_;
+          continue;
+        }
+        std::lock_guard<std::mutex> l(m_);
+        ref_q_[r.step()] = r.q();
+      }
+      while (cmds_->pop(c)) {
+        if (c.vehicle_id() != vehicle_) continue;
+        if (!finite4(c.tau()) || !finite4(c.tau_mpc())) ++non_finite_;
+        ++commands_;
+        last_cmd_ns_ = now;
+      }
+      while (status_->pop(st))
+        if (st.vehicle_id() == vehicle_) ++statuses_;
+    }
+  }
+
+  std::uint32_t vehicle_;
+  dds::Waker waker_;
+  std::unique_ptr<dds::Participant> participant_;
+  std::unique_ptr<dds::Reader<::uvms::PlantState>> states_;
+  std::unique_ptr<dds::Reader<::uvms::Reference>> refs_;
+  std::unique_ptr<dds::Reader<::uvms::ActuatorCommand>> cmds_;
+  std::unique_ptr<dds::Reader<::uvms::SupervisorStatus>> status_;
+  std::unique_ptr<dds::Reader<::uvms::HealthStatus>> health_;
+  mutable std::mutex m_;
+  std::vector<StateRow> state_rows_;
+  std::map<std::uint64_t, std::array<double, 4>> ref_q_;
+  std::atomic<std::uint64_t> non_finite_{0};
+  std::atomic<std::uint64_t> non_finite_states_{0};
+  std::atomic<std::uint64_t> commands_{0};
+  std::atomic<std::uint64_t> statuses_{0};
+  std::atomic<std::int64_t> last_cmd_ns_{0};
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+inline nlohmann::json readJson(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in, nullptr, false);
+}
+
+/// Every number in j finite (nlohmann stores NaN/inf as numbers and dumps them as null).
+inline bool allFinite(const nlohmann::json& j) {
+  if (j.is_number_float()) return std::isfinite(j.get<double>());
+  if (j.is_array() || j.is_object()) {
+    for (const auto& v : j)
+      if (!allFinite(v)) return false;
+  }
+  return true;
+}
+
+}  // namespace uvms::reliability_test

@@ -1,0 +1,374 @@
+// Reliability of the distributed loop as real processes (docs/reliability.md):
+//  - realtime: kill -9 of uvms-mpc -> the plant's own hold law within the command timeout,
+//    the restarted controller rejoins; figures (detection, time in hold, largest tracking
+//    error during the outage) printed as REPORT lines; no NaN/inf in any observed signal.
+//  - realtime: kill -9 of uvms-supervisor after a runtime mode request -> the restarted
+//    supervisor (same --out and --run-id) publishes the requested mode again.
+//  - lockstep: a hostile peer floods every input topic with garbage (non-finite, other
+//    vehicles, stale and duplicate steps, invalid requests): every sample is filtered and
+//    counted and the final state is bit-identical to the clean run.
+// Domains 120-139 (this suite's range). Timing is asserted with wide margins only.
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <iterator>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "harness.hpp"
+
+namespace uvms::reliability_test {
+namespace {
+
+constexpr std::uint32_t kVehicle = 0;
+
+struct LoopRun {
+  std::string dir;
+  std::string scenario;
+  std::uint32_t domain = 0;
+  std::string clock;
+  double rate_hz = 250.0;
+  std::string run_id;
+  std::string qos;  ///< Fast DDS XML for every process ("" = the default file)
+
+  std::vector<std::string> args(const std::string& service) const {
+    std::vector<std::string> a = {"--scenario", scenario,    "--vehicle-id", "0",
+                                  "--clock",    clock,       "--rate-hz",    std::to_string(rate_hz),
+                                  "--out",      dir + "/stats", "--domain", std::to_string(domain),
+                                  "--run-id",   run_id};
+    if (!qos.empty()) a.insert(a.end(), {"--qos", qos});
+    if (service == "plant") a.insert(a.end(), {"--min-state-readers", "6"});
+    return a;
+  }
+  std::string exe(const std::string& service) const {
+    return std::string(UVMS_BIN_DIR) + "/uvms-" + service;
+  }
+  std::unique_ptr<Child> start(const std::string& service) const {
+    return std::make_unique<Child>(exe(service), args(service), dir + "/" + service + ".log");
+  }
+  nlohmann::json stats(const std::string& service) const {
+    return readJson(dir + "/stats/" + service + ".stats.json");
+  }
+};
+
+/// A short copy of the paper scenario: duration/dt as given, the safety section set.
+LoopRun makeRun(const std::string& name, std::uint32_t domain, const std::string& clock,
+            double duration, double dt, const std::string& mode_plan = "rmpf") {
+  LoopRun r;
+  r.dir = std::string(UVMS_TEST_WORK_DIR) + "/" + name;
+  fs::remove_all(r.dir);
+  fs::create_directories(r.dir + "/stats");
+  nlohmann::json j = readJson(UVMS_PAPER_JSON);
+  j["name"] = name;
+  j["duration"] = duration;
+  j["dt"] = dt;
+  j["link_switch_time"] = 0.0;
+  j["mode_plan"] = nlohmann::json::array({{{"time", 0.0}, {"mode", mode_plan}}});
+  j["safety"] = {{"actuator_limit", {3000, 3000, 1500, 1500}},
+                 {"disturbance_limit", {100, 100, 50, 50}},
+                 {"command_timeout", 0.02}};
+  r.scenario = r.dir + "/scenario.json";
+  std::ofstream(r.scenario) << j.dump(2);
+  r.domain = domain;
+  r.clock = clock;
+  r.run_id = name;
+  return r;
+}
+
+/// A copy of config/qos/profiles.xml whose participants announce themselves every 0.5 s
+/// and are dropped 2 s after falling silent (Fast DDS default: 20 s). A reliable KEEP_ALL
+/// writer keeps a killed reader matched until its participant's lease ends and blocks once
+/// 256 samples are unacknowledged: with the default lease a kill -9 throttles the whole
+/// realtime loop for ~20 s (docs/reliability.md).
+std::string shortLeaseQos(const std::string& dir) {
+  std::ifstream in(std::string(UVMS_QOS_DIR) + "/profiles.xml");
+  std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string anchor = "<name>uvms</name>";
+  const auto at = xml.find(anchor);
+  if (at == std::string::npos) return "";
+  xml.insert(at + anchor.size(),
+             "\n        <builtin><discovery_config>"
+             "<leaseDuration><sec>2</sec></leaseDuration>"
+             "<leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>"
+             "</discovery_config></builtin>");
+  const std::string path = dir + "/short_lease.xml";
+  std::ofstream(path) << xml;
+  return path;
+}
+
+/// Waits until the observer saw state step >= k (false at timeout).
+bool waitStep(const Observer& o, std::uint64_t k, std::chrono::seconds timeout) {
+  const auto deadline = Clock::now() + timeout;
+  while (Clock::now() < deadline) {
+    if (o.anyState() && o.newestStep() >= k) return true;
+    std::this_thread::sleep_for(5ms);
+  }
+  return false;
+}
+
+const char* kAxes[4] = {"X", "Z", "pitch", "link"};
+
+TEST(Reliability, RealtimeControllerKillHoldsThenRejoins) {
+  const double dt = 0.004;  // 250 Hz, 4 s
+  LoopRun run = makeRun("controller_kill", 120, "realtime", 4.0, dt);
+  run.qos = shortLeaseQos(run.dir);
+  ASSERT_FALSE(run.qos.empty());
+  Observer observer(run.domain, kVehicle, run.qos);
+  std::map<std::string, std::unique_ptr<Child>> kids;
+  for (const char* s : {"reference", "disturbance", "supervisor", "fuzzy", "mpc"})
+    kids[s] = run.start(s);
+  kids["plant"] = run.start("plant");
+
+  ASSERT_TRUE(waitStep(observer, 250, 40s)) << "loop did not reach step 250 (see " << run.dir << ")";
+  const std::uint64_t kill_step = observer.newestStep();
+  const std::int64_t kill_ns = nowNs();
+  Observer::ServiceHealth mpc_health;
+  ASSERT_TRUE(observer.serviceHealth("mpc", mpc_health)) << "no HealthStatus from the supervisor";
+  EXPECT_TRUE(mpc_health.alive && mpc_health.progressing) << mpc_health.detail;
+  kids["mpc"]->crash();
+  // The supervisor's health view: mpc no longer progressing (or its writer not alive).
+  double health_detect_ms = -1.0;
+  const auto health_deadline = Clock::now() + 5s;
+  while (Clock::now() < health_deadline) {
+    if (observer.serviceHealth("mpc", mpc_health) &&
+        !(mpc_health.alive && mpc_health.progressing)) {
+      health_detect_ms = static_cast<double>(nowNs() - kill_ns) * 1e-6;
+      break;
+    }
+    std::this_thread::sleep_for(10ms);
+  }
+  const std::string health_detail = mpc_health.detail;
+  ASSERT_TRUE(waitStep(observer, kill_step + 200, 20s));
+  const std::uint64_t restart_step = observer.newestStep();
+  kids["mpc"] = run.start("mpc");  // same arguments: it rejoins the running loop
+
+  EXPECT_EQ(kids["plant"]->waitExit(40s), 0);
+  for (const char* s : {"reference", "disturbance", "supervisor", "fuzzy", "mpc"})
+    EXPECT_EQ(kids[s]->waitExit(10s), 0) << s;
+
+  const nlohmann::json plant = run.stats("plant");
+  ASSERT_TRUE(plant.is_object()) << "no plant.stats.json";
+  const auto& fs_json = plant.at("failsafe");
+  const auto& episodes = fs_json.at("episodes");
+  const nlohmann::json* outage = nullptr;
+  int before_kill = 0;
+  for (const auto& e : episodes) {
+    if (e.at("start_step").get<std::uint64_t>() + 1 < kill_step) {
+      ++before_kill;  // a spurious hold on a loaded machine (commands more than 20 ms late)
+      continue;
+    }
+    if (outage == nullptr) outage = &e;
+  }
+  ASSERT_NE(outage, nullptr) << "no hold after the controller was killed: " << fs_json.dump();
+  const std::uint64_t hold_start = (*outage).at("start_step").get<std::uint64_t>();
+  ASSERT_FALSE((*outage).at("end_step").is_null()) << "the restarted controller never rejoined";
+  const std::uint64_t hold_end = (*outage).at("end_step").get<std::uint64_t>();
+  EXPECT_GT(hold_end, restart_step) << "hold released before the controller came back";
+
+  // Detection: kill -> the first state the hold law produced reached the observer.
+  const auto states = observer.states();
+  double detection_ms = -1.0;
+  double err_max[4] = {0, 0, 0, 0};
+  for (const auto& row : states) {
+    if (row.step == hold_start + 1 && detection_ms < 0.0)
+      detection_ms = static_cast<double>(row.arrival_ns - kill_ns) * 1e-6;
+    if (row.step > hold_start && row.step <= hold_end) {
+      std::array<double, 4> ref{};
+      if (!observer.reference(row.step, ref)) continue;
+      for (int i = 0; i < 4; ++i) err_max[i] = std::max(err_max[i], std::abs(row.q[i] - ref[i]));
+    }
+  }
+  const double timeout_ms = 20.0;
+  std::printf("REPORT controller_kill: rate 250 Hz, command timeout %.0f ms; killed at step %llu\n",
+              timeout_ms, static_cast<unsigned long long>(kill_step));
+  std::printf("REPORT detection: kill -> first held state observed %.1f ms; plant-measured "
+              "(last fresh command -> hold) %.1f ms; hold from step %llu\n",
+              detection_ms, (*outage).at("detection_ms").get<double>(),
+              static_cast<unsigned long long>(hold_start));
+  std::printf("REPORT time in hold: %.0f ms (%llu steps; controller restarted at step %llu, "
+              "rejoined at step %llu)\n",
+              (*outage).at("duration_ms").get<double>(),
+              static_cast<unsigned long long>(hold_end - hold_start),
+              static_cast<unsigned long long>(restart_step),
+              static_cast<unsigned long long>(hold_end));
+  std::printf("REPORT largest tracking error during the outage: X %.3f m, Z %.3f m, pitch %.3f "
+              "rad, link %.3f rad\n",
+              err_max[0], err_max[1], err_max[2], err_max[3]);
+  std::printf("REPORT health: supervisor reported mpc unhealthy %.0f ms after the kill (%s)\n",
+              health_detect_ms, health_detail.c_str());
+  std::printf("REPORT spurious hold episodes before the kill: %d; hold steps in total %llu\n",
+              before_kill, static_cast<unsigned long long>(fs_json.at("hold_steps").get<std::uint64_t>()));
+  ASSERT_GE(detection_ms, 0.0) << "the first held state was not observed";
+  // Bound: timeout + one period; the margin is for a loaded 2-core machine.
+  EXPECT_LT(detection_ms, timeout_ms + 4.0 + 250.0);
+  for (int i = 0; i < 4; ++i) EXPECT_TRUE(std::isfinite(err_max[i])) << kAxes[i];
+  EXPECT_GE(health_detect_ms, 0.0) << "the health topic never showed the controller's loss";
+  EXPECT_LT(health_detect_ms, 4000.0);
+  EXPECT_EQ(observer.nonFinite(), 0u) << "NaN or infinity in an observed signal";
+  EXPECT_TRUE(plant.at("completed").get<bool>());
+  for (const auto& v : plant.at("final_state").at("q")) EXPECT_TRUE(std::isfinite(v.get<double>()));
+  const nlohmann::json mpc = run.stats("mpc");  // the restarted instance
+  ASSERT_TRUE(mpc.is_object());
+  EXPECT_TRUE(mpc.at("completed").get<bool>());
+  EXPECT_GT(mpc.at("steps").get<std::uint64_t>(), 0u);
+}
+
+TEST(Reliability, RealtimeSupervisorRestartRecoversMode) {
+  LoopRun run = makeRun("supervisor_restart", 121, "realtime", 3.0, 0.004);
+  run.qos = shortLeaseQos(run.dir);
+  ASSERT_FALSE(run.qos.empty());
+  Observer observer(run.domain, kVehicle, run.qos);
+  dds::Writer<::uvms::ModeRequest> requests(observer.participant(), dds::kModeRequestTopic);
+  std::map<std::string, std::unique_ptr<Child>> kids;
+  for (const char* s : {"reference", "disturbance", "supervisor", "fuzzy", "mpc"})
+    kids[s] = run.start(s);
+  kids["plant"] = run.start("plant");
+  ASSERT_TRUE(waitStep(observer, 150, 40s));
+  ASSERT_TRUE(requests.wait_for_matched(1, 5000ms));
+  ::uvms::ModeRequest req;
+  req.vehicle_id(kVehicle);
+  req.request_id(7);
+  req.requester("reliability_test");
+  req.mode(::uvms::MODE_MPC);
+  req.at_time(-1.0);
+  ASSERT_TRUE(requests.write(req));
+  ::uvms::SupervisorStatus st;
+  const auto deadline = Clock::now() + 10s;
+  while (Clock::now() < deadline && !(observer.latestStatus(st) && st.mode() == ::uvms::MODE_MPC))
+    std::this_thread::sleep_for(5ms);
+  ASSERT_EQ(st.mode(), ::uvms::MODE_MPC) << "the request was not applied";
+  const std::uint32_t count_before = st.switch_count();
+  const std::uint64_t switch_step = st.switch_step();
+
+  kids["supervisor"]->crash();
+  const std::uint64_t crash_step = observer.newestStep();
+  const std::uint64_t statuses_at_crash = observer.statuses();
+  std::this_thread::sleep_for(300ms);
+  const std::int64_t restart_ns = nowNs();
+  kids["supervisor"] = run.start("supervisor");
+  // A status from the new instance: published after the crash step.
+  const auto deadline2 = Clock::now() + 15s;
+  bool fresh = false;
+  while (Clock::now() < deadline2 && !fresh) {
+    fresh = observer.statuses() > statuses_at_crash && observer.latestStatus(st) &&
+            st.step() > crash_step;
+    if (!fresh) std::this_thread::sleep_for(5ms);
+  }
+  const double recover_ms = static_cast<double>(nowNs() - restart_ns) * 1e-6;
+  ASSERT_TRUE(fresh) << "no status from the restarted supervisor";
+  std::printf("REPORT supervisor_restart: killed at step %llu, first status of the new instance "
+              "%.0f ms after its start, mode %s, switches %u (before the crash %u)\n",
+              static_cast<unsigned long long>(crash_step), recover_ms,
+              dds::to_string(st.mode()), st.switch_count(), count_before);
+  EXPECT_EQ(st.mode(), ::uvms::MODE_MPC) << "restarted supervisor lost the requested mode";
+  EXPECT_EQ(st.switch_count(), count_before);
+  EXPECT_EQ(st.switch_step(), switch_step);
+#ifdef UVMS_CTL
+  if (!fs::exists(UVMS_CTL)) {
+    std::printf("REPORT uvmsctl not built: late-tool status not checked\n");
+  } else {  // A tool started now sees the current status and the health of every service.
+    const std::string out = run.dir + "/uvmsctl_status.json";
+    Child ctl(UVMS_CTL,
+              std::vector<std::string>{"--qos", run.qos, "--domain", std::to_string(run.domain), "status", "--json",
+                                       "--timeout", "5"},
+              out);
+    EXPECT_EQ(ctl.waitExit(15s), 0);
+    std::ifstream in(out);
+    std::string line, last;
+    while (std::getline(in, line))
+      if (!line.empty() && line[0] == '{') last = line;
+    const nlohmann::json j = nlohmann::json::parse(last, nullptr, false);
+    ASSERT_TRUE(j.is_object()) << "uvmsctl status printed no JSON (see " << out << ")";
+    std::printf("REPORT uvmsctl status (late tool): %s\n", j.dump().c_str());
+    EXPECT_EQ(j.value("mode", ""), "mpc");
+    ASSERT_TRUE(j.contains("health") && j.at("health").is_object());
+    EXPECT_EQ(j.at("health").at("services").size(), 5u);
+  }
+#endif
+
+  EXPECT_EQ(kids["plant"]->waitExit(40s), 0);
+  for (const char* s : {"reference", "disturbance", "supervisor", "fuzzy", "mpc"})
+    EXPECT_EQ(kids[s]->waitExit(10s), 0) << s;
+  EXPECT_EQ(observer.nonFinite(), 0u);
+  const nlohmann::json plant = run.stats("plant");
+  ASSERT_TRUE(plant.is_object());
+  std::printf("REPORT supervisor outage: plant hold episodes %zu (the controller kept its last "
+              "status)\n", plant.at("failsafe").at("episodes").size());
+}
+
+/// One lockstep run, optionally with the hostile peer on the same domain. Returns the
+/// plant stats.
+nlohmann::json lockstepRun(const std::string& name, std::uint32_t domain, bool hostile,
+                           nlohmann::json* peer_report) {
+  LoopRun run = makeRun(name, domain, "lockstep", 0.6, 0.002);
+  std::unique_ptr<Child> peer;
+  if (hostile)
+    peer = std::make_unique<Child>(
+        UVMS_PEER_EXE,
+        std::vector<std::string>{"flood", "--domain", std::to_string(domain), "--vehicle-id", "0",
+                                 "--steps", "300", "--report", run.dir + "/flood.json"},
+        run.dir + "/flood.log");
+  Observer observer(domain, kVehicle);
+  std::map<std::string, std::unique_ptr<Child>> kids;
+  for (const char* s : {"reference", "disturbance", "supervisor", "fuzzy", "mpc"})
+    kids[s] = run.start(s);
+  std::vector<std::string> pargs = run.args("plant");
+  if (hostile) pargs.back() = "7";  // the peer reads PlantState too
+  kids["plant"] = std::make_unique<Child>(run.exe("plant"), pargs, run.dir + "/plant.log");
+  EXPECT_EQ(kids["plant"]->waitExit(60s), 0) << name;
+  for (const char* s : {"reference", "disturbance", "supervisor", "fuzzy", "mpc"})
+    EXPECT_EQ(kids[s]->waitExit(15s), 0) << name << " " << s;
+  if (peer) {
+    EXPECT_EQ(peer->waitExit(15s), 0) << "flood peer";
+    if (peer_report != nullptr) *peer_report = readJson(run.dir + "/flood.json");
+  }
+  // With the hostile peer the observer sees its garbage too; states come from the plant only.
+  EXPECT_EQ(hostile ? observer.nonFiniteStates() : observer.nonFinite(), 0u) << name;
+  nlohmann::json out = run.stats("plant");
+  out["mpc"] = run.stats("mpc");
+  out["fuzzy"] = run.stats("fuzzy");
+  out["supervisor"] = run.stats("supervisor");
+  out["disturbance_service"] = run.stats("disturbance");
+  return out;
+}
+
+TEST(Reliability, LockstepHostileFloodIsFilteredAndChangesNothing) {
+  const nlohmann::json clean = lockstepRun("hostile_clean", 122, false, nullptr);
+  nlohmann::json flood;
+  const nlohmann::json dirty = lockstepRun("hostile_flood", 123, true, &flood);
+  ASSERT_TRUE(clean.contains("final_state") && dirty.contains("final_state"));
+  ASSERT_TRUE(dirty.at("completed").get<bool>());
+  for (const char* v : {"q", "qd"})
+    for (int i = 0; i < 4; ++i) {
+      const double a = clean.at("final_state").at(v).at(i).get<double>();
+      const double b = dirty.at("final_state").at(v).at(i).get<double>();
+      EXPECT_EQ(a, b) << "final " << v << "[" << i << "] differs: garbage reached the plant";
+    }
+  EXPECT_EQ(clean.at("steps"), dirty.at("steps"));
+  ASSERT_TRUE(flood.is_object()) << "no flood report";
+  const auto& cmd = dirty.at("commands");
+  const auto& dist = dirty.at("disturbances");
+  std::printf("REPORT hostile flood: sent %s\n", flood.dump().c_str());
+  std::printf("REPORT plant: commands %s, disturbances %s, foreign vehicle %llu, stale %llu, "
+              "duplicates %llu\n",
+              cmd.dump().c_str(), dist.dump().c_str(),
+              static_cast<unsigned long long>(dirty.at("foreign_vehicle").get<std::uint64_t>()),
+              static_cast<unsigned long long>(dirty.at("stale").get<std::uint64_t>()),
+              static_cast<unsigned long long>(dirty.at("duplicates").get<std::uint64_t>()));
+  std::printf("REPORT mpc rejected references %s, fuzzy rejected references %s, supervisor "
+              "requests rejected %s\n",
+              dirty.at("mpc").value("rejected_references", nlohmann::json()).dump().c_str(),
+              dirty.at("fuzzy").value("rejected_references", nlohmann::json()).dump().c_str(),
+              dirty.at("supervisor").value("requests_rejected", nlohmann::json()).dump().c_str());
+  EXPECT_GT(cmd.at("rejected_non_finite").get<std::uint64_t>(), 0u);
+  EXPECT_GT(dist.at("rejected_non_finite").get<std::uint64_t>(), 0u);
+  EXPECT_GT(dirty.at("foreign_vehicle").get<std::uint64_t>(), 0u);
+  EXPECT_GT(dirty.at("stale").get<std::uint64_t>(), 0u);
+  EXPECT_EQ(clean.at("commands").at("rejected_non_finite").get<std::uint64_t>(), 0u);
+  EXPECT_GT(dirty.at("mpc").value("rejected_references", 0ULL), 0u);
+  EXPECT_GT(dirty.at("supervisor").value("requests_rejected", 0ULL), 0u);
+}
+
+}  // namespace
+}  // namespace uvms::reliability_test
