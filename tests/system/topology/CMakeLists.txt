@@ -1,7 +1,8 @@
 # The compose topology in network namespaces (docs/deploy.md): each participant in its own
 # namespace on one bridge, started by docker/entrypoint.sh with the image's UDP-only QoS; a
 # short paper scenario in lockstep must equal the in-process run. Needs root and
-# `ip netns` (skipped with exit 77 otherwise); domains 80-99.
+# `ip netns` (skipped with exit 77 otherwise); domains 80-99. Both runs carry the operator's
+# uvmsctl inject + mode + status from a seventh namespace (3 s scenario, ~20-40 s each).
 find_program(UVMS_BASH bash REQUIRED)
 set(_deps uvms-launch uvms-recorder uvms-plant uvms-reference uvms-disturbance uvms-mpc
   uvms-fuzzy uvms-supervisor uvmsctl)

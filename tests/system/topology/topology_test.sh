@@ -9,17 +9,19 @@
 #                server:    a Fast DDS discovery server in its own namespace, every
 #                           participant its client (UVMS_QOS=discovery), multicast dropped
 #                           by nftables in every participant's namespace (a cloud network)
-#     ctl        a seventh namespace runs `uvmsctl status` and `uvmsctl mode rmpf --at T`
-#                during the run (scenario plan 0:mpc); compared with the in-process run
-#                of plan 0:mpc, T':rmpf, T' the step the supervisor acknowledged
-#     DURATION   simulated seconds (default 2: the paper scenario, shortened)
+#     ctl        a seventh namespace runs `uvmsctl inject` (a step on x from d/2 for 0.25 s),
+#                `uvmsctl mode rmpf --at 3d/4` and `uvmsctl status` during the run
+#                (scenario plan 0:mpc); compared with the in-process run of the scenario
+#                plus that disturbance and plan 0:mpc, T:rmpf, T the step the supervisor
+#                acknowledged
+#     DURATION   simulated seconds d (default 3: the paper scenario, shortened)
 # Nothing outside the test's own namespaces is touched: the bridge lives in a namespace of
 # its own too, so no interface of the host is created, changed or seen. Names carry the
 # pid; everything is torn down on exit, also on failure or a signal. Exit 77 (skip): not
 # root, no `ip netns`, or (server) no nft.
 set -uo pipefail
 
-repo=$1 bin=$2 discovery=$3 domain=$4 work=$5 ctl=${6:-} duration=${7:-2}
+repo=$1 bin=$2 discovery=$3 domain=$4 work=$5 ctl=${6:-} duration=${7:-3}
 [ "$ctl" = ctl ] || [ -z "$ctl" ] || { echo "usage: $0 REPO BIN DISCOVERY DOMAIN WORK [ctl] [DURATION]"; exit 2; }
 case $discovery in multicast | server) ;; *) echo "DISCOVERY must be multicast or server"; exit 2 ;; esac
 
@@ -212,14 +214,40 @@ for s in supervisor reference disturbance fuzzy mpc plant recorder; do
 done
 
 mode_plan=
+expected=$work/scenario.json
 if [ -n "$ctl" ]; then
+  # Three operator commands, each a new participant in the seventh namespace, timed in
+  # simulation time so the lockstep result is fixed: a disturbance from d/2 and a switch
+  # to rmpf at 3d/4, then the status.
+  inject_at=$(awk -v d="$duration" 'BEGIN { printf "%.3f", d * 0.5 }')
+  in_ns ctl sh "$entrypoint" uvmsctl inject --axis x --shape step --amplitude 20 \
+    --start "$inject_at" --duration 0.25 --timeout 20 >"$work/logs/ctl-inject.log" 2>&1 ||
+    fail "uvmsctl inject (exit $?): $(head -c 300 "$work/logs/ctl-inject.log")"
   switch_at=$(awk -v d="$duration" 'BEGIN { printf "%.3f", d * 0.75 }')
   in_ns ctl sh "$entrypoint" uvmsctl mode rmpf --at "$switch_at" --timeout 20 >"$work/logs/ctl-mode.log" 2>&1 ||
     fail "uvmsctl mode rmpf (exit $?): $(head -c 300 "$work/logs/ctl-mode.log")"
   in_ns ctl sh "$entrypoint" uvmsctl status --timeout 20 >"$work/logs/ctl-status.log" 2>&1 ||
     fail "uvmsctl status (exit $?): $(head -c 300 "$work/logs/ctl-status.log")"
+  note "uvmsctl inject: $(cat "$work/logs/ctl-inject.log")"
   note "uvmsctl mode: $(cat "$work/logs/ctl-mode.log")"
   note "uvmsctl status: $(tr '\n' ' ' <"$work/logs/ctl-status.log" | head -c 300)"
+  # "added id N: step on x amplitude 20 from t = T s, effective from step K": the
+  # in-process run gets the same disturbance from T (it must not have started late).
+  from_t=$(sed -n 's/.* from t = \([0-9.e+-]*\) s, effective.*/\1/p' "$work/logs/ctl-inject.log")
+  if [ -z "$from_t" ]; then
+    fail "uvmsctl inject printed no start time"
+  elif ! awk -v a="$from_t" -v b="$inject_at" 'BEGIN { exit !(a == b) }'; then
+    fail "the disturbance starts at t = $from_t s, not the requested $inject_at s (request too late)"
+  else
+    expected=$work/expected.json
+    python3 - "$work/scenario.json" "$expected" "$inject_at" <<'EOF' || fail "expected scenario"
+import json, sys
+s = json.load(open(sys.argv[1]))
+s["disturbances"].append({"id": "injected", "axis": "x", "shape": "step", "amplitude": 20.0,
+                          "start": float(sys.argv[3]), "duration": 0.25})
+json.dump(s, open(sys.argv[2], "w"), indent=2)
+EOF
+  fi
   # "accepted: switch to rmpf scheduled at step N": the in-process plan uses that step.
   step=$(sed -n 's/.*scheduled at step \([0-9]*\).*/\1/p' "$work/logs/ctl-mode.log")
   requested=$(awk -v t="$switch_at" 'BEGIN { printf "%d", t / 0.001 + 0.5 }')
@@ -267,7 +295,7 @@ for s in supervisor reference disturbance fuzzy mpc plant; do
 done
 
 # --- Equal to the in-process run (uvms-launch compare: the same compareRuns as paper).
-cmp_args=(--scenario "$work/scenario.json" --csv "$work/run.csv" --out "$work/compare.json")
+cmp_args=(--scenario "$expected" --csv "$work/run.csv" --out "$work/compare.json")
 [ -n "$mode_plan" ] && cmp_args+=(--mode-plan "$mode_plan")
 if "$bin/uvms-launch" compare "${cmp_args[@]}" >"$work/logs/compare.log" 2>&1; then
   note "recording = in-process: $(python3 -c 'import json,sys; c=json.load(open(sys.argv[1])); print("rows", c["rows"], "max_abs_diff", c["max_abs_diff"], "mode_mismatches", c["mode_mismatches"])' "$work/compare.json")"
