@@ -7,3 +7,4 @@ add_subdirectory(lockstep)  # distributed lockstep/realtime runs through uvms-la
 add_subdirectory(reliability)  # fail-safe hold, restarts, hostile input
 add_subdirectory(perf)  # allocation-free loops, several vehicles in one domain (domains 140-169)
 add_subdirectory(topology)  # compose topology in network namespaces, root only (domains 80-99)
+add_subdirectory(security)  # DDS Security: credentials, secured run, intruders, capture
