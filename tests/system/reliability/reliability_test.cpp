@@ -215,7 +215,7 @@ TEST(Reliability, RealtimeControllerKillHoldsThenRejoins) {
 }
 
 TEST(Reliability, RealtimeSupervisorRestartRecoversMode) {
-  LoopRun run = makeRun("supervisor_restart", 121, "realtime", 3.0, 0.004);
+  LoopRun run = makeRun("supervisor_restart", 121, "realtime", 6.0, 0.004);
   run.qos = shortLeaseQos(run.dir);
   ASSERT_FALSE(run.qos.empty());
   Observer observer(run.domain, kVehicle, run.qos);
