@@ -120,6 +120,15 @@ def fmt(v, unit=""):
     return s + unit
 
 
+def scale_spread(scale):
+    """Largest cost per vehicle-step over N, relative to N = 1 (the 'flat within 2x' aim)."""
+    measured = [r for r in scale or [] if r["us_per_vehicle_step"] is not None]
+    base = next((r["us_per_vehicle_step"] for r in measured if r["vehicles"] == 1), None)
+    if not base or len(measured) < 2:
+        return None
+    return max(r["us_per_vehicle_step"] for r in measured) / base
+
+
 def verdict(ok):
     return "n/a" if ok is None else ("met" if ok else "MISSED")
 
@@ -203,6 +212,40 @@ def main():
         notes.append("distributed loop not measured: uvms-launch and the six services were "
                      "not all in the build's bin/")
 
+    # Scale and length (tools/bench_scale.py).
+    scale_raw = load_json(os.path.join(a.raw, "scale.json"))
+    scale = None
+    scale_rt = None
+    scale_detail = None
+    max_n_100hz = None
+    if scale_raw:
+        # Every N tried, a failed or skipped one with null figures and the reason: the curve
+        # says where it stops.
+        scale = [{"vehicles": r["vehicles"], "us_per_vehicle_step": r.get("us_per_vehicle_step"),
+                  "cpu_us_per_vehicle_step": r.get("cpu_us_per_vehicle_step"),
+                  "note": r.get("reason")}
+                 for r in scale_raw.get("lockstep", [])]
+        for r in scale_raw.get("lockstep", []):
+            if r.get("us_per_vehicle_step") is None:
+                notes.append(f"scale lockstep N={r['vehicles']}: not measured ({r.get('reason')})")
+        scale_rt = [{"vehicles": r["vehicles"], "holds_100hz": r.get("holds_100hz"),
+                     "deadline_misses": r.get("deadline_misses"),
+                     "late_or_missing_fraction_worst": r.get("late_or_missing_fraction_worst"),
+                     "latency_p50_us_median": r.get("latency_p50_us_median")}
+                    for r in scale_raw.get("realtime_100hz", []) if r.get("run")]
+        held = [r["vehicles"] for r in scale_rt if r.get("holds_100hz")]
+        # The largest N of an unbroken run of successes from the smallest N.
+        for r in scale_rt:
+            if not r.get("holds_100hz"):
+                break
+            max_n_100hz = r["vehicles"]
+        if held and max_n_100hz is None:
+            notes.append("100 Hz: the smallest N tried did not hold")
+        scale_detail = scale_raw
+    else:
+        notes.append("scale not measured (tools/bench_scale.py did not run or failed)")
+    length = load_json(os.path.join(a.raw, "length.json"))
+
     shm_p50 = (rtt["shm"] or {}).get("p50")
     results = {
         "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
@@ -227,7 +270,10 @@ def main():
                  "deadline_misses": deadline_misses},
         "rt_factor": {"inprocess": rt_inprocess, "inprocess_per_cpu_second": rt_inprocess_cpu,
                       "distributed": rt_distributed},
-        "scale": None,
+        "scale": scale,
+        "scale_realtime_100hz": {"largest_vehicles_held": max_n_100hz, "runs": scale_rt},
+        "scale_detail": scale_detail,
+        "length": length,
         "ratios": {
             "fuzzy_speedup_vs_fuzzylite_res100": ratio(compute["fuzzylite_res100"],
                                                        compute["fuzzy"]),
@@ -235,6 +281,7 @@ def main():
             "inprocess_rt_vs_aim": ratio(rt_inprocess, AIM_INPROCESS_RT),
             "lockstep_rmpf_vs_shm_rtt": ratio(lockstep["rmpf"], shm_p50),
             "realtime_p50_vs_shm_rtt": ratio(latency["p50"], shm_p50),
+            "scale_cost_max_vs_n1": scale_spread(scale),
         },
         "notes": notes,
     }
@@ -298,6 +345,25 @@ def update_doc(path, r):
         ("distributed real-time factor (lockstep RMPF)",
          fmt(r["rt_factor"]["distributed"], "x"), "-", "-"),
     ]
+    base = next((x["us_per_vehicle_step"] for x in r["scale"] or [] if x["vehicles"] == 1), None)
+    for s_ in r["scale"] or []:
+        v = s_["us_per_vehicle_step"]
+        rel = ratio(v, base)
+        rows.append((f"lockstep, {s_['vehicles']} vehicle(s): wall / CPU per vehicle-step",
+                     f"{fmt(v)} / {fmt(s_['cpu_us_per_vehicle_step'])} us" if v is not None
+                     else "not measured (see notes)",
+                     "flat within 2x of N = 1" if s_["vehicles"] != 1 else "-",
+                     "-" if s_["vehicles"] == 1 else
+                     (verdict(le(rel, 2.0)) + (f" ({fmt(rel)}x)" if rel is not None else ""))))
+    s100 = r["scale_realtime_100hz"]
+    if s100 and s100["runs"]:
+        tried = ", ".join(f"{x['vehicles']}{'' if x['holds_100hz'] else ' (no)'}" for x in s100["runs"])
+        rows.append(("largest N holding 100 Hz real time (N tried)",
+                     f"{fmt(s100['largest_vehicles_held'])} ({tried})", "-", "-"))
+    for l_ in r["length"] or []:
+        rows.append((f"{l_['mode']}, {l_['simulated_s']:g} s simulated: wall, peak RSS",
+                     f"{fmt(l_['wall_s'], ' s')}, {fmt((l_['peak_rss_kb'] or 0) / 1024.0, ' MiB')}",
+                     "linear wall, flat RSS", "-"))
     m = r["machine"]
     lines = [BEGIN,
              f"Generated by `{r['command']}` on {r['date']}"
