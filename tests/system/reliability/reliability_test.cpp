@@ -110,8 +110,8 @@ bool waitStep(const Observer& o, std::uint64_t k, std::chrono::seconds timeout) 
 const char* kAxes[4] = {"X", "Z", "pitch", "link"};
 
 TEST(Reliability, RealtimeControllerKillHoldsThenRejoins) {
-  const double dt = 0.004;  // 250 Hz, 4 s
-  LoopRun run = makeRun("controller_kill", 120, "realtime", 4.0, dt);
+  const double dt = 0.004;  // 250 Hz
+  LoopRun run = makeRun("controller_kill", 120, "realtime", 6.0, dt);  // 1500 steps
   run.qos = shortLeaseQos(run.dir);
   ASSERT_FALSE(run.qos.empty());
   Observer observer(run.domain, kVehicle, run.qos);
