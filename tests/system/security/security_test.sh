@@ -205,10 +205,16 @@ EOF
   openssl smime -sign -in "$forged/mpc/permissions.xml" -text -out "$forged/mpc/permissions.p7s" \
     -signer "$forged/permissions_ca.pem" -inkey "$forged/ca/permissions_ca.key"
 
-  # 3. Secured run, captured; the plant starts 3 s late so the intruders act while every
-  #    other service is up and waiting, and on into the run.
+  # 3. Secured run, captured; the plant starts 12 s late so the intruders act while every
+  #    other service is up and would apply a request. The unauthenticated ones (none,
+  #    forged) go on trying into the loop (each writer waits its own window); the
+  #    authenticated ones (mpc identity, tools) are gone before the loop starts:
+  #    with Fast DDS 2.9.1 a secured participant that leaves mid-run (matched as a reader)
+  #    was seen to cost the recorder the last samples of a writer ("Cannot encrypt
+  #    HEARTBEAT"), which would make the comparison below fail for a reason other than
+  #    the one tested (docs/security.md, known issues).
   start_capture "$secure_domain" "$run/secure.pcap"
-  "${launch[@]}" --security "$CREDS" --out "$run/secure" --domain "$secure_domain" --late plant:3 >"$run/secure.log" 2>&1 &
+  "${launch[@]}" --security "$CREDS" --out "$run/secure" --domain "$secure_domain" --late plant:12 >"$run/secure.log" 2>&1 &
   local launch_pid=$!
   local i
   for i in $(seq 1 600); do
@@ -235,20 +241,24 @@ EOF
       --write mode,disturbance,command --window 4 >"$run/i_forged.json" 2>"$run/i_forged.err" ) &
   local p5=$!
   # Positive controls: the real tools identity reads the status and the state.
-  ( rc=0; UVMS_DDS_SECURITY_DIR="$CREDS" "$UVMS_CTL" --domain "$d" status --json --timeout 8 \
+  ( rc=0; UVMS_DDS_SECURITY_DIR="$CREDS" "$UVMS_CTL" --domain "$d" status --json --timeout 4 \
       >"$run/ctl_tools.out" 2>&1 || rc=$?; echo "$rc" >"$run/ctl_tools.rc" ) &
   local p6=$!
-  ( UVMS_DDS_SECURITY_DIR="$CREDS" UVMS_DDS_IDENTITY=uvmsctl "$UVMS_INTRUDER" --domain "$d" --read --window 6 \
+  ( UVMS_DDS_SECURITY_DIR="$CREDS" UVMS_DDS_IDENTITY=uvmsctl "$UVMS_INTRUDER" --domain "$d" --read --window 2 \
       >"$run/i_tools.json" 2>"$run/i_tools.err" ) &
   local p7=$!
-  wait "$p1" "$p2" "$p3" "$p4" "$p5" "$p6" "$p7" || true
+  wait "$p3" "$p4" "$p6" "$p7" || true
+  local before_plant=0
+  [ -e "$run/secure/logs/plant.log" ] || before_plant=1
+  wait "$p1" "$p2" "$p5" || true
   local alive=0
   kill -0 "$launch_pid" 2>/dev/null && alive=1
   code=0
   wait "$launch_pid" || code=$?
   stop_capture
   check "secured run exit 0 (got $code; $run/secure.log)" test "$code" -eq 0
-  check "the run was still going when every intruder had finished" test "$alive" -eq 1
+  check "authenticated intruders and tools had finished before the plant started" test "$before_plant" -eq 1
+  check "the run was still going when the unauthenticated intruders gave up" test "$alive" -eq 1
 
   # Fast DDS prints its security errors on stdout too: the result is the last JSON line.
   result() { grep '^{' "$1" | tail -n 1; }
@@ -271,8 +281,8 @@ EOF
   fi
   check "tools identity: uvmsctl status answers (exit $(cat "$run/ctl_tools.rc"))" test "$(cat "$run/ctl_tools.rc")" -eq 0
   j=$(result "$run/i_tools.json")
-  check "tools identity: receives status and state ($j)" python3 -c '
-import json,sys; r=json.loads(sys.argv[1])["received"]; sys.exit(0 if r["status"] > 0 and r["state"] > 0 else 1)' "$j"
+  check "tools identity: receives the status ($j)" python3 -c '
+import json,sys; r=json.loads(sys.argv[1])["received"]; sys.exit(0 if r["status"] > 0 else 1)' "$j"
 
   # Results: bit-identical recordings (any accepted request or command would change them).
   check "secured run.csv is bit-identical to the open run.csv" cmp "$run/plain/run.csv" "$run/secure/run.csv"
