@@ -8,3 +8,4 @@ add_subdirectory(reliability)  # fail-safe hold, restarts, hostile input
 add_subdirectory(perf)  # allocation-free loops, several vehicles in one domain (domains 140-169)
 add_subdirectory(topology)  # compose topology in network namespaces, root only (domains 80-99)
 add_subdirectory(security)  # DDS Security: credentials, secured run, intruders, capture
+add_subdirectory(interop)  # Cyclone DDS C reader against the Fast DDS services (domains 70-79)

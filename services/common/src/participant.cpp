@@ -153,6 +153,11 @@ fdds::Topic* Participant::topic_impl(const TopicSpec& spec, const char* type_nam
     if (type.get_type_name() != type_name)
       throw DdsError(std::string("generated type registers as '") + type.get_type_name() +
                      "', expected '" + type_name + "'");
+    // TypeObject yes (Fast DDS tools introspect it), XTypes TypeInformation (PID 0x75) no:
+    // Cyclone DDS 0.10 rejects Fast DDS 2.9's encoding of it and drops the whole endpoint
+    // announcement, so a Cyclone reader never matches and a reliable writer waits for its
+    // acks (test CycloneInterop, docs/monitoring.md).
+    type->auto_fill_type_information(false);
     if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK)
       throw DdsError(std::string("cannot register type ") + type_name);
   }
