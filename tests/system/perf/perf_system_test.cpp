@@ -224,7 +224,11 @@ TEST(PerfSystem, ServiceLoopsAllocateNothingOnceRunning) {
     waitpid(launcher, &status, 0);
   }
   ASSERT_TRUE(exited) << "the run did not end in 150 s\n" << slurp(dir / "launch.log");
-  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << slurp(dir / "launch.log");
+  // Exit 5 (Fast DDS SHM files left in /dev/shm) is accepted here: the launcher cannot tell
+  // its own files from those of other suites running at the same time (seen: another
+  // domain's sem.fastrtps_port*_mutex); the lockstep suite checks leftovers on its own.
+  ASSERT_TRUE(WIFEXITED(status) && (WEXITSTATUS(status) == 0 || WEXITSTATUS(status) == 5))
+      << slurp(dir / "launch.log");
   ASSERT_GE(armed_at, 1000) << "window never opened";
   ASSERT_GE(disarmed_at, 3000) << "window never closed";
   // The window spanned at least 1500 steps of every service (rows are written after the
