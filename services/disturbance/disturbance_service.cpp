@@ -161,6 +161,11 @@ void DisturbanceService::handleRequests() {
   ::uvms::RequestAck ack;
   while (request_reader_.pop(req)) {
     if (req.vehicle_id() != options_.vehicle_id) continue;  // another vehicle's injector
+    const std::pair<std::string, std::uint64_t> key{req.requester().c_str(), req.request_id()};
+    if (const auto seen = answered_.find(key); seen != answered_.end()) {
+      ack_writer_.write(seen->second);  // a retry: same answer, nothing applied again
+      continue;
+    }
     std::string reason;
     std::uint32_t id = 0;
     const bool ok = apply(req, reason, id);
@@ -179,6 +184,12 @@ void DisturbanceService::handleRequests() {
     if (reason.size() > 127) reason.resize(127);  // string<128>
     ack.reason(reason.c_str());
     ack.assigned_id(ok && req.op() == ::uvms::DISTURBANCE_ADD ? id : 0);
+    answered_[key] = ack;
+    answered_order_.push_back(key);
+    if (answered_order_.size() > 256) {  // bounded memory: retries come within seconds
+      answered_.erase(answered_order_.front());
+      answered_order_.pop_front();
+    }
     if (!ack_writer_.write(ack)) spdlog::warn("ack of request {} refused by DDS", req.request_id());
   }
 }

@@ -4,8 +4,10 @@
 /// plant like the reference. Every request gets a RequestAck; the schedule and the limits are
 /// republished (DisturbanceList, transient-local) after every change.
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <string>
+#include <utility>
 
 #include <uvms/services/kit.hpp>
 #include <uvms/sim/disturbance.hpp>
@@ -51,6 +53,10 @@ class DisturbanceService {
   std::uint64_t revision_ = 0;
   AheadPublisher loop_;
   ::uvms::DisturbanceApplied msg_;
+  /// Answered requests by (requester, request_id): a repeated request (a requester retrying
+  /// because its ack was lost) gets the same ack again and is not applied twice.
+  std::map<std::pair<std::string, std::uint64_t>, ::uvms::RequestAck> answered_;
+  std::deque<std::pair<std::string, std::uint64_t>> answered_order_;
   std::uint64_t accepted_ = 0;
   std::uint64_t rejected_ = 0;
 };
