@@ -9,3 +9,4 @@ add_subdirectory(perf)  # allocation-free loops, several vehicles in one domain 
 add_subdirectory(topology)  # compose topology in network namespaces, root only (domains 80-99)
 add_subdirectory(security)  # DDS Security: credentials, secured run, intruders, capture
 add_subdirectory(interop)  # Cyclone DDS C reader against the Fast DDS services (domains 70-79)
+add_subdirectory(operator)  # uvmsctl inject/clear/list/topics/echo/record (domains 60-69)
