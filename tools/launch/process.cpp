@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <set>
@@ -132,6 +133,22 @@ std::vector<std::string> shmSegments() {
   }
   closedir(dir);
   std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<std::string> shmOfDomain(const std::vector<std::string>& names, std::uint32_t domain) {
+  const unsigned long first = 7400ul + 250ul * domain;
+  std::vector<std::string> out;
+  for (const auto& n : names) {
+    const std::string key = "fastrtps_port";
+    const auto at = n.find(key);
+    if (at == std::string::npos) {
+      out.push_back(n);  // a segment: its name does not tell whose it is
+      continue;
+    }
+    const unsigned long port = std::strtoul(n.c_str() + at + key.size(), nullptr, 10);
+    if (port >= first && port < first + 250) out.push_back(n);
+  }
   return out;
 }
 

@@ -379,7 +379,7 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
   // In a fleet the other vehicles' processes come and go in the same /dev/shm: which files
   // are ours cannot be told, so the fleet's launcher checks once every vehicle is done.
   const std::vector<std::string> shm_left =
-      cfg.fleet_size > 1 ? std::vector<std::string>{} : unusedShm(shm_new);
+      cfg.fleet_size > 1 ? std::vector<std::string>{} : unusedShm(shmOfDomain(shm_new, static_cast<std::uint32_t>(domain)));
 
   bool killed = false;
   for (const auto& c : children) killed = killed || c.kill_sent;

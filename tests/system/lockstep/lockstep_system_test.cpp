@@ -313,10 +313,17 @@ TEST(LockstepSystem, LateMpcStillGivesTheInProcessResult) {
   const fs::path dir = freshDir("late");
   const std::string scenario = shortScenario(dir, 3.0);
   const fs::path out = dir / "run";
-  const int code = run({kLaunch, "run", "--scenario", scenario, "--out", out.string(),
-                        "--mode-plan", "0:rmpf", "--late", "mpc:2", "--domain", "177",
-                        "--timeout", "200"},
-                       (dir / "launch.log").string(), std::chrono::seconds(260));
+  const pid_t launcher = start({kLaunch, "run", "--scenario", scenario, "--out", out.string(),
+                                "--mode-plan", "0:rmpf", "--late", "mpc:2", "--domain", "177",
+                                "--timeout", "200"},
+                               (dir / "launch.log").string());
+  // Another suite's run on domain 20 leaves a port file meanwhile (ctest runs suites side
+  // by side): not this run's leftover, so no exit 5. (Domain 20's ports: 12400..12649.)
+  const fs::path foreign = "/dev/shm/fastrtps_port12410_lockstep_test";
+  std::this_thread::sleep_for(1s);
+  std::ofstream(foreign) << "x";
+  const int code = waitExit(launcher, std::chrono::seconds(260));
+  fs::remove(foreign);
   ASSERT_EQ(code, 0) << slurp(dir / "launch.log");
   const json report = readJson(out / "launch.json");
   expectCleanReport(report);
