@@ -197,14 +197,15 @@ void expectCleanReport(const json& report) {
 
 }  // namespace
 
-// (1) The paper scenario, shortened to 12 s (switch at 10 s inside, blend 0.5 s), run
+// (1) The paper scenario, shortened to 6 s (switch at 4 s inside, blend 0.5 s), run
 // distributed in lockstep for MPC, RMPF and MPC -> RMPF equals runInProcess to 1e-9.
+// (tools/demo runs the whole 20 s scenario the same way.)
 TEST(LockstepSystem, DistributedEqualsInProcessForMpcRmpfAndSwitch) {
   const fs::path dir = freshDir("equals");
-  const std::string scenario = shortScenario(dir, 12.0);
+  const std::string scenario = shortScenario(dir, 6.0);
   const fs::path out = dir / "paper";
   const int code = run({kLaunch, "paper", "--scenario", scenario, "--out", out.string(),
-                        "--no-robustness", "--switch-time", "10", "--domain", "171", "--timeout", "400"},
+                        "--no-robustness", "--switch-time", "4", "--domain", "171", "--timeout", "400"},
                        (dir / "launch.log").string(), std::chrono::seconds(1300));
   ASSERT_EQ(code, 0) << slurp(dir / "launch.log") << failureContext(out.string() + ".failed");
   const json summary = readJson(out / "summary.json");
@@ -212,8 +213,8 @@ TEST(LockstepSystem, DistributedEqualsInProcessForMpcRmpfAndSwitch) {
   for (const char* name : {"mpc", "rmpf", "switch"}) {
     SCOPED_TRACE(name);
     const json& r = diff.at("per_run").at(name);
-    EXPECT_EQ(r.at("rows").at(0).get<long>(), 12000);
-    EXPECT_EQ(r.at("rows").at(1).get<long>(), 12000);
+    EXPECT_EQ(r.at("rows").at(0).get<long>(), 6000);
+    EXPECT_EQ(r.at("rows").at(1).get<long>(), 6000);
     EXPECT_EQ(r.at("mode_mismatches").get<long>(), 0);
     ASSERT_TRUE(r.at("max_abs_diff").is_number()) << r.dump();
     EXPECT_LE(r.at("max_abs_diff").get<double>(), 1e-9) << r.at("signals").dump();
@@ -221,7 +222,7 @@ TEST(LockstepSystem, DistributedEqualsInProcessForMpcRmpfAndSwitch) {
     EXPECT_TRUE(fs::exists(out / "inprocess" / (std::string(name) + ".csv")));
   }
   EXPECT_LE(diff.at("max").get<double>(), 1e-9);
-  EXPECT_EQ(summary.at("switch").at("switch_step").get<long>(), 10000);
+  EXPECT_EQ(summary.at("switch").at("switch_step").get<long>(), 4000);
   EXPECT_TRUE(summary.at("runs").contains("switch"));
   EXPECT_FALSE(fs::exists(out.string() + ".failed"));
 }

@@ -244,7 +244,7 @@ EOF
   ( rc=0; UVMS_DDS_SECURITY_DIR="$CREDS" "$UVMS_CTL" --domain "$d" status --json --timeout 4 \
       >"$run/ctl_tools.out" 2>&1 || rc=$?; echo "$rc" >"$run/ctl_tools.rc" ) &
   local p6=$!
-  ( UVMS_DDS_SECURITY_DIR="$CREDS" UVMS_DDS_IDENTITY=uvmsctl "$UVMS_INTRUDER" --domain "$d" --read --window 2 \
+  ( UVMS_DDS_SECURITY_DIR="$CREDS" UVMS_DDS_IDENTITY=uvmsctl "$UVMS_INTRUDER" --domain "$d" --read --window 6 \
       >"$run/i_tools.json" 2>"$run/i_tools.err" ) &
   local p7=$!
   wait "$p3" "$p4" "$p6" "$p7" || true
