@@ -137,7 +137,8 @@ TEST_F(SupervisorCtl, RequestIsAckedAndChangesTheStatus) {
   ASSERT_EQ(ctl({"mode", "rmpf", "--timeout", "10"}, out), 0) << out;
   EXPECT_NE(out.find("already rmpf"), std::string::npos) << out;
   // Another vehicle's request is ignored (its own supervisor answers it), not rejected.
-  ASSERT_EQ(ctl({"mode", "rmpf", "--vehicle-id", "7", "--timeout", "2"}, out), 3) << out;
+  // 6 s: the request is written only once matched, and discovery under load takes seconds.
+  ASSERT_EQ(ctl({"mode", "rmpf", "--vehicle-id", "7", "--timeout", "6"}, out), 3) << out;
   EXPECT_NE(out.find("no supervisor answered"), std::string::npos) << out;
 
   kill(sup.pid, SIGTERM);
