@@ -191,6 +191,12 @@ void warn_write_retry(const TopicSpec& spec) {
                "streams are lossless)", spec.name);
 }
 
+void note_polled(const char* topic, std::uint64_t times) {
+  if (times == 1 || times % 100 == 0)
+    spdlog::info("{}: the loop's own poll took sample(s) no listener call had stored yet "
+                 "({} time(s) so far): a notification was late or missed", topic, times);
+}
+
 bool is_lossless(const TopicSpec& spec) { return std::strcmp(spec.profile, profile::kLockstep) == 0; }
 
 fdds::DataWriter* create_writer(Participant& participant, fdds::Topic* topic,

@@ -122,6 +122,26 @@ bool wait_matched(const eprosima::fastdds::dds::DataWriter* writer,
                   std::chrono::milliseconds timeout, const Waker* waker);
 /// Logs (once per writer) that a lossless write is being retried.
 void warn_write_retry(const TopicSpec& spec);
+/// Logs that a reader's own poll found samples no listener call had delivered (the first
+/// time, then every 100th): see MissedNotificationPoll.
+void note_polled(const char* topic, std::uint64_t times);
+
+/// Service-thread side of a reader: when its FIFO is empty, look into the DDS reader
+/// itself at most every 50 ms. Listeners only store, so a missed on_data_available (or one
+/// racing with a refill) would otherwise leave a sample in DDS that a lockstep loop waits
+/// for for ever; the loops wake at least every 100 ms, so this bounds such a stall.
+class MissedNotificationPoll {
+ public:
+  bool due() {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_ < std::chrono::milliseconds(50)) return false;
+    last_ = now;
+    return true;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_{};
+};
 bool is_lossless(const TopicSpec& spec);
 }  // namespace detail
 
@@ -209,6 +229,7 @@ class Reader {
   Reader(Participant& participant, const TopicSpec& spec,
          const ReaderOptions& options = ReaderOptions())
       : participant_(participant),
+        topic_(spec.name),
         options_(options),
         latest_(options.expected_vehicles),
         fifo_(options.fifo_capacity),
@@ -237,12 +258,32 @@ class Reader {
   }
   /// Pops the oldest queued sample (FIFO mode); false if empty. Refills from DDS.
   bool pop(T& out) {
+    bool got = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (!fifo_.pop(out)) return false;
+      got = fifo_.pop(out);
+    }
+    if (got) {
+      refill();
+      return true;
+    }
+    if (options_.fifo_capacity == 0 || !poll_.due()) return false;
+    std::uint64_t before = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      before = counters_.received;
+      pending_ = true;
     }
     refill();
-    return true;
+    std::uint64_t polled = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (counters_.received > before) polled = ++polled_;
+      got = fifo_.pop(out);
+    }
+    if (polled > 0) detail::note_polled(topic_, polled);
+    if (got) refill();
+    return got;
   }
   std::size_t queued() const {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -380,7 +421,10 @@ class Reader {
   }
 
   Participant& participant_;
+  const char* topic_;
   ReaderOptions options_;
+  detail::MissedNotificationPoll poll_;  // service thread only (pop)
+  std::uint64_t polled_ = 0;     // polls that found samples (under mutex_)
   mutable std::mutex mutex_;
   LatestBox<T> latest_;
   BoundedFifo<T> fifo_;

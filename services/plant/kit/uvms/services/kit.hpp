@@ -152,6 +152,7 @@ class StampedReader {
   StampedReader(dds::Participant& participant, const dds::TopicSpec& spec, std::size_t capacity,
                 dds::Waker* waker, bool overwrite = false)
       : participant_(participant),
+        topic_(spec.name),
         fifo_(capacity),
         overwrite_(overwrite),
         waker_(waker),
@@ -171,14 +172,26 @@ class StampedReader {
 
   /// Oldest queued sample and its arrival time [ns, CLOCK_MONOTONIC]; false if none.
   bool pop(T& out, std::int64_t& arrival_ns) {
+    if (popLocked(out, arrival_ns)) {
+      refill();
+      return true;
+    }
+    // Empty: look into DDS ourselves now and then (dds::detail::MissedNotificationPoll).
+    if (!poll_.due()) return false;
+    std::uint64_t before = 0;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (fifo_.empty()) return false;
-      const Item* front = fifo_.front();
-      out = front->sample;
-      arrival_ns = front->arrival_ns;
-      fifo_.pop(popped_);
+      before = received_;
+      pending_ = true;
     }
+    refill();
+    std::uint64_t polled = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (received_ > before) polled = ++polled_;
+    }
+    if (polled > 0) dds::detail::note_polled(topic_, polled);
+    if (!popLocked(out, arrival_ns)) return false;
     refill();
     return true;
   }
@@ -219,6 +232,16 @@ class StampedReader {
    private:
     StampedReader& owner_;
   };
+
+  bool popLocked(T& out, std::int64_t& arrival_ns) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (fifo_.empty()) return false;
+    const Item* front = fifo_.front();
+    out = front->sample;
+    arrival_ns = front->arrival_ns;
+    fifo_.pop(popped_);
+    return true;
+  }
 
   void storeLocked(const T& sample) {
     if (fifo_.full()) {  // only in overwrite mode
@@ -281,6 +304,9 @@ class StampedReader {
   }
 
   dds::Participant& participant_;
+  const char* topic_;
+  dds::detail::MissedNotificationPoll poll_;  // service thread only (pop)
+  std::uint64_t polled_ = 0;          // polls that found samples (under mutex_)
   mutable std::mutex mutex_;
   dds::BoundedFifo<Item> fifo_;
   bool overwrite_;
