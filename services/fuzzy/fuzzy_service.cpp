@@ -23,9 +23,9 @@ void FuzzyService::configure(svc::Context& ctx) {
 void FuzzyService::open(svc::Context& ctx) {
   auto& p = *ctx.participant;
   state_ = std::make_unique<dds::Reader<::uvms::PlantState>>(p, dds::kPlantStateTopic,
-                                                             dds::ReaderOptions{64, ctx.waker});
+                                                             dds::ReaderOptions{dds::kLockstepFifo, ctx.waker});
   ref_ = std::make_unique<dds::Reader<::uvms::Reference>>(p, dds::kReferenceTopic,
-                                                          dds::ReaderOptions{64, ctx.waker});
+                                                          dds::ReaderOptions{dds::kLockstepFifo, ctx.waker});
   status_ = std::make_unique<dds::Reader<::uvms::SupervisorStatus>>(
       p, dds::kSupervisorStatusTopic, dds::ReaderOptions{16, ctx.waker});
   out_ = std::make_unique<dds::Writer<::uvms::Compensation>>(p, dds::kCompensationTopic);

@@ -29,11 +29,11 @@ void MpcService::configure(svc::Context& ctx) {
 void MpcService::open(svc::Context& ctx) {
   auto& p = *ctx.participant;
   state_ = std::make_unique<dds::Reader<::uvms::PlantState>>(p, dds::kPlantStateTopic,
-                                                             dds::ReaderOptions{64, ctx.waker});
+                                                             dds::ReaderOptions{dds::kLockstepFifo, ctx.waker});
   ref_ = std::make_unique<dds::Reader<::uvms::Reference>>(p, dds::kReferenceTopic,
-                                                          dds::ReaderOptions{64, ctx.waker});
+                                                          dds::ReaderOptions{dds::kLockstepFifo, ctx.waker});
   comp_ = std::make_unique<dds::Reader<::uvms::Compensation>>(p, dds::kCompensationTopic,
-                                                              dds::ReaderOptions{64, ctx.waker});
+                                                              dds::ReaderOptions{dds::kLockstepFifo, ctx.waker});
   status_ = std::make_unique<dds::Reader<::uvms::SupervisorStatus>>(
       p, dds::kSupervisorStatusTopic, dds::ReaderOptions{16, ctx.waker});
   cmd_ = std::make_unique<dds::Writer<::uvms::ActuatorCommand>>(p, dds::kActuatorCommandTopic);

@@ -11,7 +11,7 @@
 namespace uvms::services {
 
 namespace {
-constexpr std::size_t kFifo = 64;            // per reader, as the lockstep QoS per instance
+constexpr std::size_t kFifo = dds::kLockstepFifo;  // per reader: DDS history never fills
 constexpr std::size_t kFutureSteps = 256;    // steps a peer may publish ahead of the plant
 constexpr std::size_t kPublishRing = 4096;   // publish times kept for latency matching
 constexpr std::size_t kMaxRunSamples = 2000000;

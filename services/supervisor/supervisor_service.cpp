@@ -110,17 +110,17 @@ void SupervisorService::appendJournal(svc::Context& ctx, const PlannedSwitch& sw
 void SupervisorService::open(svc::Context& ctx) {
   auto& p = *ctx.participant;
   state_ = std::make_unique<dds::Reader<::uvms::PlantState>>(p, dds::kPlantStateTopic,
-                                                             dds::ReaderOptions{64, ctx.waker});
+                                                             dds::ReaderOptions{dds::kLockstepFifo, ctx.waker});
   requests_ = std::make_unique<dds::Reader<::uvms::ModeRequest>>(
       p, dds::kModeRequestTopic, dds::ReaderOptions{16, ctx.waker});
   commands_ = std::make_unique<dds::Reader<::uvms::ActuatorCommand>>(
-      p, dds::kActuatorCommandTopic, dds::ReaderOptions{64, ctx.waker});
+      p, dds::kActuatorCommandTopic, dds::ReaderOptions{dds::kLockstepFifo, ctx.waker});
   status_ = std::make_unique<dds::Writer<::uvms::SupervisorStatus>>(p, dds::kSupervisorStatusTopic);
   acks_ = std::make_unique<dds::Writer<::uvms::RequestAck>>(p, dds::kRequestAckTopic);
   vehicle_id_ = ctx.options.vehicle_id;
   // Health: heartbeats (plant, reference, disturbance), the output streams of the two
   // services without one (mpc: commands, above; fuzzy: compensation) and the references
-  // for the tracking error. FIFOs large enough for a lockstep look-ahead window.
+  // for the tracking error.
   health_ = std::make_unique<HealthTable>(
       std::vector<HealthTable::Expected>{{"plant", LivenessSource::kHeartbeat},
                                          {"reference", LivenessSource::kHeartbeat},
@@ -133,9 +133,9 @@ void SupervisorService::open(svc::Context& ctx) {
   loop_stats_ = std::make_unique<dds::Reader<::uvms::LoopStats>>(
       p, dds::kLoopStatsTopic, dds::ReaderOptions{64, ctx.waker});
   comps_ = std::make_unique<dds::Reader<::uvms::Compensation>>(
-      p, dds::kCompensationTopic, dds::ReaderOptions{256, ctx.waker});
+      p, dds::kCompensationTopic, dds::ReaderOptions{dds::kLockstepFifo, ctx.waker});
   refs_ = std::make_unique<dds::Reader<::uvms::Reference>>(p, dds::kReferenceTopic,
-                                                           dds::ReaderOptions{1024, ctx.waker});
+                                                           dds::ReaderOptions{dds::kLockstepFifo, ctx.waker});
   health_writer_ = std::make_unique<dds::Writer<::uvms::HealthStatus>>(p, dds::kHealthStatusTopic);
 }
 

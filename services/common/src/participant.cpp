@@ -235,6 +235,21 @@ void delete_writer(Participant& participant, fdds::DataWriter* writer) {
   if (writer != nullptr) participant.publisher()->delete_datawriter(writer);
 }
 
+void flush_lossless(fdds::DataWriter* writer, const TopicSpec& spec) {
+  if (writer == nullptr) return;
+  fdds::PublicationMatchedStatus status;
+  writer->get_publication_matched_status(status);
+  if (status.current_count == 0) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(kFlushTimeoutS, 0)) ==
+      ReturnCode_t::RETCODE_OK)
+    return;
+  spdlog::warn("{}: {} reader(s) had not acknowledged every sample {:.1f} s after the end; "
+               "deleting the writer anyway (a reader may miss the last steps)",
+               spec.name, status.current_count,
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+}
+
 void delete_reader(Participant& participant, fdds::DataReader* reader) {
   if (reader != nullptr) participant.subscriber()->delete_datareader(reader);
 }

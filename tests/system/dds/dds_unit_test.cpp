@@ -188,3 +188,34 @@ TEST(UvmsDdsReader, SmallFifoKeepsOrderAndLosesNothing) {
   ASSERT_TRUE(reader.latest(2, last));
   EXPECT_EQ(last.step(), static_cast<std::uint64_t>(kCount - 1));
 }
+
+// Lockstep readers take eagerly into a FIFO far deeper than the DDS history (256): a
+// consumer that is not popping must not fill the DDS history, because a full KEEP_ALL
+// reader history refuses every sample and the heartbeat-driven resends become a storm
+// (docs/qos.md, "the second hang"). 1000 samples with nobody popping: all queued, the
+// writer never refused or blocked long enough to fail.
+TEST(UvmsDdsReader, LockstepFifoKeepsTheDdsHistoryFromFilling) {
+  ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", UVMS_QOS_DIR "/profiles.xml", 1);
+  Participant participant({static_cast<std::uint32_t>(200 + (getpid() + 7) % 30), "uvms_unit", ""});
+  Waker waker;
+  Reader<uvms::PlantState> reader(participant, kPlantStateTopic, {kLockstepFifo, &waker, 1});
+  Writer<uvms::PlantState> writer(participant, kPlantStateTopic);
+  ASSERT_TRUE(writer.wait_for_matched(1, std::chrono::seconds(10)));
+  constexpr int kCount = 1000;
+  static_assert(kCount > 256 && kCount < static_cast<int>(kLockstepFifo));
+  for (int k = 0; k < kCount; ++k) {
+    uvms::PlantState s;
+    s.vehicle_id(1);
+    s.step(static_cast<std::uint64_t>(k));
+    ASSERT_TRUE(writer.write(s)) << "refused at " << k;
+  }
+  EXPECT_EQ(writer.failures(), 0u);
+  ASSERT_TRUE(waker.wait_for(std::chrono::seconds(10),
+                             [&] { return reader.queued() == static_cast<std::size_t>(kCount); }))
+      << "queued " << reader.queued();
+  for (int k = 0; k < kCount; ++k) {
+    uvms::PlantState got;
+    ASSERT_TRUE(reader.pop(got));
+    EXPECT_EQ(got.step(), static_cast<std::uint64_t>(k));
+  }
+}

@@ -23,11 +23,11 @@ set_tests_properties(security.fail_closed PROPERTIES ENVIRONMENT "${_uvms_securi
   FIXTURES_REQUIRED uvms_security_creds TIMEOUT 60 LABELS "system;security")
 
 # Two whole loops (open and secured) with captures and intruders: serialised on the cores.
-# DISABLED (2026-12-14): one full CI run in three, the recorder of the secured run lost
-# its last 5 rows (Fast DDS 2.9.1 security, docs/security.md "known issues"), so the
-# launcher exits 1. To run it, drop DISABLED below and `ctest -R security.secured_run`.
+# (Disabled in session 2: the secured recorder lost its last rows. The cause was not
+# security: services deleted their writers before a slow reader had the last samples;
+# lockstep writers now wait for acknowledgements first, docs/qos.md "the last steps".)
 add_test(NAME security.secured_run COMMAND ${_uvms_security_test} secured_run)
-set_tests_properties(security.secured_run PROPERTIES DISABLED TRUE ENVIRONMENT "${_uvms_security_env}"
+set_tests_properties(security.secured_run PROPERTIES ENVIRONMENT "${_uvms_security_env}"
   FIXTURES_REQUIRED uvms_security_creds RESOURCE_LOCK uvms_cpu TIMEOUT 400
   SKIP_RETURN_CODE 77 LABELS "system;security")
 add_dependencies(uvms_security_intruder uvms-launch uvms-recorder uvms-plant uvms-reference

@@ -85,11 +85,8 @@ RecordResult Recorder::run() {
     }
     // Order matters only for back-pressure: the state stream goes last so a row's other
     // parts are in before its state can close it (realtime).
-    s.ref.feed(joiner_, v);
-    s.dist.feed(joiner_, v);
-    s.comp.feed(joiner_, v);
-    s.cmd.feed(joiner_, v);
-    s.state.feed(joiner_, v);
+    const long fed = s.ref.feed(joiner_, v) + s.dist.feed(joiner_, v) +
+                     s.comp.feed(joiner_, v) + s.cmd.feed(joiner_, v) + s.state.feed(joiner_, v);
     if (joiner_.done()) {
       result.complete = true;
       break;
@@ -100,10 +97,13 @@ RecordResult Recorder::run() {
     }
     const auto now = clock::now();
     if (joiner_.final_state_seen()) {
-      if (final_seen_at == clock::time_point{}) final_seen_at = now;
+      // The grace runs from the last sample taken: a loaded machine may deliver the last
+      // steps' other streams seconds after the final state, but it keeps delivering.
+      if (final_seen_at == clock::time_point{} || fed > 0) final_seen_at = now;
       if (now - final_seen_at > options_.finish_grace) {
-        spdlog::warn("final state seen but rows from step {} still incomplete after {} ms; "
-                     "writing them as they are", joiner_.next_step(), options_.finish_grace.count());
+        spdlog::warn("final state seen but rows from step {} still incomplete, nothing new "
+                     "for {} ms; writing them as they are",
+                     joiner_.next_step(), options_.finish_grace.count());
         result.complete = options_.join.clock == Clock::kRealtime;
         break;
       }

@@ -115,6 +115,11 @@ eprosima::fastdds::dds::DataReader* create_reader(
     Participant& participant, eprosima::fastdds::dds::Topic* topic, const TopicSpec& spec,
     eprosima::fastdds::dds::DataReaderListener* listener);
 void delete_writer(Participant& participant, eprosima::fastdds::dds::DataWriter* writer);
+/// Seconds a lossless writer waits at deletion for its readers to acknowledge everything.
+inline constexpr int kFlushTimeoutS = 5;
+/// Waits (at most kFlushTimeoutS) until every matched reader acknowledged every sample;
+/// logs a warning if they did not.
+void flush_lossless(eprosima::fastdds::dds::DataWriter* writer, const TopicSpec& spec);
 void delete_reader(Participant& participant, eprosima::fastdds::dds::DataReader* reader);
 /// Polls the matched count until >= count, the waker stops or timeout. True if matched.
 bool wait_matched(const eprosima::fastdds::dds::DataWriter* writer,
@@ -154,7 +159,13 @@ class Writer {
         spec_(spec),
         retry_(participant.lossless_retry() && detail::is_lossless(spec)),
         writer_(detail::create_writer(participant, participant.topic<T>(spec), spec)) {}
-  ~Writer() { detail::delete_writer(participant_, writer_); }
+  /// A lossless writer first waits for its readers to acknowledge every sample: a service
+  /// exits as soon as it saw the final state, and deleting the writer drops what a slow
+  /// reader (the recorder under load) has not received yet. Not after a stop request.
+  ~Writer() {
+    if (retry_ && !process_stop_requested()) detail::flush_lossless(writer_, spec_);
+    detail::delete_writer(participant_, writer_);
+  }
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
@@ -200,6 +211,13 @@ class Writer {
   std::atomic<std::uint64_t> written_{0};
   std::atomic<std::uint64_t> failures_{0};
 };
+
+/// FIFO capacity for readers of lockstep streams: far more than the DDS reader history (256
+/// per instance, config/qos), so the listener can always take and the DDS history never
+/// fills. A full KEEP_ALL reader history refuses every repair the 5 ms heartbeats provoke,
+/// and on a starved machine that repair storm stalled whole lockstep runs (Fast DDS 2.9.1,
+/// SHM and UDP; docs/qos.md). Only a reader this many steps behind still pushes back.
+inline constexpr std::size_t kLockstepFifo = 4096;
 
 struct ReaderOptions {
   /// 0: keep only the latest sample per vehicle. > 0: also queue every sample in a FIFO of

@@ -17,9 +17,12 @@ struct RecorderOptions {
   JoinOptions join;
   /// Wall-clock limit (realtime `--duration`); zero = none.
   std::chrono::milliseconds duration{0};
-  /// After PlantState(N), how long to wait for parts still missing before writing them.
+  /// After PlantState(N), how long without any new sample to wait for parts still missing
+  /// before writing them as they are.
   std::chrono::milliseconds finish_grace{3000};
-  std::size_t fifo_capacity = 256;  ///< per-topic reader FIFO
+  /// Per-topic reader FIFO: the recorder is the consumer most likely to fall behind, so
+  /// twice the services' (dds::kLockstepFifo explains why the DDS history must not fill).
+  std::size_t fifo_capacity = 2 * dds::kLockstepFifo;
   /// Called once from run() when the reference, command, compensation, disturbance and
   /// status readers each matched a writer. The lockstep topics are VOLATILE: a launcher
   /// starts the plant (which starts the loop) only after this, so no step-0 sample is
