@@ -40,6 +40,11 @@ void addCommon(CLI::App* cmd, uvms::launch::RunConfig& rc, std::vector<std::stri
   cmd->add_option("--security", rc.security_dir,
                   "DDS Security credentials folder (tools/security/gen-credentials) for every "
                   "process (UVMS_DDS_SECURITY_DIR; docs/security.md)");
+  cmd->add_option("--progress", rc.progress,
+                  "Status line (sim time, real-time factor, mode) on stderr: auto = only on a "
+                  "terminal")
+      ->check(CLI::IsMember({"auto", "always", "never"}))
+      ->capture_default_str();
 }
 
 }  // namespace

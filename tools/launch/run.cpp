@@ -18,6 +18,7 @@
 #include <uvms/app/io.hpp>
 
 #include "process.hpp"
+#include "progress.hpp"
 
 namespace uvms::launch {
 
@@ -262,6 +263,18 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
   }
   for (auto& c : children) c.log = cfg.out + "/logs/" + c.name + ".log";
 
+  if (cfg.fleet_size == 1) {
+    // Port files of this domain that no live process maps: left by a process that was
+    // killed. Fast DDS would reuse such a port and wait on its dead owner's lock at every
+    // send (seen in a stalled run's stacks), so they go before anything starts.
+    std::vector<std::string> stale;
+    for (const auto& f : unusedShm(shmOfDomain(shmSegments(), static_cast<std::uint32_t>(domain))))
+      if (f.find("fastrtps_port") != std::string::npos) stale.push_back(f);
+    for (const auto& f : stale) ::unlink(("/dev/shm/" + f).c_str());
+    if (!stale.empty())
+      spdlog::warn("removed {} stale Fast DDS SHM port file(s) of domain {} (no live process "
+                   "used them; a killed run leaves them)", stale.size(), domain);
+  }
   const std::vector<std::string> shm_before = shmSegments();
   spdlog::info("run '{}': {} on domain {}, output {}", run_id, clock, domain, cfg.out);
 
@@ -305,6 +318,9 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
   if (failed || interrupted) stop_all(failed ? failure : "signal");
 
   // --- watch.
+  const double total_s = scenario_json.value("duration", 0.0);
+  Progress progress("run '" + run_id + "'", cfg.out + "/run.csv", total_s,
+                    cfg.fleet_size == 1 && progressWanted(cfg.progress));
   for (;;) {
     const int sig = waitSignal(std::chrono::milliseconds(20));
     if ((sig == SIGINT || sig == SIGTERM) && !stopping) {
@@ -363,6 +379,7 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
       }
     }
     if (all_done) break;
+    progress.poll(secondsBetween(t0, now));
     const Child& plant = children.back();
     if (!stopping && plant.exited && children[0].exited) stop_all("plant and recorder finished");
     if (!stopping && cfg.timeout_s > 0.0 && secondsBetween(t0, now) > cfg.timeout_s) {
@@ -370,6 +387,8 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
       stop_all(fmt::format("timeout {:g} s", cfg.timeout_s));
     }
   }
+
+  progress.finish(secondsBetween(t0, Clock::now()));
 
   // --- verify: no Fast DDS shared memory left behind by this run.
   const std::vector<std::string> shm_after = shmSegments();

@@ -45,6 +45,7 @@ struct RunConfig {
   int rt_priority = 0;         ///< --rt-priority for every service (0 = default scheduler)
   std::string cpu_affinity;    ///< --cpu-affinity for every service ("" = all CPUs)
   std::string security_dir;    ///< --security: DDS Security credentials for every process
+  std::string progress = "auto";  ///< --progress: status line on stderr (auto: on a terminal)
 };
 
 /// The six services in start order (the plant last: it starts the loop).

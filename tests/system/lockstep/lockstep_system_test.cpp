@@ -208,6 +208,7 @@ TEST(LockstepSystem, DistributedEqualsInProcessForMpcRmpfAndSwitch) {
                         "--no-robustness", "--switch-time", "4", "--domain", "171", "--timeout", "400"},
                        (dir / "launch.log").string(), std::chrono::seconds(1300));
   ASSERT_EQ(code, 0) << slurp(dir / "launch.log") << failureContext(out.string() + ".failed");
+  EXPECT_EQ(slurp(dir / "launch.log").find("real-time x"), std::string::npos);  // not a terminal
   const json summary = readJson(out / "summary.json");
   const json& diff = summary.at("lockstep_vs_inprocess_max_abs_diff");
   for (const char* name : {"mpc", "rmpf", "switch"}) {
@@ -309,14 +310,17 @@ TEST(LockstepSystem, SigtermToLauncherStopsEverythingCleanly) {
 }
 
 // (4) A late joiner: the MPC starts 2 s after the others; lockstep waits for it and the
-// run still equals the in-process run.
+// run still equals the in-process run. Also: a stale port file of the run's own domain
+// (what a killed process leaves; nothing maps it) is removed before anything starts.
 TEST(LockstepSystem, LateMpcStillGivesTheInProcessResult) {
   const fs::path dir = freshDir("late");
   const std::string scenario = shortScenario(dir, 3.0);
   const fs::path out = dir / "run";
+  const fs::path stale = "/dev/shm/fastrtps_port51890_stale_test";  // domain 177: 51650..51899
+  std::ofstream(stale) << "x";
   const pid_t launcher = start({kLaunch, "run", "--scenario", scenario, "--out", out.string(),
                                 "--mode-plan", "0:rmpf", "--late", "mpc:2", "--domain", "177",
-                                "--timeout", "200"},
+                                "--timeout", "200", "--progress", "always"},
                                (dir / "launch.log").string());
   // Another suite's run on domain 20 leaves a port file meanwhile (ctest runs suites side
   // by side): not this run's leftover, so no exit 5. (Domain 20's ports: 12400..12649.)
@@ -326,6 +330,12 @@ TEST(LockstepSystem, LateMpcStillGivesTheInProcessResult) {
   const int code = waitExit(launcher, std::chrono::seconds(260));
   fs::remove(foreign);
   ASSERT_EQ(code, 0) << slurp(dir / "launch.log");
+  EXPECT_FALSE(fs::exists(stale));
+  // --progress always: the status line, ending at 100 % (the log is no terminal, so the
+  // other tests' default "auto" shows none: see (1)).
+  EXPECT_NE(slurp(dir / "launch.log").find("t 3.00 / 3.00 s (100%)"), std::string::npos);
+  EXPECT_NE(slurp(dir / "launch.log").find("removed 1 stale Fast DDS SHM port file"),
+            std::string::npos);
   const json report = readJson(out / "launch.json");
   expectCleanReport(report);
   for (const auto& p : report.at("processes"))
