@@ -84,7 +84,9 @@ bool process_stop_requested() { return g_process_stop.load(std::memory_order_rel
 void request_process_stop() { g_process_stop.store(true); }
 
 Participant::Participant(const ParticipantOptions& options)
-    : domain_id_(options.domain_id), lossless_retry_(options.lossless_retry) {
+    : domain_id_(options.domain_id),
+      lossless_retry_(options.lossless_retry),
+      realtime_streams_(options.realtime_streams) {
   qos_source_ = load_qos_profiles(options.qos_file);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
 
@@ -201,17 +203,19 @@ bool is_lossless(const TopicSpec& spec) { return std::strcmp(spec.profile, profi
 
 fdds::DataWriter* create_writer(Participant& participant, fdds::Topic* topic,
                                 const TopicSpec& spec) {
+  const char* profile =
+      participant.realtime_streams() && is_lossless(spec) ? profile::kRealtime : spec.profile;
   fdds::DataWriterQos qos;
-  if (participant.publisher()->get_datawriter_qos_from_profile(spec.profile, qos) !=
+  if (participant.publisher()->get_datawriter_qos_from_profile(profile, qos) !=
       ReturnCode_t::RETCODE_OK)
-    throw DdsError(std::string("no data_writer QoS profile '") + spec.profile +
+    throw DdsError(std::string("no data_writer QoS profile '") + profile +
                    "' (topic " + spec.name + "); QoS file '" + participant.qos_source().file +
                    "'; set FASTRTPS_DEFAULT_PROFILES_FILE to config/qos/profiles.xml");
   fdds::DataWriter* writer =
-      participant.publisher()->create_datawriter_with_profile(topic, spec.profile);
+      participant.publisher()->create_datawriter_with_profile(topic, profile);
   if (writer == nullptr)
     throw DdsError(std::string("cannot create writer on ") + spec.name + " with profile " +
-                   spec.profile);
+                   profile);
   return writer;
 }
 

@@ -117,6 +117,7 @@ int runWithParticipant(const std::string& service, const Options& o,
     popts.name = "uvms_" + service;
     popts.qos_file = o.qos_file;
     popts.lossless_retry = o.clock_mode == ClockMode::kLockstep;
+    popts.realtime_streams = o.clock_mode == ClockMode::kRealtime;
     participant = std::make_unique<dds::Participant>(popts);
   } catch (const std::exception& e) {
     spdlog::error("cannot start DDS: {}", e.what());

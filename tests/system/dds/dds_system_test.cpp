@@ -195,7 +195,7 @@ TEST(UvmsDdsQos, EndpointProfilesIdenticalInBothFilesAndAsIntended) {
   EXPECT_NE(udp.output().find("participant transports=UDPv4\n"), std::string::npos);
   const auto a = endpoint_lines(def.output());
   const auto b = endpoint_lines(udp.output());
-  EXPECT_EQ(a.size(), 12u);  // 6 profiles x (writer, reader)
+  EXPECT_EQ(a.size(), 14u);  // 7 profiles x (writer, reader)
   EXPECT_EQ(a, b);
 
   // Spot checks that the XML said what docs/qos.md claims (a typo parses as default).
@@ -204,6 +204,10 @@ TEST(UvmsDdsQos, EndpointProfilesIdenticalInBothFilesAndAsIntended) {
     const auto lock = line_of(a, e + " uvms.lockstep");
     EXPECT_NE(lock.find("reliability=RELIABLE history=KEEP_ALL durability=VOLATILE"), std::string::npos) << lock;
     EXPECT_NE(lock.find("limits=2048/8/256/64 memory=PREALLOCATED "), std::string::npos) << lock;
+    // Real-time writers of the same streams never block on a slow or dead reader.
+    const auto rt = line_of(a, e + " uvms.realtime");
+    EXPECT_NE(rt.find("reliability=RELIABLE history=KEEP_LAST:64 durability=VOLATILE"), std::string::npos) << rt;
+    EXPECT_NE(rt.find("limits=512/8/64/64 memory=PREALLOCATED "), std::string::npos) << rt;
     const auto status = line_of(a, e + " uvms.status");
     EXPECT_NE(status.find("reliability=RELIABLE history=KEEP_LAST:1 durability=TRANSIENT_LOCAL"), std::string::npos) << status;
     const auto req = line_of(a, e + " uvms.request");

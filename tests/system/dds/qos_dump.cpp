@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
     // A participant on an unused domain: needed for the publisher/subscriber profile API.
     Participant participant({231, "uvms_qos_dump", qos_file});
     std::printf("participant transports=%s\n", participant.transport_summary().c_str());
-    const char* profiles[] = {profile::kLockstep, profile::kStatus, profile::kRequest,
+    const char* profiles[] = {profile::kLockstep, profile::kRealtime, profile::kStatus, profile::kRequest,
                               profile::kTelemetry, profile::kHeartbeat, profile::kBench};
     int missing = 0;
     for (const char* name : profiles) {

@@ -324,11 +324,14 @@ TEST_F(Operator, BadInputIsRefusedAndChangesNothing) {
 // failed in 4 of 6 runs for reasons outside the checks below: a participant that did not
 // discover its peers for 30-45 s (plant, one uvmsctl), and once uvms-disturbance stopped
 // logging mid-run and needed SIGKILL at the end (possibly the Reader deadlock the lead is
-// fixing). Every check it makes passed in the runs that got that far.
+// fixing). Every check it makes passed in the runs that got that far. Session 3, after the
+// reader and writer fixes (docs/qos.md) and with a 20 s run: passed 1 of 3; the failures
+// were `uvmsctl record`/`echo` receiving no sample while the run went on (a fresh uvmsctl
+// echo against a plain real-time run receives, checked by hand), so still disabled.
 TEST_F(Operator, DISABLED_EachShapeReachesTheAppliedTopicAndThePlant) {
   const int domain = domainFor(1);
   setenv("UVMS_DDS_DOMAIN", std::to_string(domain).c_str(), 1);
-  const double duration = 8.0;
+  const double duration = 20.0;  // real time: the CLI steps below take ~10 s under load
   const std::string scen = scenario(duration, json::array());
   const fs::path run = dir_ / "run";
   Proc launch = spawn({UVMS_LAUNCH, "run", "--scenario", scen, "--out", run.string(), "--clock",

@@ -279,7 +279,8 @@ TEST(PerfSystem, ServiceLoopsAllocateNothingOnceRunning) {
 // DISABLED until the lockstep stall the loops' owner is fixing is gone: with two vehicles it
 // is frequent (2026-12-14: vehicle 1 stopped at step 788 of 2000 with the plant's state 788
 // published, the fuzzy's compensation 788 written and the MPC still at next_step 788; the
-// run hit --timeout). Run it with --gtest_also_run_disabled_tests.
+// run hit --timeout). Run it with --gtest_also_run_disabled_tests. Session 3, after the
+// 4096-deep reader FIFOs (docs/qos.md): passed 2 of 3 runs, so still disabled.
 TEST(PerfSystem, DISABLED_TwoVehiclesInOneDomainEachEqualTheirInProcessRun) {
   const fs::path dir = freshDir("vehicles2");
   const std::string scenario = shortScenario(dir, 2.0);

@@ -109,11 +109,9 @@ bool waitStep(const Observer& o, std::uint64_t k, std::chrono::seconds timeout) 
 
 const char* kAxes[4] = {"X", "Z", "pitch", "link"};
 
-// DISABLED (2026-12-14): in one full CI run of three the plant did not finish its 6 s
-// real-time run within 40 s after the kill (it passed in the others and in h4's runs).
-// Probably the dead MPC's reader blocking real-time writers until its lease ends
-// (docs/reliability.md); run with --gtest_also_run_disabled_tests.
-TEST(Reliability, DISABLED_RealtimeControllerKillHoldsThenRejoins) {
+// (Disabled in session 2: the plant's KEEP_ALL writers blocked 100 ms per tick on the dead
+// MPC's reader until its lease ended. Real-time writers now use uvms.realtime, KEEP_LAST.)
+TEST(Reliability, RealtimeControllerKillHoldsThenRejoins) {
   const double dt = 0.004;  // 250 Hz
   LoopRun run = makeRun("controller_kill", 120, "realtime", 6.0, dt);  // 1500 steps
   run.qos = shortLeaseQos(run.dir);
@@ -218,13 +216,11 @@ TEST(Reliability, DISABLED_RealtimeControllerKillHoldsThenRejoins) {
   EXPECT_GT(mpc.at("steps").get<std::uint64_t>(), 0u);
 }
 
-// DISABLED (flaky, 3 of 7 runs on the loaded machine): now and then the restarted
-// supervisor never receives a PlantState or command again (heartbeats still arrive; gdb:
-// its loop waits normally, no thread blocked), the plant's KEEP_ALL state writer then
-// blocks 100 ms per tick. Suspected: the Reader refill path the lead is fixing, hit by a
-// reader that joins while the writer's history is full of samples a dead reader never
-// acknowledged. Run by hand: --gtest_also_run_disabled_tests (docs/reliability.md).
-TEST(Reliability, DISABLED_RealtimeSupervisorRestartRecoversMode) {
+// (Disabled in session 2: now and then the restarted supervisor never received a state
+// again while the plant's KEEP_ALL state writer, its history full of samples the dead
+// supervisor never acknowledged, blocked 100 ms per tick. Real-time writers now use
+// uvms.realtime, KEEP_LAST, and readers take into deep FIFOs: docs/qos.md.)
+TEST(Reliability, RealtimeSupervisorRestartRecoversMode) {
   LoopRun run = makeRun("supervisor_restart", 121, "realtime", 6.0, 0.004);
   run.qos = shortLeaseQos(run.dir);
   ASSERT_FALSE(run.qos.empty());

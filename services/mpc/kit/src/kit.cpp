@@ -127,6 +127,7 @@ int runService(int argc, char** argv, const std::string& name, const std::string
     popts.name = "uvms_" + name;
     popts.qos_file = options.qos_file;
     popts.lossless_retry = ctx.clock == Clock::kLockstep;
+    popts.realtime_streams = ctx.clock == Clock::kRealtime;
     participant = std::make_unique<dds::Participant>(popts);
     ctx.participant = participant.get();
     service->open(ctx);

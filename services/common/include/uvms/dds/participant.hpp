@@ -46,6 +46,9 @@ struct ParticipantOptions {
   /// forever; a retry only slows the writer down to the slowest reader (back-pressure).
   /// Off for real-time runs, whose loops must not wait.
   bool lossless_retry = false;
+  /// Real-time runs: writers of the lockstep-profile streams use profile uvms.realtime
+  /// (KEEP_LAST) instead, so a dead or slow reader costs it samples, never a blocked write.
+  bool realtime_streams = false;
 };
 
 /// Set once a stop was requested for this process (SignalWatcher sets it on SIGINT and
@@ -79,6 +82,7 @@ class Participant {
   const QosSource& qos_source() const { return qos_source_; }
   std::uint32_t domain_id() const { return domain_id_; }
   bool lossless_retry() const { return lossless_retry_; }
+  bool realtime_streams() const { return realtime_streams_; }
 
   /// Registers T (once) and returns the topic for spec (created once, shared).
   template <class T>
@@ -98,6 +102,7 @@ class Participant {
 
   std::uint32_t domain_id_ = 0;
   bool lossless_retry_ = false;
+  bool realtime_streams_ = false;
   QosSource qos_source_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;

@@ -19,6 +19,8 @@ inline constexpr const char* kParticipantProfile = "uvms.participant";
 /// Endpoint QoS profile names (data_writer and data_reader of the same name).
 namespace profile {
 inline constexpr const char* kLockstep = "uvms.lockstep";    ///< per-step streams, lossless
+/// The same streams' writers in real-time runs (ParticipantOptions::realtime_streams).
+inline constexpr const char* kRealtime = "uvms.realtime";
 inline constexpr const char* kStatus = "uvms.status";        ///< state for late joiners
 inline constexpr const char* kRequest = "uvms.request";      ///< requests and acks (events)
 inline constexpr const char* kTelemetry = "uvms.telemetry";  ///< loop statistics
