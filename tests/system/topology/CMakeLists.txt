@@ -26,3 +26,18 @@ endfunction()
 
 uvms_topology_test(uvms_topology_multicast_uvmsctl multicast 82 ctl 8)
 uvms_topology_test(uvms_topology_discovery_server_uvmsctl server 83 ctl 8)
+
+# Packet loss (issue #6): 5 % and 20 % of every participant's unicast datagrams dropped by
+# nftables inside the test's namespaces; lockstep must still equal the in-process run.
+uvms_topology_test(uvms_topology_loss5 multicast 84 - 3)
+set_property(TEST uvms_topology_loss5 APPEND PROPERTY ENVIRONMENT UVMS_TEST_LOSS=5)
+uvms_topology_test(uvms_topology_loss20 multicast 85 - 3)
+set_property(TEST uvms_topology_loss20 APPEND PROPERTY ENVIRONMENT UVMS_TEST_LOSS=20)
+# The same in real time (1 kHz): stable (finite, bounded, completed) at 0, 5 and 20 % loss;
+# tracking RMSE, deadline misses and the plant's hold time are reported (docs/reliability.md).
+foreach(_loss 0 5 20)
+  math(EXPR _domain "86 + ${_loss} / 5")  # 86, 87, 90
+  uvms_topology_test(uvms_topology_realtime_loss${_loss} multicast ${_domain} - 3)
+  set_property(TEST uvms_topology_realtime_loss${_loss} APPEND PROPERTY ENVIRONMENT
+    UVMS_TEST_LOSS=${_loss} UVMS_TEST_CLOCK=realtime)
+endforeach()

@@ -9,12 +9,18 @@
 #                server:    a Fast DDS discovery server in its own namespace, every
 #                           participant its client (UVMS_QOS=discovery), multicast dropped
 #                           by nftables in every participant's namespace (a cloud network)
-#     ctl        a seventh namespace runs `uvmsctl inject` (a step on x from d/2 for 0.25 s),
+#     ctl        (or "-": none) a seventh namespace runs `uvmsctl inject` (a step on x from d/2 for 0.25 s),
 #                `uvmsctl mode rmpf --at 3d/4` and `uvmsctl status` during the run
 #                (scenario plan 0:mpc); compared with the in-process run of the scenario
 #                plus that disturbance and plan 0:mpc, T:rmpf, T the step the supervisor
 #                acknowledged
 #     DURATION   simulated seconds d (default 3: the paper scenario, shortened)
+#   UVMS_TEST_CLOCK=realtime (environment): the same run in real time at 1 kHz instead;
+#     checked for stability (plant completed, every logged value finite, every coordinate
+#     bounded by 10) and reported (tracking RMSE, deadline misses, missing commands, hold).
+#   UVMS_TEST_LOSS=N (environment, 0-99): an nftables rule in every participant's namespace
+#     drops N % of its outgoing unicast UDP datagrams at random (`numgen random`); the
+#     lockstep recording must still equal the in-process run, and the drops are reported.
 # Nothing outside the test's own namespaces is touched: the bridge lives in a namespace of
 # its own too, so no interface of the host is created, changed or seen. Names carry the
 # pid; everything is torn down on exit, also on failure or a signal. Exit 77 (skip): not
@@ -22,6 +28,7 @@
 set -uo pipefail
 
 repo=$1 bin=$2 discovery=$3 domain=$4 work=$5 ctl=${6:-} duration=${7:-3}
+[ "$ctl" = - ] && ctl=  # "-": no uvmsctl, a DURATION follows
 [ "$ctl" = ctl ] || [ -z "$ctl" ] || { echo "usage: $0 REPO BIN DISCOVERY DOMAIN WORK [ctl] [DURATION]"; exit 2; }
 case $discovery in multicast | server) ;; *) echo "DISCOVERY must be multicast or server"; exit 2 ;; esac
 
@@ -73,6 +80,8 @@ cp -r "$repo/config" "$work/image/config"
 cp "$repo/docker/qos/discovery_client.xml" "$work/image/config/qos/discovery_client.xml"
 plan='[{"time": 0.0, "mode": "rmpf"}]'
 [ -n "$ctl" ] && plan='[{"time": 0.0, "mode": "mpc"}]'
+clock=${UVMS_TEST_CLOCK:-lockstep}
+case $clock in lockstep | realtime) ;; *) echo "UVMS_TEST_CLOCK must be lockstep or realtime"; exit 2 ;; esac
 python3 - "$repo/config/paper.json" "$work/scenario.json" "$duration" "$plan" <<'EOF' || exit 1
 import json, sys
 s = json.load(open(sys.argv[1]))
@@ -137,6 +146,21 @@ table inet uvms_topology {
 EOF
 done
 
+# Packet loss (UVMS_TEST_LOSS %): unicast only, so discovery (SPDP multicast) is spared.
+loss=${UVMS_TEST_LOSS:-0}
+case $loss in '' | *[!0-9]* | ???*) echo "UVMS_TEST_LOSS must be 0..99 (got '$loss')"; exit 2 ;; esac
+if [ "$loss" -gt 0 ]; then
+  command -v nft >/dev/null || skip "no nft (nftables) to drop packets"
+  for p in "${participants[@]}"; do
+    [ "$p" = discovery ] && continue
+    nsenter --net="/run/netns/$tag-$p" nft -f - <<EOF || fail "nft loss rule in $p"
+table inet uvms_loss {
+  chain out { type filter hook output priority 0; meta l4proto udp ip daddr != 224.0.0.0/4 numgen random mod 100 < $loss counter drop; }
+}
+EOF
+  done
+fi
+
 # --- The containers' environment (docker/compose.yaml x-uvms-service, the Dockerfile's
 # ENV), nothing inherited from this shell.
 qos=udp
@@ -144,7 +168,7 @@ qos=udp
 container_env=(env -i PATH=/usr/local/bin:/usr/bin:/bin HOME=/tmp
   UVMS_BIN_DIR="$bin" UVMS_CONFIG_DIR="$work/image/config"
   UVMS_QOS=$qos UVMS_DOMAIN_ID="$domain" UVMS_SCENARIO="$work/scenario.json"
-  UVMS_OUT="$work/out" UVMS_CLOCK= UVMS_VEHICLE_ID= UVMS_LOG_LEVEL=info UVMS_DISCOVERY_WAIT=10)
+  UVMS_OUT="$work/out" UVMS_CLOCK="$([ "$clock" = realtime ] && echo realtime)" UVMS_VEHICLE_ID= UVMS_LOG_LEVEL=info UVMS_DISCOVERY_WAIT=10)
 profile=$work/image/config/qos/udp.xml
 [ "$discovery" = server ] && profile=$work/image/config/qos/discovery_client.xml
 
@@ -195,7 +219,7 @@ fi
 # The recorder first, its readers ready before any writer exists (as uvms-launch does).
 ready=$work/stats/recorder.ready
 start recorder env FASTRTPS_DEFAULT_PROFILES_FILE="$profile" "$bin/uvms-recorder" \
-  --scenario "$work/scenario.json" --domain "$domain" --csv "$work/run.csv" \
+  --scenario "$work/scenario.json" --domain "$domain" --csv "$work/run.csv" --clock "$clock" \
   --ready-file "$ready" --out "$work/stats"
 wait_file "$ready" 30 "${pid_of[recorder]}" || { fail "recorder not ready"; show_logs; exit 1; }
 for s in supervisor reference disturbance fuzzy mpc; do start "$s" sh "$entrypoint" "$s"; done
@@ -286,7 +310,11 @@ while read -r port packets; do rx_of[${port#v-}]=$packets; done < <(ip -n "$net"
   python3 -c 'import json, sys; [print(l["ifname"], l["stats64"]["rx"]["packets"]) for l in json.load(sys.stdin)]')
 for s in supervisor reference disturbance fuzzy mpc plant; do
   rx=${rx_of[$s]:-0}
-  [ "$rx" -ge "$steps" ] || fail "$s sent $rx packets over the bridge, fewer than the $steps steps"
+  # Lockstep: every service publishes every step. Real time: a service may merge or skip
+  # ticks under load and the loss rule drops before the bridge, so a quarter is the proof.
+  need=$steps
+  [ "$clock" = realtime ] && need=$((steps / 4))
+  [ "$rx" -ge "$need" ] || fail "$s sent $rx packets over the bridge, fewer than $need"
   mc=$(nsenter --net="/run/netns/$tag-$s" nft list chain inet uvms_topology out 2>/dev/null | sed -n 's/.*packets \([0-9]*\).*/\1/p')
   note "$s: $rx packets onto the bridge, multicast ($verdict rule): ${mc:-?} packets"
   if [ "$discovery" = multicast ]; then
@@ -294,6 +322,54 @@ for s in supervisor reference disturbance fuzzy mpc plant; do
   fi
 done
 
+if [ "$loss" -gt 0 ]; then
+  dropped=0
+  for s in supervisor reference disturbance fuzzy mpc plant recorder; do
+    d=$(nsenter --net="/run/netns/$tag-$s" nft list chain inet uvms_loss out 2>/dev/null | sed -n 's/.*packets \([0-9]*\).*/\1/p')
+    dropped=$((dropped + ${d:-0}))
+  done
+  note "REPORT loss $loss %: $dropped unicast datagrams dropped in all, $clock run took $((SECONDS - t0)) s"
+  [ "$dropped" -gt 0 ] || fail "the $loss % loss rule dropped nothing"
+fi
+
+if [ "$clock" = realtime ]; then
+  # --- Real time: stable, finite, and what the loss cost (reported, bounded loosely).
+  plant_stats=$(find "$work" -name plant.stats.json | head -n 1)
+  if ! python3 - "$work/run.csv" "$plant_stats" "$loss" "$steps" >"$work/logs/realtime.txt" 2>&1 <<'EOF'
+import csv, json, math, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+st = json.load(open(sys.argv[2]))
+loss, steps = sys.argv[3], int(sys.argv[4])
+bad = []
+vals = [float(v) for r in rows for k, v in r.items() if k not in ("step", "mode")]
+if not all(math.isfinite(v) for v in vals):
+    bad.append("a non-finite value in the recording")
+if len(rows) < 0.9 * steps:
+    bad.append(f"{len(rows)} rows of {steps} steps")
+rmse = {}
+for ax in ("x", "z", "pitch", "link"):
+    e = [float(r["q_" + ax]) - float(r["ref_" + ax]) for r in rows]
+    rmse[ax] = math.sqrt(sum(x * x for x in e) / max(1, len(e)))
+    peak = max(abs(float(r["q_" + ax])) for r in rows)
+    if not peak < 10.0:  # stability: bounded (the references stay within about 3)
+        bad.append(f"|q_{ax}| reached {peak:.3g}: not bounded")
+if not st.get("completed"):
+    bad.append("the plant did not complete its run")
+n = max(1, st.get("steps", 0))
+print(f"REPORT realtime loss {loss} %: RMSE x {rmse['x']:.4f} m, z {rmse['z']:.4f} m, "
+      f"pitch {rmse['pitch']:.4f} rad, link {rmse['link']:.4f} rad; deadline misses "
+      f"{st.get('deadline_misses')} of {n} ticks ({100.0 * st.get('deadline_misses', 0) / n:.2f} %), "
+      f"missing commands {st.get('missing')} ({100.0 * st.get('missing', 0) / n:.2f} %), late {st.get('late')}, "
+      f"hold steps {st.get('failsafe', {}).get('hold_steps')}, rows {len(rows)}")
+for b in bad:
+    print("FAIL: " + b)
+sys.exit(1 if bad else 0)
+EOF
+  then
+    fail "realtime run: $(grep FAIL "$work/logs/realtime.txt" | tr '\n' ' ')"
+  fi
+  note "$(grep REPORT "$work/logs/realtime.txt")"
+else
 # --- Equal to the in-process run (uvms-launch compare: the same compareRuns as paper).
 cmp_args=(--scenario "$expected" --csv "$work/run.csv" --out "$work/compare.json")
 [ -n "$mode_plan" ] && cmp_args+=(--mode-plan "$mode_plan")
@@ -304,6 +380,7 @@ else
 fi
 rows=$(($(wc -l <"$work/run.csv") - 1))
 [ "$rows" = "$steps" ] || fail "run.csv has $rows rows, expected $steps"
+fi
 if [ -n "$mode_plan" ]; then
   grep -q 'rmpf' "$work/run.csv" || fail "the recording never switched to rmpf"
 fi
