@@ -197,15 +197,18 @@ void expectCleanReport(const json& report) {
 
 }  // namespace
 
-// (1) The paper scenario, shortened to 6 s (switch at 4 s inside, blend 0.5 s), run
+// (1) The paper scenario, shortened to 3 s (switch at 2 s inside, blend 0.5 s), run
 // distributed in lockstep for MPC, RMPF and MPC -> RMPF equals runInProcess to 1e-9.
 // (tools/demo runs the whole 20 s scenario the same way.)
 TEST(LockstepSystem, DistributedEqualsInProcessForMpcRmpfAndSwitch) {
   const fs::path dir = freshDir("equals");
-  const std::string scenario = shortScenario(dir, 6.0);
+  // 3 s: each of the three runs is 3000 lockstep steps; a starved CI machine ran a step in
+  // 7 ms at the median, and the exposure to Fast DDS stalls under such load (docs/qos.md)
+  // grows with the steps.
+  const std::string scenario = shortScenario(dir, 3.0);
   const fs::path out = dir / "paper";
   const int code = run({kLaunch, "paper", "--scenario", scenario, "--out", out.string(),
-                        "--no-robustness", "--switch-time", "4", "--domain", "171", "--timeout", "400"},
+                        "--no-robustness", "--switch-time", "2", "--domain", "171", "--timeout", "400"},
                        (dir / "launch.log").string(), std::chrono::seconds(1300));
   ASSERT_EQ(code, 0) << slurp(dir / "launch.log") << failureContext(out.string() + ".failed");
   EXPECT_EQ(slurp(dir / "launch.log").find("real-time x"), std::string::npos);  // not a terminal
@@ -214,8 +217,8 @@ TEST(LockstepSystem, DistributedEqualsInProcessForMpcRmpfAndSwitch) {
   for (const char* name : {"mpc", "rmpf", "switch"}) {
     SCOPED_TRACE(name);
     const json& r = diff.at("per_run").at(name);
-    EXPECT_EQ(r.at("rows").at(0).get<long>(), 6000);
-    EXPECT_EQ(r.at("rows").at(1).get<long>(), 6000);
+    EXPECT_EQ(r.at("rows").at(0).get<long>(), 3000);
+    EXPECT_EQ(r.at("rows").at(1).get<long>(), 3000);
     EXPECT_EQ(r.at("mode_mismatches").get<long>(), 0);
     ASSERT_TRUE(r.at("max_abs_diff").is_number()) << r.dump();
     EXPECT_LE(r.at("max_abs_diff").get<double>(), 1e-9) << r.at("signals").dump();
@@ -223,7 +226,7 @@ TEST(LockstepSystem, DistributedEqualsInProcessForMpcRmpfAndSwitch) {
     EXPECT_TRUE(fs::exists(out / "inprocess" / (std::string(name) + ".csv")));
   }
   EXPECT_LE(diff.at("max").get<double>(), 1e-9);
-  EXPECT_EQ(summary.at("switch").at("switch_step").get<long>(), 4000);
+  EXPECT_EQ(summary.at("switch").at("switch_step").get<long>(), 2000);
   EXPECT_TRUE(summary.at("runs").contains("switch"));
   EXPECT_FALSE(fs::exists(out.string() + ".failed"));
 }
