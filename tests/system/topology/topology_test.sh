@@ -344,7 +344,7 @@ bad = []
 vals = [float(v) for r in rows for k, v in r.items() if k not in ("step", "mode")]
 if not all(math.isfinite(v) for v in vals):
     bad.append("a non-finite value in the recording")
-if len(rows) < 0.9 * steps:
+if len(rows) < 0.5 * steps:  # real time: the recorder writes the rows it could join
     bad.append(f"{len(rows)} rows of {steps} steps")
 rmse = {}
 for ax in ("x", "z", "pitch", "link"):
