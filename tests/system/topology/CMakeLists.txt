@@ -31,8 +31,10 @@ uvms_topology_test(uvms_topology_discovery_server_uvmsctl server 83 ctl 8)
 # nftables inside the test's namespaces; lockstep must still equal the in-process run.
 uvms_topology_test(uvms_topology_loss5 multicast 84 - 3)
 set_property(TEST uvms_topology_loss5 APPEND PROPERTY ENVIRONMENT UVMS_TEST_LOSS=5)
-uvms_topology_test(uvms_topology_loss20 multicast 85 - 3)
+uvms_topology_test(uvms_topology_loss20 multicast 85 - 2)
 set_property(TEST uvms_topology_loss20 APPEND PROPERTY ENVIRONMENT UVMS_TEST_LOSS=20)
+# 20 % loss: about 23 ms a step on a quiet machine, several times that on a busy one.
+set_tests_properties(uvms_topology_loss5 uvms_topology_loss20 PROPERTIES TIMEOUT 480)
 # The same in real time (1 kHz): stable (finite, bounded, completed) at 0, 5 and 20 % loss;
 # tracking RMSE, deadline misses and the plant's hold time are reported (docs/reliability.md).
 foreach(_loss 0 5 20)

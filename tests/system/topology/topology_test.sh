@@ -285,7 +285,7 @@ EOF
 fi
 
 # --- The run ends with the plant's final state; the others exit on it.
-deadline=$((SECONDS + 150))
+deadline=$((SECONDS + 150 + 10 * loss))  # every lost datagram waits for a repair
 for s in plant recorder supervisor reference disturbance fuzzy mpc; do
   p=${pid_of[$s]}
   while kill -0 "$p" 2>/dev/null && [ "$SECONDS" -lt "$deadline" ]; do sleep 0.2; done
