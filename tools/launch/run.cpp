@@ -265,8 +265,8 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
 
   if (cfg.fleet_size == 1) {
     // Port files of this domain that no live process maps: left by a process that was
-    // killed. Fast DDS would reuse such a port and wait on its dead owner's lock at every
-    // send (seen in a stalled run's stacks), so they go before anything starts.
+    // killed. Fast DDS would reuse such a port whose dead owner cannot release its lock
+    // (suspected from a stalled run's stacks, docs/qos.md), so they go before anything starts.
     std::vector<std::string> stale;
     for (const auto& f : unusedShm(shmOfDomain(shmSegments(), static_cast<std::uint32_t>(domain))))
       if (f.find("fastrtps_port") != std::string::npos) stale.push_back(f);
