@@ -156,7 +156,25 @@ bool DisturbanceService::apply(const ::uvms::DisturbanceRequest& req, std::strin
   }
 }
 
+void DisturbanceService::removeEnded() {
+  // Only once the loop is past step 0: before, a late reader gets steps 0.. republished.
+  if (loop_.stateStep() == 0) return;
+  const double t_next = static_cast<double>(loop_.nextStep()) * scenario_.dt;
+  bool any = false;
+  for (const auto& s : schedule_.list()) any = any || t_next - s.start >= s.duration;
+  if (!any) return;  // the common case: a scan of <= 32 entries, nothing allocated
+  for (const auto& [id, name] : ids_)
+    for (const auto& s : schedule_.list())
+      if (s.id == name && t_next - s.start >= s.duration)
+        spdlog::info("disturbance id {} ('{}') ended at t = {} s: removed from the list", id, name,
+                     s.start + s.duration);
+  ended_ += static_cast<std::uint64_t>(schedule_.removeEnded(t_next));
+  forgetCleared();
+  publishList();
+}
+
 void DisturbanceService::handleRequests() {
+  removeEnded();  // before the requests: an ended entry never makes an ADD find the list full
   ::uvms::DisturbanceRequest req;
   ::uvms::RequestAck ack;
   while (request_reader_.pop(req)) {
@@ -204,6 +222,7 @@ int DisturbanceService::run() {
     j["requests_accepted"] = accepted_;
     j["requests_rejected"] = rejected_;
     j["active_disturbances"] = schedule_.list().size();
+    j["ended_removed"] = ended_;
     j["max_amplitude"] = dist_options_.max_amplitude;
     j["write_failures"] = writer_.failures();
   };

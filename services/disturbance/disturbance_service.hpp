@@ -2,7 +2,8 @@
 /// @file The disturbance injector: DisturbanceApplied(k) from a uvms::sim::DisturbanceSchedule
 /// (the scenario's `disturbances` plus runtime DisturbanceRequests), published ahead of the
 /// plant like the reference. Every request gets a RequestAck; the schedule and the limits are
-/// republished (DisturbanceList, transient-local) after every change.
+/// republished (DisturbanceList, transient-local) after every change, including the removal
+/// of a disturbance whose window has closed.
 #include <cstdint>
 #include <deque>
 #include <map>
@@ -36,6 +37,10 @@ class DisturbanceService {
   /// Applies one request; false (and nothing changed) with reason when it is invalid.
   bool apply(const ::uvms::DisturbanceRequest& req, std::string& reason, std::uint32_t& id);
   void forgetCleared();
+  /// Drops the disturbances that can no longer act (window closed before the next step to
+  /// publish) and republishes the list, so `list` shows what is active or still to come and
+  /// the bounded list does not fill with history.
+  void removeEnded();
   /// Writes the current schedule and limits to the DisturbanceList topic.
   void publishList();
 
@@ -59,6 +64,7 @@ class DisturbanceService {
   std::deque<std::pair<std::string, std::uint64_t>> answered_order_;
   std::uint64_t accepted_ = 0;
   std::uint64_t rejected_ = 0;
+  std::uint64_t ended_ = 0;  ///< disturbances removed because their window closed
 };
 
 }  // namespace uvms::services

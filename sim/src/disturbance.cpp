@@ -163,6 +163,14 @@ int DisturbanceSchedule::clearAxis(int axis) {
   return static_cast<int>(before - specs_.size());
 }
 
+int DisturbanceSchedule::removeEnded(double t) {
+  const auto before = specs_.size();
+  specs_.erase(std::remove_if(specs_.begin(), specs_.end(),
+                              [&](const auto& s) { return t - s.start >= s.duration; }),
+               specs_.end());
+  return static_cast<int>(before - specs_.size());
+}
+
 Vec4 DisturbanceSchedule::at(double t) const {
   Vec4 d = Vec4::Zero();
   for (const auto& s : specs_) d[s.axis] += s.at(t);

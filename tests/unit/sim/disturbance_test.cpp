@@ -170,5 +170,38 @@ TEST(DisturbanceSchedule, AddClearAndSum) {
   EXPECT_EQ(sched.at(0.0), (Vec4() << 1.0, 0.0, 0.0, 0.0).finished());
 }
 
+// The injector drops ended disturbances so its bounded list does not fill with history
+// (session 3's soak: 20 of 47 injections refused after 16 min). Dropping them must not change
+// any future value, bit for bit, and must keep the ones still running or still to come.
+TEST(DisturbanceSchedule, RemoveEndedKeepsEveryFutureValue) {
+  DisturbanceSchedule sched;
+  auto make = [](const char* id, DisturbanceShape shape, double start, double duration) {
+    DisturbanceSpec s;
+    s.id = id;
+    s.shape = shape;
+    s.axis = plant::kZ;
+    s.amplitude = 3.7;
+    s.frequency = 1.3;
+    s.start = start;
+    s.duration = duration;
+    return s;
+  };
+  ASSERT_TRUE(sched.add(make("ended", DisturbanceShape::kSine, 0.0, 1.0)).empty());
+  ASSERT_TRUE(sched.add(make("running", DisturbanceShape::kSine, 0.5, 2.0)).empty());
+  ASSERT_TRUE(sched.add(make("later", DisturbanceShape::kRamp, 4.0, 1.0)).empty());
+  ASSERT_TRUE(sched.add(make("forever", DisturbanceShape::kStep, 0.2,
+                             std::numeric_limits<double>::infinity())).empty());
+  std::vector<Vec4> before;
+  for (int k = 1000; k < 6000; ++k) before.push_back(sched.at(k * 1e-3));
+  EXPECT_EQ(sched.removeEnded(0.999), 0);  // "ended" still acts at 0.999
+  EXPECT_EQ(sched.removeEnded(1.0), 1);    // its window is [0, 1)
+  ASSERT_EQ(sched.list().size(), 3u);
+  EXPECT_EQ(sched.list()[0].id, "running");
+  for (int k = 1000; k < 6000; ++k) ASSERT_EQ(sched.at(k * 1e-3), before[k - 1000]) << k;
+  EXPECT_EQ(sched.removeEnded(5.0), 2);  // running [0.5, 2.5) and later [4, 5)
+  ASSERT_EQ(sched.list().size(), 1u);
+  EXPECT_EQ(sched.list()[0].id, "forever");
+}
+
 }  // namespace
 }  // namespace uvms::sim

@@ -68,6 +68,10 @@ class DisturbanceSchedule {
   /// Removes every disturbance on an axis; returns how many.
   int clearAxis(int axis);
   void clearAll() { specs_.clear(); }
+  /// Removes every disturbance whose window has closed by time t [s] (t - start >= duration),
+  /// i.e. one that contributes 0 at every time >= t; returns how many. at(t') for t' >= t is
+  /// unchanged, bit for bit (the removed terms were +0).
+  int removeEnded(double t);
   const std::vector<DisturbanceSpec>& list() const { return specs_; }
 
   /// Sum of all disturbances at t [s]: generalised forces, size 4 [N, N, N m, N m].
