@@ -56,6 +56,7 @@ nlohmann::json statsJson(const Options& o, const uvms::recording::RecordResult& 
           {"incomplete_rows", c.incomplete_rows},
           {"missing_compensation", c.missing_compensation},
           {"skipped_rows", c.skipped_rows},
+          {"joined_at_step", c.joined_at},
           {"stale_samples", c.stale},
           {"duplicate_samples", c.duplicates},
           {"received",

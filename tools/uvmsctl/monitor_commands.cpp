@@ -299,6 +299,7 @@ class ProgressSink final : public sim::SampleSink {
 struct RecordArgs {
   std::string out;
   double duration = 0.0;
+  double timeout = 10.0;
   std::string clock = "realtime";
   std::string scenario;
   std::uint32_t vehicle_id = 0;
@@ -313,6 +314,8 @@ int runRecord(const Global& g, const RecordArgs& a) {
   if (!(a.duration >= 0.0 && a.duration <= 86400.0))
     return bad("--duration: must be in [0, 86400] seconds, 0 = until the run ends or Ctrl-C (got " +
                std::to_string(a.duration) + ")");
+  if (!(a.timeout > 0.0 && a.timeout <= 3600.0))
+    return bad("--timeout: must be in (0, 3600] seconds (got " + std::to_string(a.timeout) + ")");
   if (a.clock != "realtime" && a.clock != "lockstep")
     return bad("--clock: must be realtime or lockstep (got '" + a.clock + "')");
   recording::RecorderOptions ro;
@@ -328,6 +331,7 @@ int runRecord(const Global& g, const RecordArgs& a) {
     return bad("--clock lockstep: needs --scenario FILE (the run's length)");
   }
   ro.duration = std::chrono::milliseconds(static_cast<long>(a.duration * 1000.0));
+  ro.first_state_timeout = std::chrono::milliseconds(static_cast<long>(a.timeout * 1000.0));
   dds::Waker waker;
   dds::SignalWatcher signals(waker);  // Ctrl-C ends the recording and keeps what was joined
   auto participant = makeParticipant(g, "record");
@@ -340,12 +344,16 @@ int runRecord(const Global& g, const RecordArgs& a) {
   }
   progress.done();
   if (progress.rows() == 0) {
-    std::printf("no plant state received: nothing recorded (%s not written)\n", a.out.c_str());
+    if (r.no_state)
+      std::printf("no plant state received within %g s: nothing recorded (%s not written)\n",
+                  a.timeout, a.out.c_str());
+    else
+      std::printf("no plant state received: nothing recorded (%s not written)\n", a.out.c_str());
     return kNoAnswer;  // the CsvWriter removes its temp file
   }
   csv.commit();
-  std::printf("%ld rows (%ld incomplete) in %.2f s into %s\n", progress.rows(),
-              r.join.incomplete_rows, r.wall_seconds, a.out.c_str());
+  std::printf("%ld rows (%ld incomplete) from step %ld in %.2f s into %s\n", progress.rows(),
+              r.join.incomplete_rows, r.join.joined_at, r.wall_seconds, a.out.c_str());
   return kOk;
 }
 
@@ -373,7 +381,9 @@ Command addRecordCommand(CLI::App& app) {
   auto a = std::make_shared<RecordArgs>();
   CLI::App* sub = app.add_subcommand("record", "record the running loop into the launcher's CSV format");
   sub->add_option("--out", a->out, "CSV file (written atomically)")->required();
-  sub->add_option("--duration", a->duration, "wall seconds (default 0: until the run ends or Ctrl-C)");
+  sub->add_option("--duration", a->duration,
+                  "wall seconds from the first plant state (default 0: until the run ends or Ctrl-C)");
+  sub->add_option("--timeout", a->timeout, "exit 3 when no plant state arrives within S s (default 10)");
   sub->add_option("--clock", a->clock, "realtime (default) or lockstep join rules");
   sub->add_option("--scenario", a->scenario, "the run's scenario: stop at its final state");
   sub->add_option("--vehicle-id", a->vehicle_id, "vehicle (default 0)");

@@ -320,15 +320,11 @@ TEST_F(Operator, BadInputIsRefusedAndChangesNothing) {
 
 // ---------------------------------------------------------------------------------------
 
-// DISABLED (run it with --gtest_also_run_disabled_tests): on the loaded 2-core machine it
-// failed in 4 of 6 runs for reasons outside the checks below: a participant that did not
-// discover its peers for 30-45 s (plant, one uvmsctl), and once uvms-disturbance stopped
-// logging mid-run and needed SIGKILL at the end (possibly the Reader deadlock the lead is
-// fixing). Every check it makes passed in the runs that got that far. Session 3, after the
-// reader and writer fixes (docs/qos.md) and with a 20 s run: passed 1 of 3; the failures
-// were `uvmsctl record`/`echo` receiving no sample while the run went on (a fresh uvmsctl
-// echo against a plain real-time run receives, checked by hand), so still disabled.
-TEST_F(Operator, DISABLED_EachShapeReachesTheAppliedTopicAndThePlant) {
+// Disabled in sessions 2-3 (1 of 3 passes): `uvmsctl record` started more than 4096 steps
+// (4.1 s at 1 kHz) into the run recorded nothing, since its join began at step 0 and every
+// sample was beyond its window (StepJoiner.RealtimeRecorderJoiningARunningLoop… now), and
+// `--duration` counted discovery. The recording here starts ~5 s in, so it covers that.
+TEST_F(Operator, EachShapeReachesTheAppliedTopicAndThePlant) {
   const int domain = domainFor(1);
   setenv("UVMS_DDS_DOMAIN", std::to_string(domain).c_str(), 1);
   const double duration = 20.0;  // real time: the CLI steps below take ~10 s under load
@@ -346,10 +342,11 @@ TEST_F(Operator, DISABLED_EachShapeReachesTheAppliedTopicAndThePlant) {
 
   // Every shape, overlapping (each uvmsctl waits for its own ack), starting "now".
   const std::vector<std::vector<std::string>> shapes{
-      {"--axis", "x", "--shape", "step", "--amplitude", "400", "--duration", "2"},
+      // Long enough to be in the list below (the injector removes ended ones).
+      {"--axis", "x", "--shape", "step", "--amplitude", "400", "--duration", "6"},
       {"--axis", "z", "--shape", "sine", "--amplitude", "50", "--frequency", "2"},
       {"--axis", "pitch", "--shape", "square", "--amplitude", "20", "--period", "0.5"},
-      {"--axis", "link", "--shape", "ramp", "--amplitude", "10", "--duration", "2"},
+      {"--axis", "link", "--shape", "ramp", "--amplitude", "5", "--duration", "6"},
       {"--axis", "x", "--shape", "pulse", "--amplitude", "100", "--frequency", "4", "--width", "0.05"},
       {"--axis", "z", "--shape", "noise", "--amplitude", "5", "--seed", "42"},
   };
@@ -381,10 +378,17 @@ TEST_F(Operator, DISABLED_EachShapeReachesTheAppliedTopicAndThePlant) {
   for (std::size_t pos = 0, nl; (nl = out.find('\n', pos)) != std::string::npos; pos = nl + 1)
     echoed.push_back(json::parse(out.substr(pos, nl - pos)));
   EXPECT_EQ(echoed.size(), 50u);
-  const json topics = ctlJson({"topics", "--json", "--wait", "2"});
+  // 5 s of discovery: with ten participants on a loaded machine 2 s can miss some readers.
+  const json topics = ctlJson({"topics", "--json", "--wait", "5"});
   EXPECT_EQ(waitFor(rec, 30.0), 0) << slurp((dir_ / "record.out").string());
+  EXPECT_EQ(slurp((dir_ / "record.out").string()).find("from step 0 "), std::string::npos)
+      << "the CLI recording was meant to join the running loop late";
 
   ASSERT_EQ(waitFor(launch, 120.0), 0) << slurp((dir_ / "launch.log").string());
+  // The step and the ramp ended mid-run: the injector dropped them from its list.
+  const json dstats = json::parse(slurp((run / "stats/disturbance.stats.json").string()));
+  EXPECT_EQ(dstats["ended_removed"], 2) << dstats.dump();
+  EXPECT_EQ(dstats["active_disturbances"], shapes.size() - 2) << dstats.dump();
 
   // The schedule as the injector holds it (ids ascending = its summation order).
   std::vector<uvms::sim::DisturbanceSpec> specs;

@@ -21,7 +21,18 @@ bool StepJoiner::accepts(std::uint64_t step) const {
   return k < next_ + options_.window;
 }
 
+bool StepJoiner::joinLate(std::uint64_t step) {
+  if (taken_ || options_.clock != Clock::kRealtime) return false;
+  const long k = static_cast<long>(step);
+  if (options_.final_step > 0 && k >= options_.final_step) return false;
+  if (k < next_ + options_.realtime_lag) return false;
+  next_ = k;
+  counters_.joined_at = k;
+  return true;
+}
+
 StepJoiner::Slot* StepJoiner::open(std::uint64_t step, unsigned part) {
+  taken_ = true;
   const long k = static_cast<long>(step);
   if (k < next_) {
     ++counters_.stale;

@@ -32,6 +32,7 @@ struct Stream {
         has_pending = false;
         continue;
       }
+      joiner.joinLate(pending.step());
       if (!joiner.accepts(pending.step())) return n;
       joiner.add(pending);
       has_pending = false;
@@ -74,6 +75,7 @@ RecordResult Recorder::run() {
   RecordResult result;
   const auto t0 = clock::now();
   clock::time_point final_seen_at{};
+  clock::time_point first_state_at{};  // the duration counts from here
   const std::uint32_t v = options_.vehicle_id;
   Streams& s = *streams_;
   bool matched_reported = !options_.on_writers_matched;
@@ -96,6 +98,13 @@ RecordResult Recorder::run() {
       break;
     }
     const auto now = clock::now();
+    if (first_state_at == clock::time_point{} && s.state.reader.counters().received > 0)
+      first_state_at = now;
+    if (first_state_at == clock::time_point{} && options_.first_state_timeout.count() > 0 &&
+        now - t0 >= options_.first_state_timeout) {
+      result.no_state = true;
+      break;
+    }
     if (joiner_.final_state_seen()) {
       // The grace runs from the last sample taken: a loaded machine may deliver the last
       // steps' other streams seconds after the final state, but it keeps delivering.
@@ -108,7 +117,8 @@ RecordResult Recorder::run() {
         break;
       }
     }
-    if (options_.duration.count() > 0 && now - t0 >= options_.duration) {
+    if (options_.duration.count() > 0 && first_state_at != clock::time_point{} &&
+        now - first_state_at >= options_.duration) {
       result.complete = true;
       break;
     }

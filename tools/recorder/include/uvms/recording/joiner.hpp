@@ -35,6 +35,7 @@ struct JoinCounters {
   long incomplete_rows = 0;       ///< rows written with a part missing (held or zero)
   long missing_compensation = 0;  ///< rows written without their Compensation
   long skipped_rows = 0;          ///< realtime: steps without a state (no row written)
+  long joined_at = 0;             ///< realtime: the step a late recorder started at (0: start)
   long stale = 0;                 ///< samples for a step already written (ignored)
   long duplicates = 0;            ///< a second sample of one stream for one step (ignored)
 };
@@ -46,6 +47,11 @@ class StepJoiner {
 
   /// True if a sample of this step can be taken now (not beyond the window).
   bool accepts(std::uint64_t step) const;
+  /// Realtime, before anything was taken: a first sample at least realtime_lag steps past
+  /// the start means the recorder joined a running loop, so the join starts at its step
+  /// (otherwise a loop more than `window` steps old would be refused for ever, and a younger
+  /// one would count its past steps as skipped). Call before accepts(); true if it moved.
+  bool joinLate(std::uint64_t step);
   /// Each add stores one stream's part of its step's row and writes every row that became
   /// complete. Precondition: accepts(step) (otherwise the sample is refused: returns false).
   bool add(const ::uvms::PlantState& s);
@@ -82,6 +88,7 @@ class StepJoiner {
   long next_ = 0;           // oldest row not yet written
   long newest_state_ = -1;  // largest state step seen
   bool final_seen_ = false;
+  bool taken_ = false;      // any sample taken (joinLate decides on the first one only)
   sim::Sample held_;  // previous row (realtime hold)
   JoinCounters counters_;
 };

@@ -15,8 +15,12 @@ namespace uvms::recording {
 struct RecorderOptions {
   std::uint32_t vehicle_id = 0;  ///< only this vehicle's samples are recorded
   JoinOptions join;
-  /// Wall-clock limit (realtime `--duration`); zero = none.
+  /// Wall-clock limit (realtime `--duration`), counted from the first plant state received
+  /// (discovery of a busy loop can take seconds, and a short recording must not be spent on
+  /// it); zero = none.
   std::chrono::milliseconds duration{0};
+  /// Give up when no plant state arrived this long after run() started; zero = wait for ever.
+  std::chrono::milliseconds first_state_timeout{0};
   /// After PlantState(N), how long without any new sample to wait for parts still missing
   /// before writing them as they are.
   std::chrono::milliseconds finish_grace{3000};
@@ -33,6 +37,7 @@ struct RecorderOptions {
 struct RecordResult {
   bool complete = false;   ///< lockstep: every row and the final state; realtime: duration/end
   bool stopped = false;    ///< ended by a stop request
+  bool no_state = false;   ///< ended by first_state_timeout: no plant state arrived
   JoinCounters join;
   std::uint64_t received[6] = {0, 0, 0, 0, 0, 0};  ///< state, ref, cmd, comp, dist, status
   std::uint64_t status_updates = 0;
