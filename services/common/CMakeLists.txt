@@ -15,3 +15,9 @@ target_link_libraries(uvms_dds
 set(UVMS_QOS_DIR ${PROJECT_SOURCE_DIR}/config/qos CACHE PATH "Directory of the Fast DDS XML profiles")
 target_compile_definitions(uvms_dds PRIVATE UVMS_DEFAULT_QOS_FILE="${UVMS_QOS_DIR}/profiles.xml")
 uvms_set_warnings(uvms_dds)
+
+# uvms::loop_stats: constant-memory run percentiles for the service loops (header only,
+# no DDS).
+add_library(uvms_loop_stats INTERFACE)
+add_library(uvms::loop_stats ALIAS uvms_loop_stats)
+target_include_directories(uvms_loop_stats INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/stats/include)

@@ -14,10 +14,6 @@ void FuzzyService::configure(svc::Context& ctx) {
   } catch (const std::exception& e) {
     throw svc::UsageError(std::string("--scenario: controller: ") + e.what());
   }
-  const auto n = static_cast<std::size_t>(ctx.scenario.steps()) + 16;
-  compute_.reserve(n);
-  latency_.reserve(n);
-  period_.reserve(n);
 }
 
 void FuzzyService::open(svc::Context& ctx) {

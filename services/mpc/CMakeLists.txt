@@ -4,7 +4,7 @@ add_library(uvms_svc_kit kit/src/kit.cpp)
 add_library(uvms::svc_kit ALIAS uvms_svc_kit)
 target_include_directories(uvms_svc_kit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/kit/include)
 target_link_libraries(uvms_svc_kit
-  PUBLIC uvms::dds uvms::sim CLI11::CLI11 nlohmann_json::nlohmann_json
+  PUBLIC uvms::dds uvms::sim uvms::loop_stats CLI11::CLI11 nlohmann_json::nlohmann_json
   PRIVATE uvms::config uvms::io spdlog::spdlog)
 uvms_set_warnings(uvms_svc_kit)
 

@@ -4,7 +4,7 @@ add_library(uvms_service_kit kit/kit.cpp)
 add_library(uvms::service_kit ALIAS uvms_service_kit)
 target_include_directories(uvms_service_kit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/kit)
 target_link_libraries(uvms_service_kit
-  PUBLIC uvms::dds uvms::sim CLI11::CLI11 nlohmann_json::nlohmann_json
+  PUBLIC uvms::dds uvms::sim uvms::loop_stats CLI11::CLI11 nlohmann_json::nlohmann_json
   PRIVATE uvms::config uvms::io spdlog::spdlog)
 uvms_set_warnings(uvms_service_kit)
 

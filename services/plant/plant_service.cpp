@@ -14,14 +14,10 @@ namespace {
 constexpr std::size_t kFifo = dds::kLockstepFifo;  // per reader: DDS history never fills
 constexpr std::size_t kFutureSteps = 256;    // steps a peer may publish ahead of the plant
 constexpr std::size_t kPublishRing = 4096;   // publish times kept for latency matching
-constexpr std::size_t kMaxRunSamples = 2000000;
 constexpr auto kWait = std::chrono::milliseconds(100);
 constexpr std::size_t kMaxEpisodes = 256;    // hold episodes kept for the stats file
 constexpr std::uint64_t kRejoinSteps = 2;    // a command this many steps old still rejoins
 
-std::size_t runCapacity(std::uint64_t n) {
-  return static_cast<std::size_t>(std::min<std::uint64_t>(n + 1, kMaxRunSamples));
-}
 double us(std::int64_t ns) { return static_cast<double>(ns) * 1e-3; }
 }  // namespace
 
@@ -42,10 +38,7 @@ PlantService::PlantService(const Options& options, const PlantServiceOptions& pl
       future_cmd_(kFutureSteps),
       future_dist_(kFutureSteps),
       publish_ns_(kPublishRing, 0),
-      hold_(scenario.controller.nominal, scenario.safety),
-      latency_(runCapacity(n_steps_)),
-      jitter_(options.clock_mode == ClockMode::kRealtime ? runCapacity(n_steps_) : 0),
-      step_time_(options.clock_mode == ClockMode::kLockstep ? runCapacity(n_steps_) : 0) {
+      hold_(scenario.controller.nominal, scenario.safety) {
   episodes_.reserve(kMaxEpisodes);
 }
 

@@ -51,7 +51,6 @@ void SupervisorService::configure(svc::Context& ctx) {
   planner_ = std::make_unique<Planner>(std::move(plan), sim::blendSteps(ctx.scenario.blend_time, dt),
                                        opts_.lookahead, ctx.clock == svc::Clock::kLockstep);
   probes_.reserve(64);
-  react_.reserve(static_cast<std::size_t>(ctx.scenario.steps()) + 16);
 }
 
 namespace {

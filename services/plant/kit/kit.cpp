@@ -27,11 +27,6 @@ void usage(const std::string& service, const std::string& what) {
   std::fprintf(stderr, "uvms-%s: %s\n", service.c_str(), what.c_str());
 }
 
-double pick(const std::vector<double>& sorted, double q) {
-  if (sorted.empty()) return 0.0;
-  const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(sorted.size())));
-  return sorted[std::min(sorted.size() - 1, i == 0 ? 0 : i - 1)];
-}
 }  // namespace
 
 const char* clockName(ClockMode mode) {
@@ -165,16 +160,11 @@ nlohmann::json toJson(const Percentiles& p) {
   return {{"count", p.count}, {"p50_us", p.p50}, {"p99_us", p.p99}, {"max_us", p.max}};
 }
 
-SampleSet::SampleSet(std::size_t run_capacity, std::size_t window_capacity)
-    : window_(window_capacity) {
-  run_.reserve(run_capacity);
-}
+SampleSet::SampleSet(std::size_t window_capacity) : window_(window_capacity) {}
 
 void SampleSet::add(double us) {
-  if (run_.size() < run_.capacity()) run_.push_back(us);
+  run_.add(us);
   if (window_size_ < window_.size()) window_[window_size_++] = us;
-  ++count_;
-  max_ = std::max(max_, us);
 }
 
 Percentiles SampleSet::takeWindow() {
@@ -197,13 +187,11 @@ Percentiles SampleSet::takeWindow() {
 }
 
 Percentiles SampleSet::run() const {
-  std::vector<double> sorted = run_;
-  std::sort(sorted.begin(), sorted.end());
   Percentiles p;
-  p.count = count_;
-  p.p50 = pick(sorted, 0.50);
-  p.p99 = pick(sorted, 0.99);
-  p.max = max_;
+  p.count = run_.count();
+  p.p50 = run_.quantile(0.50);
+  p.p99 = run_.quantile(0.99);
+  p.max = run_.max();
   return p;
 }
 
@@ -312,8 +300,7 @@ AheadPublisher::AheadPublisher(const Options& options, const sim::Scenario& scen
       n_steps_(static_cast<std::uint64_t>(scenario.steps())),
       waker_(waker),
       follower_(participant, options.vehicle_id, &waker),
-      telemetry_(participant, service_, options.vehicle_id),
-      latency_(static_cast<std::size_t>(std::min<std::uint64_t>(n_steps_ + 1, 2000000))) {}
+      telemetry_(participant, service_, options.vehicle_id) {}
 
 void AheadPublisher::publishThrough(std::uint64_t last, const Hooks& hooks) {
   if (n_steps_ == 0) return;

@@ -170,22 +170,12 @@ bool writeJsonFile(const std::string& path, const nlohmann::json& j) {
   }
 }
 
-double DurationStats::percentile(double p) const {
-  if (samples_.empty()) return 0.0;
-  std::vector<double> v(samples_);  // on exit only
-  const double rank = std::ceil(p / 100.0 * static_cast<double>(v.size()));  // nearest rank
-  const std::size_t idx =
-      rank < 1.0 ? 0 : std::min(v.size() - 1, static_cast<std::size_t>(rank) - 1);
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(idx), v.end());
-  return v[idx];
-}
-
 nlohmann::json DurationStats::json() const {
-  return nlohmann::json{{"count", count_},
+  return nlohmann::json{{"count", hist_.count()},
+                        {"mean_us", hist_.mean()},
                         {"p50_us", percentile(50.0)},
                         {"p99_us", percentile(99.0)},
-                        {"max_us", max_},
-                        {"dropped", dropped_}};
+                        {"max_us", hist_.max()}};
 }
 
 double modeWeight(::uvms::Mode mode) { return mode == ::uvms::MODE_RMPF ? 1.0 : 0.0; }

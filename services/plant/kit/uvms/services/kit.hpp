@@ -18,6 +18,8 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <uvms/stats/log_histogram.hpp>
+
 #include <uvms/dds/inbox.hpp>
 #include <uvms/dds/participant.hpp>
 #include <uvms/dds/realtime.hpp>
@@ -77,24 +79,22 @@ struct Percentiles {
 };
 nlohmann::json toJson(const Percentiles& p);
 
-/// Samples of one loop quantity [us]: the whole run (up to a preallocated capacity; past it
-/// only the max and count stay exact) plus the current telemetry window. add() never
-/// allocates.
+/// Samples of one loop quantity [us]: the whole run in constant memory (a LogHistogram:
+/// count and max exact, p50/p99 within 0.8 %) plus the current telemetry window (exact, up
+/// to its preallocated capacity). add() never allocates.
 class SampleSet {
  public:
-  explicit SampleSet(std::size_t run_capacity, std::size_t window_capacity = 16384);
+  explicit SampleSet(std::size_t window_capacity = 16384);
   void add(double us);
   /// Percentiles of the current window, then starts a new window (no allocation).
   Percentiles takeWindow();
-  /// Percentiles of the whole run (sorts a copy: call at the end only).
+  /// Percentiles of the whole run.
   Percentiles run() const;
 
  private:
-  std::vector<double> run_;
+  stats::LogHistogram run_;
   std::vector<double> window_;
   std::size_t window_size_ = 0;
-  std::uint64_t count_ = 0;
-  double max_ = 0.0;
 };
 
 /// Loop counters reported in LoopStats and the stats file.

@@ -16,6 +16,8 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <uvms/stats/log_histogram.hpp>
+
 #include <uvms/dds/inbox.hpp>
 #include <uvms/dds/lifecycle.hpp>
 #include <uvms/dds/participant.hpp>
@@ -97,29 +99,20 @@ int runService(int argc, char** argv, const std::string& name, const std::string
 /// Writes json (pretty) to path atomically (temp + rename). Logs instead of throwing.
 bool writeJsonFile(const std::string& path, const nlohmann::json& j);
 
-/// Duration samples [us] in storage reserved up front: add() allocates nothing; beyond
-/// the capacity only count and max are updated (and `dropped` says how many).
+/// Duration samples [us] of a whole run in constant memory (uvms::stats::LogHistogram):
+/// add() allocates nothing; count, mean and max are exact, p50/p99 within 0.8 %.
 class DurationStats {
  public:
-  explicit DurationStats(std::size_t capacity = 0) { samples_.reserve(capacity); }
-  void reserve(std::size_t capacity) { samples_.reserve(capacity); }
-  void add(double us) {
-    ++count_;
-    max_ = std::max(max_, us);
-    if (samples_.size() < samples_.capacity()) samples_.push_back(us);
-    else ++dropped_;
-  }
-  std::uint64_t count() const { return count_; }
-  /// {count, p50_us, p99_us, max_us, dropped} (percentiles over the kept samples).
+  void add(double us) { hist_.add(us); }
+  std::uint64_t count() const { return hist_.count(); }
+  /// {count, mean_us, p50_us, p99_us, max_us}.
   nlohmann::json json() const;
-  double percentile(double p) const;
-  double max() const { return max_; }
+  /// Nearest-rank percentile, p in [0, 100].
+  double percentile(double p) const { return hist_.quantile(p / 100.0); }
+  double max() const { return hist_.max(); }
 
  private:
-  std::vector<double> samples_;
-  std::uint64_t count_ = 0;
-  std::uint64_t dropped_ = 0;
-  double max_ = 0.0;
+  stats::LogHistogram hist_;
 };
 
 using SteadyClock = std::chrono::steady_clock;
