@@ -9,6 +9,9 @@ int main(int argc, char** argv) {
       [&](CLI::App& app) {
         app.add_option("--comp-wait-us", mpc.comp_wait_us,
                        "realtime: wait for the step's compensation [us], default 200");
+        app.add_option("--comp-max-age-ms", mpc.comp_max_age_ms,
+                       "realtime: use an older compensation only while at most this old [ms], "
+                       "then plain MPC until it returns; default 20");
       },
       [&] { return std::make_unique<uvms::mpcsvc::MpcService>(mpc); }, options);
 }

@@ -14,16 +14,19 @@ void MpcService::configure(svc::Context& ctx) {
   if (!(std::isfinite(opts_.comp_wait_us) && opts_.comp_wait_us >= 0.0 && opts_.comp_wait_us <= 1e6))
     throw svc::UsageError("--comp-wait-us: must be in [0, 1e6] (got " +
                           std::to_string(opts_.comp_wait_us) + ")");
+  if (!(std::isfinite(opts_.comp_max_age_ms) && opts_.comp_max_age_ms >= 0.0 &&
+        opts_.comp_max_age_ms <= 1e4))
+    throw svc::UsageError("--comp-max-age-ms: must be in [0, 1e4] (got " +
+                          std::to_string(opts_.comp_max_age_ms) + ")");
+  // In whole steps, rounded down: "at most this old" never lets an older one through.
+  comp_max_age_steps_ =
+      static_cast<std::uint64_t>(std::floor(opts_.comp_max_age_ms * 1e-3 / ctx.scenario.dt + 1e-9));
   try {
     law_ = std::make_unique<mpc::MpcLaw>(ctx.scenario.controller.nominal,
                                          ctx.scenario.controller.prediction_time);
   } catch (const std::exception& e) {
     throw svc::UsageError(std::string("--scenario: controller: ") + e.what());
   }
-  const auto n = static_cast<std::size_t>(ctx.scenario.steps()) + 16;
-  compute_.reserve(n);
-  latency_.reserve(n);
-  period_.reserve(n);
 }
 
 void MpcService::open(svc::Context& ctx) {
@@ -70,6 +73,10 @@ void MpcService::drain(svc::Context& ctx) {
   ::uvms::Compensation c;
   while (comp_->pop(c)) {
     if (c.vehicle_id() != me) continue;
+    if (!dds::all_finite(c)) {  // never stored: it would replace the real sample of its step
+      ++rejected_comps_;
+      continue;
+    }
     if (!comps_.put(c.step(), c, next_)) ++ring_overflow_;
     if (!have_newest_comp_ || c.step() >= newest_comp_.step()) {
       newest_comp_ = c;
@@ -182,10 +189,27 @@ int MpcService::runRealtime(svc::Context& ctx) {
             }
           }
           if (c == nullptr && have_newest_comp_) {
-            c = &newest_comp_;
-            ++stale_comp_;
+            const std::uint64_t age = k > newest_comp_.step() ? k - newest_comp_.step() : 0;
+            if (age <= comp_max_age_steps_) {
+              c = &newest_comp_;
+              ++stale_comp_;
+            } else {
+              ++expired_comp_;
+              if (!comp_expired_) {
+                comp_expired_ = true;
+                ++expiry_episodes_;
+                spdlog::warn("step {}: newest compensation is for step {} ({} steps > {} ms old): "
+                             "plain MPC (w = 0) until the compensator returns",
+                             k, newest_comp_.step(), age, opts_.comp_max_age_ms);
+              }
+            }
+          } else if (c == nullptr) {
+            ++no_comp_;
           }
-          if (c == nullptr) ++no_comp_;
+          if (c != nullptr && comp_expired_) {
+            comp_expired_ = false;
+            spdlog::info("step {}: compensation back (step {}): w = {} again", k, c->step(), w);
+          }
         }
         if (c != nullptr) dds::from_idl(*c, comp);
         const ::uvms::Reference ref = *r;
@@ -219,6 +243,10 @@ void MpcService::finish(svc::Context& ctx) {
                      {"compensation_waits", comp_waits_},
                      {"stale_compensations", stale_comp_},
                      {"missing_compensations", no_comp_},
+                     {"expired_compensations", expired_comp_},
+                     {"compensation_expiry_episodes", expiry_episodes_},
+                     {"compensation_max_age_ms", opts_.comp_max_age_ms},
+                     {"rejected_compensations", rejected_comps_},
                      {"skipped_states", skipped_states_},
                      {"ring_overflows", ring_overflow_},
                      {"rejected_references", rejected_refs_},

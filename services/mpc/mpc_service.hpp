@@ -12,6 +12,9 @@ namespace uvms::mpcsvc {
 
 struct MpcOptions {
   double comp_wait_us = 200.0;  ///< realtime: wait this long for Compensation(k) [us]
+  /// Realtime: an older compensation is used only while it is at most this old [ms]; past
+  /// it the command is plain MPC (w = 0) until the compensator returns.
+  double comp_max_age_ms = 20.0;
 };
 
 class MpcService final : public svc::Service {
@@ -63,6 +66,11 @@ class MpcService final : public svc::Service {
   std::uint64_t comp_waits_ = 0;      ///< steps that had to wait for Compensation(k)
   std::uint64_t stale_comp_ = 0;      ///< realtime: older compensation used
   std::uint64_t no_comp_ = 0;         ///< realtime: w != 0 and no compensation at all
+  std::uint64_t expired_comp_ = 0;    ///< realtime: steps commanded as plain MPC, comp too old
+  std::uint64_t expiry_episodes_ = 0; ///< realtime: times the compensation went too old
+  bool comp_expired_ = false;
+  std::uint64_t comp_max_age_steps_ = 0;
+  std::uint64_t rejected_comps_ = 0;  ///< compensations with NaN/inf (dropped)
   std::uint64_t ring_overflow_ = 0;
   std::uint64_t rejected_refs_ = 0;   ///< references with NaN/inf (dropped)
   std::uint64_t skipped_states_ = 0;  ///< realtime: states superseded before computed

@@ -2,6 +2,7 @@
 /// @file The one place IDL structs meet the Eigen cores. All conversions copy fixed-size
 /// data and allocate nothing.
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string_view>
 
@@ -50,6 +51,12 @@ inline bool all_finite(const ::uvms::Reference& r) {
 void to_idl(const rmpf::Compensation& c, double weight, const Stamp& stamp,
             ::uvms::Compensation& out);
 void from_idl(const ::uvms::Compensation& in, rmpf::Compensation& out);
+/// True when every array and the weight are finite (mpc drops any other Compensation).
+inline bool all_finite(const ::uvms::Compensation& c) {
+  return to_vec4(c.delta_est()).allFinite() && to_vec4(c.rho()).allFinite() &&
+         to_vec4(c.u_fuzzy()).allFinite() && to_vec4(c.total()).allFinite() &&
+         std::isfinite(c.weight());
+}
 
 /// Controller output -> ActuatorCommand (tau, tau_mpc, weight; mode and source service).
 void to_idl(const rmpf::ControlOutput& o, ::uvms::Mode mode, std::string_view source,
