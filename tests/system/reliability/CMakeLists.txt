@@ -10,7 +10,7 @@ target_link_libraries(uvms_reliability_health_test PRIVATE uvms::supervisor_core
 uvms_set_warnings(uvms_reliability_health_test)
 gtest_discover_tests(uvms_reliability_health_test PROPERTIES TIMEOUT 30 LABELS "unit;reliability")
 
-add_executable(uvms_reliability_test reliability_test.cpp)
+add_executable(uvms_reliability_test reliability_test.cpp restart_test.cpp)
 target_link_libraries(uvms_reliability_test PRIVATE uvms::dds nlohmann_json::nlohmann_json
   GTest::gtest_main)
 target_compile_definitions(uvms_reliability_test PRIVATE

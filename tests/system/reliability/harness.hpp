@@ -14,9 +14,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -131,6 +133,8 @@ class Observer {
         *participant_, dds::kActuatorCommandTopic, dds::ReaderOptions{256, &waker_});
     status_ = std::make_unique<dds::Reader<::uvms::SupervisorStatus>>(
         *participant_, dds::kSupervisorStatusTopic, dds::ReaderOptions{64, &waker_});
+    dist_ = std::make_unique<dds::Reader<::uvms::DisturbanceApplied>>(
+        *participant_, dds::kDisturbanceAppliedTopic, dds::ReaderOptions{256, &waker_});
     health_ = std::make_unique<dds::Reader<::uvms::HealthStatus>>(
         *participant_, dds::kHealthStatusTopic, dds::ReaderOptions{0, nullptr});
     thread_ = std::thread([this] { loop(); });
@@ -165,7 +169,27 @@ class Observer {
     q = it->second;
     return true;
   }
-  /// Samples with a NaN or infinity anywhere (states, references, commands).
+  /// Compensation weight of the newest command seen for step k (false if none).
+  bool commandWeight(std::uint64_t k, double& w) const {
+    std::lock_guard<std::mutex> l(m_);
+    auto it = cmd_weight_.find(k);
+    if (it == cmd_weight_.end()) return false;
+    w = it->second;
+    return true;
+  }
+  /// Steps of every DisturbanceApplied seen (ascending, unique).
+  std::vector<std::uint64_t> disturbanceSteps() const {
+    std::lock_guard<std::mutex> l(m_);
+    return {dist_steps_.begin(), dist_steps_.end()};
+  }
+  /// Steps of every Reference seen (ascending, unique).
+  std::vector<std::uint64_t> referenceSteps() const {
+    std::lock_guard<std::mutex> l(m_);
+    std::vector<std::uint64_t> out;
+    for (const auto& [k, q] : ref_q_) out.push_back(k);
+    return out;
+  }
+  /// Samples with a NaN or infinity anywhere (states, references, commands, disturbances).
   std::uint64_t nonFinite() const { return non_finite_.load(); }
   /// PlantState samples with a NaN or infinity (only the plant writes states).
   std::uint64_t nonFiniteStates() const { return non_finite_states_.load(); }
@@ -198,9 +222,11 @@ class Observer {
     ::uvms::Reference r;
     ::uvms::ActuatorCommand c;
     ::uvms::SupervisorStatus st;
+    ::uvms::DisturbanceApplied d;
     while (!stop_) {
       waker_.wait_for(20ms, [&] {
-        return stop_ || states_->queued() > 0 || refs_->queued() > 0 || cmds_->queued() > 0;
+        return stop_ || states_->queued() > 0 || refs_->queued() > 0 || cmds_->queued() > 0 ||
+               dist_->queued() > 0;
       });
       const std::int64_t now = nowNs();
       while (states_->pop(s)) {
@@ -226,6 +252,14 @@ class Observer {
         if (!finite4(c.tau()) || !finite4(c.tau_mpc())) ++non_finite_;
         ++commands_;
         last_cmd_ns_ = now;
+        std::lock_guard<std::mutex> l(m_);
+        cmd_weight_[c.step()] = c.weight();
+      }
+      while (dist_->pop(d)) {
+        if (d.vehicle_id() != vehicle_) continue;
+        if (!finite4(d.force())) ++non_finite_;
+        std::lock_guard<std::mutex> l(m_);
+        dist_steps_.insert(d.step());
       }
       while (status_->pop(st))
         if (st.vehicle_id() == vehicle_) ++statuses_;
@@ -239,10 +273,13 @@ class Observer {
   std::unique_ptr<dds::Reader<::uvms::Reference>> refs_;
   std::unique_ptr<dds::Reader<::uvms::ActuatorCommand>> cmds_;
   std::unique_ptr<dds::Reader<::uvms::SupervisorStatus>> status_;
+  std::unique_ptr<dds::Reader<::uvms::DisturbanceApplied>> dist_;
   std::unique_ptr<dds::Reader<::uvms::HealthStatus>> health_;
   mutable std::mutex m_;
   std::vector<StateRow> state_rows_;
   std::map<std::uint64_t, std::array<double, 4>> ref_q_;
+  std::map<std::uint64_t, double> cmd_weight_;
+  std::set<std::uint64_t> dist_steps_;
   std::atomic<std::uint64_t> non_finite_{0};
   std::atomic<std::uint64_t> non_finite_states_{0};
   std::atomic<std::uint64_t> commands_{0};
@@ -266,5 +303,99 @@ inline bool allFinite(const nlohmann::json& j) {
   }
   return true;
 }
+
+// The loop as separately started service processes (each killable on its own).
+constexpr std::uint32_t kVehicle = 0;
+
+struct LoopRun {
+  std::string dir;
+  std::string scenario;
+  std::uint32_t domain = 0;
+  std::string clock;
+  double rate_hz = 250.0;
+  std::string run_id;
+  std::string qos;  ///< Fast DDS XML for every process ("" = the default file)
+
+  std::vector<std::string> args(const std::string& service) const {
+    std::vector<std::string> a = {"--scenario", scenario,    "--vehicle-id", "0",
+                                  "--clock",    clock,       "--rate-hz",    std::to_string(rate_hz),
+                                  "--out",      dir + "/stats", "--domain", std::to_string(domain),
+                                  "--run-id",   run_id};
+    if (!qos.empty()) a.insert(a.end(), {"--qos", qos});
+    if (service == "plant") a.insert(a.end(), {"--min-state-readers", "6"});
+    return a;
+  }
+  std::string exe(const std::string& service) const {
+    return std::string(UVMS_BIN_DIR) + "/uvms-" + service;
+  }
+  std::unique_ptr<Child> start(const std::string& service) const {
+    return std::make_unique<Child>(exe(service), args(service), dir + "/" + service + ".log");
+  }
+  nlohmann::json stats(const std::string& service) const {
+    return readJson(dir + "/stats/" + service + ".stats.json");
+  }
+};
+
+/// A short copy of the paper scenario: duration/dt as given, the safety section set.
+inline LoopRun makeRun(const std::string& name, std::uint32_t domain, const std::string& clock,
+            double duration, double dt, const std::string& mode_plan = "rmpf") {
+  LoopRun r;
+  r.dir = std::string(UVMS_TEST_WORK_DIR) + "/" + name;
+  fs::remove_all(r.dir);
+  fs::create_directories(r.dir + "/stats");
+  nlohmann::json j = readJson(UVMS_PAPER_JSON);
+  j["name"] = name;
+  j["duration"] = duration;
+  j["dt"] = dt;
+  j["link_switch_time"] = 0.0;
+  j["mode_plan"] = nlohmann::json::array({{{"time", 0.0}, {"mode", mode_plan}}});
+  j["safety"] = {{"actuator_limit", {3000, 3000, 1500, 1500}},
+                 {"disturbance_limit", {100, 100, 50, 50}},
+                 {"command_timeout", 0.02}};
+  r.scenario = r.dir + "/scenario.json";
+  std::ofstream(r.scenario) << j.dump(2);
+  r.domain = domain;
+  r.clock = clock;
+  r.run_id = name;
+  return r;
+}
+
+/// A copy of config/qos/profiles.xml whose participants announce themselves every 0.5 s
+/// and are dropped 2 s after falling silent (Fast DDS default: 20 s). A reliable KEEP_ALL
+/// writer keeps a killed reader matched until its participant's lease ends and blocks once
+/// 256 samples are unacknowledged: with the default lease a kill -9 throttles the whole
+/// realtime loop for ~20 s (docs/reliability.md).
+/// Written once per suite (not per test): Fast DDS loads one profiles file per process, so
+/// tests run in one process (a gtest filter) must name the same file.
+inline std::string shortLeaseQos(const std::string& /*run_dir*/) {
+  const std::string dir = UVMS_TEST_WORK_DIR;
+  std::ifstream in(std::string(UVMS_QOS_DIR) + "/profiles.xml");
+  std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string anchor = "<name>uvms</name>";
+  const auto at = xml.find(anchor);
+  if (at == std::string::npos) return "";
+  xml.insert(at + anchor.size(),
+             "\n        <builtin><discovery_config>"
+             "<leaseDuration><sec>2</sec></leaseDuration>"
+             "<leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>"
+             "</discovery_config></builtin>");
+  const std::string path = dir + "/short_lease.xml";
+  const std::string tmp = path + ".tmp" + std::to_string(getpid());
+  std::ofstream(tmp) << xml;
+  fs::rename(tmp, path);  // whole or not at all: another test process may be reading it
+  return path;
+}
+
+/// Waits until the observer saw state step >= k (false at timeout).
+inline bool waitStep(const Observer& o, std::uint64_t k, std::chrono::seconds timeout) {
+  const auto deadline = Clock::now() + timeout;
+  while (Clock::now() < deadline) {
+    if (o.anyState() && o.newestStep() >= k) return true;
+    std::this_thread::sleep_for(5ms);
+  }
+  return false;
+}
+
+inline const char* const kAxes[4] = {"X", "Z", "pitch", "link"};
 
 }  // namespace uvms::reliability_test
