@@ -88,6 +88,20 @@ void SupervisorService::loadJournal(svc::Context& ctx, std::vector<PlannedSwitch
                                [](std::uint64_t st, const PlannedSwitch& q) { return st < q.step; });
     plan.insert(it, sw);
     journal_.push_back(e);
+    // A requester still retrying a request the old instance accepted gets its ack again.
+    if (e.contains("request_id") && e.at("request_id").is_number_unsigned()) {
+      ::uvms::RequestAck a;
+      a.vehicle_id(ctx.options.vehicle_id);
+      a.request_id(e.at("request_id").get<std::uint64_t>());
+      a.service("supervisor");
+      a.accepted(true);
+      const std::string why = std::string("switch to ") + dds::to_string(mode) +
+                              " scheduled at step " + std::to_string(sw.step) + " (recovered)";
+      a.reason(why.substr(0, 127).c_str());
+      const std::pair<std::string, std::uint64_t> key{textOf(e, "requester"), a.request_id()};
+      answered_[key] = a;
+      answered_order_.push_back(key);
+    }
   }
   recovered_ = true;
   spdlog::warn("restart: replayed {} accepted request(s) from {}", journal_.size(), path);
@@ -99,6 +113,7 @@ void SupervisorService::appendJournal(svc::Context& ctx, const PlannedSwitch& sw
   journal_.push_back({{"step", step},
                       {"mode", dds::to_string(sw.mode)},
                       {"request_id", sw.request_id},
+                      {"requester", sw.requester},
                       {"reason", sw.reason}});
   svc::writeJsonFile(ctx.outPath("supervisor.journal.json"),
                      nlohmann::json{{"run_id", ctx.options.run_id},
@@ -219,6 +234,13 @@ void SupervisorService::ack(const ::uvms::ModeRequest& req, bool accepted,
   ack_sample_.assigned_id(0);
   if (!acks_->write(ack_sample_)) spdlog::warn("ack write refused (request {})", req.request_id());
   (accepted ? accepted_ : rejected_) += 1;
+  const std::pair<std::string, std::uint64_t> key{req.requester().c_str(), req.request_id()};
+  answered_[key] = ack_sample_;
+  answered_order_.push_back(key);
+  if (answered_order_.size() > 256) {
+    answered_.erase(answered_order_.front());
+    answered_order_.pop_front();
+  }
 }
 
 void SupervisorService::handleRequest(svc::Context& ctx, const ::uvms::ModeRequest& req) {
@@ -231,6 +253,12 @@ void SupervisorService::handleRequest(svc::Context& ctx, const ::uvms::ModeReque
     ++ignored_;
     spdlog::debug("ignored request {} from '{}' for vehicle {}", req.request_id(), who,
                   req.vehicle_id());
+    return;
+  }
+  if (const auto seen = answered_.find({who, req.request_id()}); seen != answered_.end()) {
+    ++repeated_;  // a retry: the same answer, nothing scheduled again
+    if (!acks_->write(seen->second))
+      spdlog::warn("ack write refused (repeated request {})", req.request_id());
     return;
   }
   const auto m = static_cast<int>(req.mode());
@@ -390,6 +418,7 @@ void SupervisorService::finish(svc::Context& ctx) {
                                     {"requests_accepted", accepted_},
                                     {"requests_rejected", rejected_},
                                     {"requests_other_vehicles_ignored", ignored_},
+                                    {"requests_repeated", repeated_},
                                     {"switches", planner_->switchCount()},
                                     {"promised_through_step", planner_->promised()},
                                     {"state_to_status_us", react_.json()}});

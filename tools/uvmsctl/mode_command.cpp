@@ -1,5 +1,5 @@
-// uvmsctl mode mpc|rmpf|hold [--at T] [--timeout S] [--vehicle-id N]: one ModeRequest,
-// then the supervisor's RequestAck.
+// uvmsctl mode mpc|rmpf|hold [--at T] [--timeout S] [--vehicle-id N]: one ModeRequest
+// (resent with the same id each second until answered), then the supervisor's RequestAck.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -68,8 +68,16 @@ int runMode(const Global& g, const ModeArgs& a) {
     return kDdsError;
   }
   ::uvms::RequestAck ack;
+  // As inject: the ack reader may have matched another service's ack writer first, so the
+  // supervisor's first ack can be lost (volatile). Resend the same request id each second;
+  // the supervisor answers a repeat with its stored ack and does not schedule it twice.
+  auto resend = steady_clock::now() + seconds(1);
   while (left().count() > 0) {
     waker.wait_for(std::min(left(), milliseconds(100)), [&] { return acks.queued() > 0; });
+    if (steady_clock::now() >= resend && acks.queued() == 0) {
+      writer.write(req);
+      resend = steady_clock::now() + seconds(1);
+    }
     while (acks.pop(ack)) {
       if (ack.request_id() != id || std::string(ack.service().c_str()) != "supervisor") continue;
       if (ack.accepted()) {

@@ -1,6 +1,7 @@
 // uvms-supervisor + uvmsctl as real processes on a private DDS domain: a bad mode is
 // refused before DDS (exit 2), no supervisor gives exit 3, a request is acked and changes
-// the status, a repeated request is a no-op, SIGTERM stops the supervisor cleanly (exit 0)
+// the status, a repeated mode is a no-op, a repeated request id is answered again and
+// applied once, SIGTERM stops the supervisor cleanly (exit 0)
 // and it writes its switch log with the request in it.
 #include <fcntl.h>
 #include <signal.h>
@@ -19,6 +20,9 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include <uvms/dds/participant.hpp>
+#include <uvms/dds/topics.hpp>
 
 extern char** environ;
 
@@ -136,6 +140,49 @@ TEST_F(SupervisorCtl, RequestIsAckedAndChangesTheStatus) {
 
   ASSERT_EQ(ctl({"mode", "rmpf", "--timeout", "10"}, out), 0) << out;
   EXPECT_NE(out.find("already rmpf"), std::string::npos) << out;
+
+  // A requester retrying (its ack lost) sends the same request id again: each copy is
+  // answered with the same ack, and the switch is scheduled once.
+  {
+    uvms::dds::ParticipantOptions po;
+    po.domain_id = static_cast<std::uint32_t>(std::atoi(std::getenv("UVMS_DDS_DOMAIN")));
+    po.name = "ctl_test_peer";
+    uvms::dds::Participant peer(po);
+    uvms::dds::Waker waker;
+    uvms::dds::Reader<::uvms::RequestAck> acks(peer, uvms::dds::kRequestAckTopic, {16, &waker});
+    uvms::dds::Writer<::uvms::ModeRequest> requests(peer, uvms::dds::kModeRequestTopic);
+    ASSERT_TRUE(requests.wait_for_matched(1, std::chrono::milliseconds(10000)));
+    ASSERT_TRUE(acks.wait_for_matched(1, std::chrono::milliseconds(10000)));
+    ::uvms::ModeRequest req;
+    req.vehicle_id(0);
+    req.request_id(4242);
+    req.requester("ctl_test_peer");
+    req.mode(::uvms::MODE_MPC);
+    req.at_time(-1.0);
+    std::vector<std::string> reasons;
+    for (int copy = 0; copy < 3; ++copy) {
+      ASSERT_TRUE(requests.write(req));
+      const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+      ::uvms::RequestAck ack;
+      bool got = false;
+      while (!got && std::chrono::steady_clock::now() < until) {
+        waker.wait_for(std::chrono::milliseconds(100), [&] { return acks.queued() > 0; });
+        while (!got && acks.pop(ack))
+          if (ack.request_id() == 4242) {
+            got = true;
+            EXPECT_TRUE(ack.accepted()) << ack.reason();
+            reasons.push_back(ack.reason().c_str());
+          }
+      }
+      ASSERT_TRUE(got) << "no ack for copy " << copy;
+    }
+    EXPECT_EQ(reasons[1], reasons[0]);
+    EXPECT_EQ(reasons[2], reasons[0]);
+    EXPECT_NE(reasons[0].find("switch to mpc scheduled"), std::string::npos) << reasons[0];
+  }
+  // (No plant runs here, so the switch stays scheduled; the counters below show it was
+  // accepted once.)
+
   // Another vehicle's request is ignored (its own supervisor answers it), not rejected.
   // 6 s: the request is written only once matched, and discovery under load takes seconds.
   ASSERT_EQ(ctl({"mode", "rmpf", "--vehicle-id", "7", "--timeout", "6"}, out), 3) << out;
@@ -148,9 +195,11 @@ TEST_F(SupervisorCtl, RequestIsAckedAndChangesTheStatus) {
   EXPECT_EQ(log["switches"][1]["to"], "rmpf");
   EXPECT_EQ(log["switches"][1]["source"], "request");
   const auto stats = nlohmann::json::parse(slurp(out_dir + "/supervisor.stats.json"));
-  EXPECT_EQ(stats["requests_accepted"], 2);
+  EXPECT_EQ(stats["requests_accepted"], 3);  // rmpf, "already rmpf", mpc (once, not 3 times)
   EXPECT_EQ(stats["requests_rejected"], 0);
-  EXPECT_EQ(stats["requests_other_vehicles_ignored"], 1);
+  EXPECT_GE(stats["requests_repeated"].get<int>(), 2);  // uvmsctl's own resends may add some
+  // uvmsctl resends each second until answered: the one request is seen several times.
+  EXPECT_GE(stats["requests_other_vehicles_ignored"].get<int>(), 1);
 }
 
 }  // namespace
