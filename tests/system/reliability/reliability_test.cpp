@@ -274,9 +274,10 @@ TEST(Reliability, LockstepHostileFloodIsFilteredAndChangesNothing) {
               static_cast<unsigned long long>(dirty.at("foreign_vehicle").get<std::uint64_t>()),
               static_cast<unsigned long long>(dirty.at("stale").get<std::uint64_t>()),
               static_cast<unsigned long long>(dirty.at("duplicates").get<std::uint64_t>()));
-  std::printf("REPORT mpc rejected references %s, fuzzy rejected references %s, supervisor "
-              "requests rejected %s\n",
+  std::printf("REPORT mpc rejected references %s and compensations %s, fuzzy rejected "
+              "references %s, supervisor requests rejected %s\n",
               dirty.at("mpc").value("rejected_references", nlohmann::json()).dump().c_str(),
+              dirty.at("mpc").value("rejected_compensations", nlohmann::json()).dump().c_str(),
               dirty.at("fuzzy").value("rejected_references", nlohmann::json()).dump().c_str(),
               dirty.at("supervisor").value("requests_rejected", nlohmann::json()).dump().c_str());
   EXPECT_GT(cmd.at("rejected_non_finite").get<std::uint64_t>(), 0u);
@@ -285,6 +286,8 @@ TEST(Reliability, LockstepHostileFloodIsFilteredAndChangesNothing) {
   EXPECT_GT(dirty.at("stale").get<std::uint64_t>(), 0u);
   EXPECT_EQ(clean.at("commands").at("rejected_non_finite").get<std::uint64_t>(), 0u);
   EXPECT_GT(dirty.at("mpc").value("rejected_references", 0ULL), 0u);
+  EXPECT_GT(dirty.at("mpc").value("rejected_compensations", 0ULL), 0u);
+  EXPECT_EQ(clean.at("mpc").value("rejected_compensations", 1ULL), 0u);
   EXPECT_GT(dirty.at("supervisor").value("requests_rejected", 0ULL), 0u);
 }
 

@@ -5,7 +5,7 @@
 //  request: sends DisturbanceRequests (an invalid axis, a NaN amplitude, a valid ADD, a
 //           CLEAR_ID of an unknown id) and prints one "ACK ..." line per RequestAck.
 //  flood:   the hostile publisher of the reliability tests: for every PlantState(j) it sees,
-//           floods commands, disturbances and references with NaN/inf for the pending steps
+//           floods commands, disturbances, references and compensations with NaN/inf for the pending steps
 //           j..j+3, huge values for other vehicles and for stale steps (j-2, twice), and
 //           every 10 ms invalid mode and disturbance requests; exits 0 on PlantState(steps)
 //           after writing what it sent to --report. Everything it sends must be filtered:
@@ -70,11 +70,12 @@ int runFlood(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::uin
   d::Writer<uvms::ActuatorCommand> commands(p, d::kActuatorCommandTopic);
   d::Writer<uvms::DisturbanceApplied> disturbances(p, d::kDisturbanceAppliedTopic);
   d::Writer<uvms::Reference> references(p, d::kReferenceTopic);
+  d::Writer<uvms::Compensation> compensations(p, d::kCompensationTopic);
   d::Writer<uvms::ModeRequest> modes(p, d::kModeRequestTopic);
   d::Writer<uvms::DisturbanceRequest> dist_requests(p, d::kDisturbanceRequestTopic);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
-  std::uint64_t n_cmd = 0, n_dist = 0, n_ref = 0, n_req = 0;
+  std::uint64_t n_cmd = 0, n_dist = 0, n_ref = 0, n_comp = 0, n_req = 0;
   auto command = [&](std::uint32_t v, std::uint64_t k, double value) {
     uvms::ActuatorCommand c;
     c.vehicle_id(v);
@@ -103,6 +104,19 @@ int runFlood(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::uin
     r.qdd({0.0, 0.0, 0.0, value});
     references.write(r);
     ++n_ref;
+  };
+  auto compensation = [&](std::uint32_t v, std::uint64_t k, double value) {
+    uvms::Compensation c;
+    c.vehicle_id(v);
+    c.step(k);
+    c.t(static_cast<double>(k) * 0.001);
+    c.delta_est({value, value, value, value});
+    c.rho({0.0, value, 0.0, 0.0});
+    c.u_fuzzy({value, 0.0, 0.0, 0.0});
+    c.total({value, value, -value, value});
+    c.weight(1.0);
+    compensations.write(c);
+    ++n_comp;
   };
   std::uint64_t request_id = 1000;
   auto requests = [&] {
@@ -162,10 +176,13 @@ int runFlood(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::uin
       command(vehicle, k, -inf);
       disturbance(vehicle, k, inf);
       reference(vehicle, k, nan);
+      compensation(vehicle, k, nan);
+      compensation(vehicle, k, inf);
     }
     command(vehicle + 1, j, 1e300);
     disturbance(vehicle + 1, j, -1e300);
     reference(vehicle + 1, j, 1e300);
+    compensation(vehicle + 1, j, 1e300);
     if (j >= 2) {
       for (int twice = 0; twice < 2; ++twice) {  // stale and duplicated
         command(vehicle, j - 2, 1e300);
@@ -181,9 +198,10 @@ int runFlood(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::uin
     if (f != nullptr) {
       std::fprintf(f,
                    "{\"commands\": %llu, \"disturbances\": %llu, \"references\": %llu, "
-                   "\"requests\": %llu}\n",
+                   "\"compensations\": %llu, \"requests\": %llu}\n",
                    static_cast<unsigned long long>(n_cmd), static_cast<unsigned long long>(n_dist),
-                   static_cast<unsigned long long>(n_ref), static_cast<unsigned long long>(n_req));
+                   static_cast<unsigned long long>(n_ref), static_cast<unsigned long long>(n_comp),
+                   static_cast<unsigned long long>(n_req));
       std::fclose(f);
       std::rename((report + ".tmp").c_str(), report.c_str());
     }
