@@ -276,11 +276,13 @@ TEST(PerfSystem, ServiceLoopsAllocateNothingOnceRunning) {
   }
 }
 
-// DISABLED until the lockstep stall the loops' owner is fixing is gone: with two vehicles it
-// is frequent (2026-12-14: vehicle 1 stopped at step 788 of 2000 with the plant's state 788
-// published, the fuzzy's compensation 788 written and the MPC still at next_step 788; the
-// run hit --timeout). Run it with --gtest_also_run_disabled_tests. Session 3, after the
-// 4096-deep reader FIFOs (docs/qos.md): passed 2 of 3 runs, so still disabled.
+// DISABLED (run it with --gtest_also_run_disabled_tests): a lockstep stall with two
+// vehicles. Session 4 on a quiet machine: 2 of 4 runs passed (9.5-9.9 s), 2 stalled until
+// the 150 s timeout. In a stalled run (kept and read): vehicle 3's mpc had written the
+// command of step 1442 (steps 1443, write failures 0), its plant had published state 1442
+// and counted the commands of steps 0..1441 only; the disturbance and reference were 8
+// steps ahead. So one sample of a RELIABLE KEEP_ALL stream never reached one reader and
+// was never repaired, while everything else flowed (docs/performance.md). Session 3: 2 of 3.
 TEST(PerfSystem, DISABLED_TwoVehiclesInOneDomainEachEqualTheirInProcessRun) {
   const fs::path dir = freshDir("vehicles2");
   const std::string scenario = shortScenario(dir, 2.0);
