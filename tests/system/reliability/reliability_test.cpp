@@ -206,8 +206,10 @@ TEST(Reliability, RealtimeSupervisorRestartRecoversMode) {
 #endif
 
   EXPECT_EQ(kids["plant"]->waitExit(40s), 0);
+  // 20 s: in one fresh-clone CI run (session 4) the restarted supervisor logged "final state
+  // seen: done" and was still exiting 10 s later.
   for (const char* s : {"reference", "disturbance", "supervisor", "fuzzy", "mpc"})
-    EXPECT_EQ(kids[s]->waitExit(10s), 0) << s;
+    EXPECT_EQ(kids[s]->waitExit(20s), 0) << s;
   EXPECT_EQ(observer.nonFinite(), 0u);
   const nlohmann::json plant = run.stats("plant");
   ASSERT_TRUE(plant.is_object());

@@ -227,6 +227,10 @@ for s in supervisor reference disturbance fuzzy mpc; do start "$s" sh "$entrypoi
 # and waits for all six PlantState readers, as uvms-launch starts it.
 wait_file "$ready.matched" 60 "${pid_of[recorder]}" ||
   { fail "the recorder did not match the services' writers in 60 s"; show_logs; exit 1; }
+# The recorder's match is its readers' view. Under packet loss a writer can learn of the
+# recorder's reader later (its own SEDP resend): a VOLATILE sample written before that never
+# reaches the recorder (seen once at 20 %: the first 35 compensations). Let it settle.
+if [ "${UVMS_TEST_LOSS:-0}" -gt 0 ]; then sleep $((1 + UVMS_TEST_LOSS / 4)); fi
 note "discovery done in $((SECONDS - t0)) s; starting the plant"
 start plant sh "$entrypoint" plant --min-state-readers 6
 
