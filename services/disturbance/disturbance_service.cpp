@@ -161,11 +161,11 @@ void DisturbanceService::removeEnded() {
   if (loop_.stateStep() == 0) return;
   const double t_next = static_cast<double>(loop_.nextStep()) * scenario_.dt;
   bool any = false;
-  for (const auto& s : schedule_.list()) any = any || t_next - s.start >= s.duration;
+  for (const auto& s : schedule_.list()) any = any || s.endedBy(t_next);
   if (!any) return;  // the common case: a scan of <= 32 entries, nothing allocated
   for (const auto& [id, name] : ids_)
     for (const auto& s : schedule_.list())
-      if (s.id == name && t_next - s.start >= s.duration)
+      if (s.id == name && s.endedBy(t_next))
         spdlog::info("disturbance id {} ('{}') ended at t = {} s: removed from the list", id, name,
                      s.start + s.duration);
   ended_ += static_cast<std::uint64_t>(schedule_.removeEnded(t_next));
@@ -179,9 +179,9 @@ void DisturbanceService::handleRequests() {
   ::uvms::RequestAck ack;
   while (request_reader_.pop(req)) {
     if (req.vehicle_id() != options_.vehicle_id) continue;  // another vehicle's injector
-    const std::pair<std::string, std::uint64_t> key{req.requester().c_str(), req.request_id()};
-    if (const auto seen = answered_.find(key); seen != answered_.end()) {
-      ack_writer_.write(seen->second);  // a retry: same answer, nothing applied again
+    const std::string requester = req.requester().c_str();
+    if (const auto* seen = answered_.find(requester, req.request_id())) {
+      ack_writer_.write(*seen);  // a retry: same answer, nothing applied again
       continue;
     }
     std::string reason;
@@ -202,12 +202,7 @@ void DisturbanceService::handleRequests() {
     if (reason.size() > 127) reason.resize(127);  // string<128>
     ack.reason(reason.c_str());
     ack.assigned_id(ok && req.op() == ::uvms::DISTURBANCE_ADD ? id : 0);
-    answered_[key] = ack;
-    answered_order_.push_back(key);
-    if (answered_order_.size() > 256) {  // bounded memory: retries come within seconds
-      answered_.erase(answered_order_.front());
-      answered_order_.pop_front();
-    }
+    answered_.remember(requester, req.request_id(), ack);
     if (!ack_writer_.write(ack)) spdlog::warn("ack of request {} refused by DDS", req.request_id());
   }
 }

@@ -5,11 +5,11 @@
 /// republished (DisturbanceList, transient-local) after every change, including the removal
 /// of a disturbance whose window has closed.
 #include <cstdint>
-#include <deque>
 #include <map>
 #include <string>
 #include <utility>
 
+#include <uvms/dds/answered_requests.hpp>
 #include <uvms/services/kit.hpp>
 #include <uvms/sim/disturbance.hpp>
 
@@ -58,10 +58,7 @@ class DisturbanceService {
   std::uint64_t revision_ = 0;
   AheadPublisher loop_;
   ::uvms::DisturbanceApplied msg_;
-  /// Answered requests by (requester, request_id): a repeated request (a requester retrying
-  /// because its ack was lost) gets the same ack again and is not applied twice.
-  std::map<std::pair<std::string, std::uint64_t>, ::uvms::RequestAck> answered_;
-  std::deque<std::pair<std::string, std::uint64_t>> answered_order_;
+  dds::AnsweredRequests answered_;  ///< a retried request gets its ack again
   std::uint64_t accepted_ = 0;
   std::uint64_t rejected_ = 0;
   std::uint64_t ended_ = 0;  ///< disturbances removed because their window closed

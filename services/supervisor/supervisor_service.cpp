@@ -98,9 +98,7 @@ void SupervisorService::loadJournal(svc::Context& ctx, std::vector<PlannedSwitch
       const std::string why = std::string("switch to ") + dds::to_string(mode) +
                               " scheduled at step " + std::to_string(sw.step) + " (recovered)";
       a.reason(why.substr(0, 127).c_str());
-      const std::pair<std::string, std::uint64_t> key{textOf(e, "requester"), a.request_id()};
-      answered_[key] = a;
-      answered_order_.push_back(key);
+      answered_.remember(textOf(e, "requester"), a.request_id(), a);
     }
   }
   recovered_ = true;
@@ -234,13 +232,7 @@ void SupervisorService::ack(const ::uvms::ModeRequest& req, bool accepted,
   ack_sample_.assigned_id(0);
   if (!acks_->write(ack_sample_)) spdlog::warn("ack write refused (request {})", req.request_id());
   (accepted ? accepted_ : rejected_) += 1;
-  const std::pair<std::string, std::uint64_t> key{req.requester().c_str(), req.request_id()};
-  answered_[key] = ack_sample_;
-  answered_order_.push_back(key);
-  if (answered_order_.size() > 256) {
-    answered_.erase(answered_order_.front());
-    answered_order_.pop_front();
-  }
+  answered_.remember(req.requester().c_str(), req.request_id(), ack_sample_);
 }
 
 void SupervisorService::handleRequest(svc::Context& ctx, const ::uvms::ModeRequest& req) {
@@ -255,9 +247,9 @@ void SupervisorService::handleRequest(svc::Context& ctx, const ::uvms::ModeReque
                   req.vehicle_id());
     return;
   }
-  if (const auto seen = answered_.find({who, req.request_id()}); seen != answered_.end()) {
+  if (const auto* seen = answered_.find(who, req.request_id())) {
     ++repeated_;  // a retry: the same answer, nothing scheduled again
-    if (!acks_->write(seen->second))
+    if (!acks_->write(*seen))
       spdlog::warn("ack write refused (repeated request {})", req.request_id());
     return;
   }

@@ -1,14 +1,12 @@
 #pragma once
 /// @file uvms-supervisor: the mode plan and runtime mode requests -> SupervisorStatus.
 #include <cstdint>
-#include <deque>
-#include <map>
 #include <memory>
-#include <utility>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include <uvms/dds/answered_requests.hpp>
 #include <uvms/svc/kit.hpp>
 
 #include "health.hpp"
@@ -80,11 +78,7 @@ class SupervisorService final : public svc::Service {
   std::uint64_t rejected_ = 0;
   std::uint64_t ignored_ = 0;  ///< requests for other vehicles (not answered)
   std::uint64_t repeated_ = 0; ///< repeats of an answered request (answered again, not applied)
-  /// Answered requests by (requester, request_id): a requester retrying because its ack was
-  /// lost gets the same ack again, and the switch is not scheduled twice. Bounded: retries
-  /// come within seconds.
-  std::map<std::pair<std::string, std::uint64_t>, ::uvms::RequestAck> answered_;
-  std::deque<std::pair<std::string, std::uint64_t>> answered_order_;
+  dds::AnsweredRequests answered_;  ///< a retried request gets its ack again (journal too)
   std::uint64_t last_step_ = 0;
   bool finished_run_ = false;
   std::uint32_t vehicle_id_ = 0;  ///< --vehicle-id (set in open)

@@ -166,7 +166,7 @@ int DisturbanceSchedule::clearAxis(int axis) {
 int DisturbanceSchedule::removeEnded(double t) {
   const auto before = specs_.size();
   specs_.erase(std::remove_if(specs_.begin(), specs_.end(),
-                              [&](const auto& s) { return t - s.start >= s.duration; }),
+                              [&](const auto& s) { return s.endedBy(t); }),
                specs_.end());
   return static_cast<int>(before - specs_.size());
 }

@@ -93,27 +93,8 @@ int sendRequest(const Global& g, ::uvms::DisturbanceRequest& req, double timeout
     std::fprintf(stderr, "uvmsctl: the request could not be written\n");
     return kDdsError;
   }
-  ::uvms::RequestAck ack;
-  // The ack reader may have matched another service's ack writer first, so the injector's
-  // first ack can be lost (volatile): resend the same request id each second; the injector
-  // answers a repeat with its stored ack and does not apply it twice.
-  auto resend = Clock::now() + std::chrono::seconds(1);
-  while (d.left().count() > 0) {
-    waker.wait_for(std::min(d.left(), milliseconds(100)), [&] { return acks.queued() > 0; });
-    if (Clock::now() >= resend && acks.queued() == 0) {
-      writer.write(req);
-      resend = Clock::now() + std::chrono::seconds(1);
-    }
-    while (acks.pop(ack)) {
-      if (ack.request_id() != id || std::string(ack.service().c_str()) != "disturbance") continue;
-      if (ack.accepted()) {
-        std::printf("accepted: %s\n", ack.reason().c_str());
-        return kOk;
-      }
-      std::printf("rejected: %s\n", ack.reason().c_str());
-      return kRejected;
-    }
-  }
+  const int rc = awaitAck(writer, acks, waker, req, "disturbance", d.end);
+  if (rc != kNoAnswer) return rc;
   std::printf(kNoInjector, timeout);
   return kNoAnswer;
 }

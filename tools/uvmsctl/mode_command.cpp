@@ -67,27 +67,8 @@ int runMode(const Global& g, const ModeArgs& a) {
     std::fprintf(stderr, "uvmsctl mode: the request could not be written\n");
     return kDdsError;
   }
-  ::uvms::RequestAck ack;
-  // As inject: the ack reader may have matched another service's ack writer first, so the
-  // supervisor's first ack can be lost (volatile). Resend the same request id each second;
-  // the supervisor answers a repeat with its stored ack and does not schedule it twice.
-  auto resend = steady_clock::now() + seconds(1);
-  while (left().count() > 0) {
-    waker.wait_for(std::min(left(), milliseconds(100)), [&] { return acks.queued() > 0; });
-    if (steady_clock::now() >= resend && acks.queued() == 0) {
-      writer.write(req);
-      resend = steady_clock::now() + seconds(1);
-    }
-    while (acks.pop(ack)) {
-      if (ack.request_id() != id || std::string(ack.service().c_str()) != "supervisor") continue;
-      if (ack.accepted()) {
-        std::printf("accepted: %s\n", ack.reason().c_str());
-        return kOk;
-      }
-      std::printf("rejected: %s\n", ack.reason().c_str());
-      return kRejected;
-    }
-  }
+  const int rc = awaitAck(writer, acks, waker, req, "supervisor", deadline);
+  if (rc != kNoAnswer) return rc;
   std::printf("no supervisor answered within %g s\n", a.timeout);
   return kNoAnswer;
 }

@@ -2,7 +2,10 @@
 /// @file uvmsctl: one file per subcommand (mode_command.cpp, status_command.cpp, ...). Each
 /// registers itself on the app with add<Name>Command and runs after parsing; input is
 /// validated before any DDS traffic.
+#include <algorithm>
+#include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <functional>
 #include <memory>
 #include <string>
@@ -48,5 +51,38 @@ std::unique_ptr<dds::Participant> makeParticipant(const Global& g, const std::st
 
 /// Validates a --timeout value [s]; throws CLI::ValidationError-like std::invalid_argument.
 void checkTimeout(double seconds);
+
+/// Waits for `service`'s RequestAck of req until `until`, resending req (same id) every
+/// second while none came: the tool's ack reader may have matched another service's ack
+/// writer first, so the first (VOLATILE) ack can be lost; the services answer a repeat with
+/// their stored ack and do not apply it twice. Prints "accepted: ..." / "rejected: ..." and
+/// returns kOk / kRejected; kNoAnswer (nothing printed) at the deadline.
+template <class Request>
+int awaitAck(dds::Writer<Request>& writer, dds::Reader<::uvms::RequestAck>& acks,
+             dds::Waker& waker, const Request& req, const char* service,
+             std::chrono::steady_clock::time_point until) {
+  using Clock = std::chrono::steady_clock;
+  auto left = [&] {
+    return std::max(std::chrono::milliseconds(0),
+                    std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now()));
+  };
+  auto resend = Clock::now() + std::chrono::seconds(1);
+  ::uvms::RequestAck ack;
+  while (left().count() > 0) {
+    waker.wait_for(std::min(left(), std::chrono::milliseconds(100)),
+                   [&] { return acks.queued() > 0; });
+    if (Clock::now() >= resend && acks.queued() == 0) {
+      writer.write(req);
+      resend = Clock::now() + std::chrono::seconds(1);
+    }
+    while (acks.pop(ack)) {
+      if (ack.request_id() != req.request_id() || std::string(ack.service().c_str()) != service)
+        continue;
+      std::printf("%s: %s\n", ack.accepted() ? "accepted" : "rejected", ack.reason().c_str());
+      return ack.accepted() ? kOk : kRejected;
+    }
+  }
+  return kNoAnswer;
+}
 
 }  // namespace uvms::ctl

@@ -44,6 +44,8 @@ struct DisturbanceSpec {
 
   /// Value of this disturbance at absolute time t [s]. Pure, allocates nothing.
   double at(double t) const;
+  /// True when the window has closed by t [s] (t - start >= duration): 0 at every t' >= t.
+  bool endedBy(double t) const { return t - start >= duration; }
 };
 
 const char* shapeName(DisturbanceShape shape);
