@@ -54,7 +54,9 @@
          resources; a writer more than 256 samples ahead of a reader blocks up to 100 ms
          and then Fast DDS refuses the sample; lockstep writers retry (docs/qos.md). The 5 ms heartbeat keeps acks
          flowing: Fast DDS piggybacks heartbeats only per send-buffer's worth of data, so
-         with 100 ms a lockstep writer stalled every history's worth of steps. -->
+         with 100 ms a lockstep writer stalled every history's worth of steps.
+         TRANSIENT_LOCAL: a writer that learns of a reader late (SEDP slowed by loss or
+         secure handshakes) still sends it the samples it wrote before. -->
     <data_writer profile_name="uvms.lockstep">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
@@ -70,7 +72,7 @@
           <kind>RELIABLE</kind>
           <max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time>
         </reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness>
           <kind>AUTOMATIC</kind>
           <lease_duration><sec>3</sec></lease_duration>
@@ -95,7 +97,7 @@
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness>
           <kind>AUTOMATIC</kind>
           <lease_duration><sec>3</sec></lease_duration>
@@ -124,7 +126,7 @@
           <kind>RELIABLE</kind>
           <max_blocking_time><sec>0</sec><nanosec>1000000</nanosec></max_blocking_time>
         </reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness>
           <kind>AUTOMATIC</kind>
           <lease_duration><sec>3</sec></lease_duration>
@@ -149,7 +151,7 @@
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness>
           <kind>AUTOMATIC</kind>
           <lease_duration><sec>3</sec></lease_duration>

@@ -170,6 +170,26 @@ TEST(DdsSmoke, StatusReachesLateJoiner) {
   EXPECT_EQ(pub.wait_exit(std::chrono::seconds(5)), 0);
 }
 
+// The lockstep streams are TRANSIENT_LOCAL: a writer that learns of a reader only after
+// it wrote (its SEDP delayed by packet loss or by secure handshakes) still delivers those
+// samples. With VOLATILE this run stalled lockstep at step 0 (docs/qos.md).
+TEST(DdsSmoke, LockstepSamplesReachReaderMatchedAfterTheWrite) {
+  const auto env = profile_env("profiles.xml");
+  const std::vector<std::string> common = {"--mode", "state", "--domain", domain_for(3),
+                                           "--vehicle", "5", "--count", "20"};
+  std::vector<std::string> pub_args = common;
+  pub_args.push_back("--before-match");
+  Child pub(UVMS_SMOKE_PUB, pub_args, env);
+  ASSERT_TRUE(pub.started());
+  ASSERT_TRUE(pub.wait_for_output("WRITTEN", std::chrono::seconds(8))) << pub.output();
+  std::vector<std::string> sub_args = common;
+  sub_args.insert(sub_args.end(), {"--timeout", "8"});
+  Child sub(UVMS_SMOKE_SUB, sub_args, env);
+  ASSERT_TRUE(sub.started());
+  EXPECT_EQ(sub.wait_exit(std::chrono::seconds(10)), 0) << sub.output();
+  EXPECT_EQ(pub.wait_exit(std::chrono::seconds(10)), 0) << pub.output();
+}
+
 namespace {
 std::vector<std::string> endpoint_lines(const std::string& dump) {
   std::vector<std::string> lines;
@@ -202,11 +222,11 @@ TEST(UvmsDdsQos, EndpointProfilesIdenticalInBothFilesAndAsIntended) {
   for (const char* end : {"writer", "reader"}) {
     const std::string e(end);
     const auto lock = line_of(a, e + " uvms.lockstep");
-    EXPECT_NE(lock.find("reliability=RELIABLE history=KEEP_ALL durability=VOLATILE"), std::string::npos) << lock;
+    EXPECT_NE(lock.find("reliability=RELIABLE history=KEEP_ALL durability=TRANSIENT_LOCAL"), std::string::npos) << lock;
     EXPECT_NE(lock.find("limits=2048/8/256/64 memory=PREALLOCATED "), std::string::npos) << lock;
     // Real-time writers of the same streams never block on a slow or dead reader.
     const auto rt = line_of(a, e + " uvms.realtime");
-    EXPECT_NE(rt.find("reliability=RELIABLE history=KEEP_LAST:64 durability=VOLATILE"), std::string::npos) << rt;
+    EXPECT_NE(rt.find("reliability=RELIABLE history=KEEP_LAST:64 durability=TRANSIENT_LOCAL"), std::string::npos) << rt;
     EXPECT_NE(rt.find("limits=512/8/64/64 memory=PREALLOCATED "), std::string::npos) << rt;
     const auto status = line_of(a, e + " uvms.status");
     EXPECT_NE(status.find("reliability=RELIABLE history=KEEP_LAST:1 durability=TRANSIENT_LOCAL"), std::string::npos) << status;

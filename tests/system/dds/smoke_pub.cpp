@@ -20,11 +20,14 @@ int main(int argc, char** argv) {
   std::string mode = "state";
   std::uint32_t domain = 0, vehicle = 7;
   int count = 20;
+  bool before_match = false;
   CLI::App app{"uvms DDS smoke publisher"};
   app.add_option("--mode", mode)->check(CLI::IsMember({"state", "status"}));
   app.add_option("--domain", domain);
   app.add_option("--vehicle", vehicle);
   app.add_option("--count", count);
+  app.add_flag("--before-match", before_match,
+               "state: write before any reader exists, print WRITTEN, then wait for one");
   CLI11_PARSE(app, argc, argv);
 
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // "WRITTEN" must reach the test at once
@@ -32,15 +35,24 @@ int main(int argc, char** argv) {
     Participant participant({domain, "uvms_smoke_pub", ""});
     if (mode == "state") {
       Writer<uvms::PlantState> writer(participant, kPlantStateTopic);
+      const auto write_all = [&] {
+        for (int k = 0; k < count; ++k) {
+          uvms::PlantState s;
+          smoke::fill_state(vehicle, static_cast<std::uint64_t>(k), s);
+          if (!writer.write(s)) return false;
+        }
+        return true;
+      };
+      if (before_match) {
+        if (!write_all()) return 1;
+        std::printf("WRITTEN\n");
+        std::fflush(stdout);
+      }
       if (!writer.wait_for_matched(1, std::chrono::seconds(10), &waker)) {
         std::fprintf(stderr, "pub: no reader matched\n");
         return 1;
       }
-      for (int k = 0; k < count; ++k) {
-        uvms::PlantState s;
-        smoke::fill_state(vehicle, static_cast<std::uint64_t>(k), s);
-        if (!writer.write(s)) return 1;
-      }
+      if (!before_match && !write_all()) return 1;
       const eprosima::fastrtps::Duration_t five_s(5, 0);
       if (writer.native()->wait_for_acknowledgments(five_s) !=
           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {

@@ -35,13 +35,9 @@ uvms_topology_test(uvms_topology_loss20 multicast 85 - 2)
 set_property(TEST uvms_topology_loss20 APPEND PROPERTY ENVIRONMENT UVMS_TEST_LOSS=20)
 # 20 % loss: about 23 ms a step on a quiet machine, several times that on a busy one.
 set_tests_properties(uvms_topology_loss5 uvms_topology_loss20 PROPERTIES TIMEOUT 480)
-# DISABLED (run: ctest -R loss20 -C any --timeout 480 after removing this, or the script
-# with UVMS_TEST_LOSS=20): at 20 % loss a lockstep run can stall at step 0. A service's
-# writer learns of a new reader through its own SEDP, which loss delays, so the first
-# VOLATILE samples (mpc's command 0; once the first 35 compensations) are written before
-# the writer matched that reader and are never delivered. Seen in 2 of the last 2 fresh-clone
-# CI runs (session 4); a start-up handshake on the writers' side is needed (docs/reliability.md).
-set_tests_properties(uvms_topology_loss20 PROPERTIES DISABLED TRUE)
+# Disabled in session 4 after stalling at step 0 (a writer's SEDP, delayed by loss, matched
+# mpc's command reader only after command 0 was written, and VOLATILE never delivered it);
+# the lockstep streams are TRANSIENT_LOCAL since session 5 (docs/qos.md).
 # The same in real time (1 kHz): stable (finite, bounded, completed) at 0, 5 and 20 % loss;
 # tracking RMSE, deadline misses and the plant's hold time are reported (docs/reliability.md).
 foreach(_loss 0 5 20)
@@ -50,7 +46,3 @@ foreach(_loss 0 5 20)
   set_property(TEST uvms_topology_realtime_loss${_loss} APPEND PROPERTY ENVIRONMENT
     UVMS_TEST_LOSS=${_loss} UVMS_TEST_CLOCK=realtime)
 endforeach()
-# DISABLED in session 4: failed once (reference sent 588 packets over the bridge, fewer than
-# the 750 the check expects) in the CI run where the lockstep 20 % run had stalled just
-# before it; passed in every other run. Re-enable once the start-up race above is fixed.
-set_tests_properties(uvms_topology_realtime_loss20 PROPERTIES DISABLED TRUE)
