@@ -7,11 +7,14 @@ Writes <raw>/scale.json and <raw>/length.json; tools/bench_report.py reads them.
                        [--skip-length]
 
 - scale (lockstep, default N = 1, 4, 16): `uvms-launch run --vehicles N` of the paper scenario cut to --steps
-  steps, RMPF; per N the wall time of the loop (the median over vehicles of the plant's
-  lockstep step_time p50 and its sum over the run) and the CPU time of every process of
-  the run (rusage of the launcher's children). us_per_vehicle_step = plant step p50 / N
-  (N vehicles advance one step each per step time); cpu_us_per_vehicle_step = CPU seconds
-  of the whole run / (N x steps). A run that fails or times out ends the ladder (the
+  steps, RMPF; per N the wall time of the loop and the CPU time of every process of the run
+  (rusage of the launcher's children). Each vehicle's plant starts once its own peers
+  matched, so the vehicles' loops need not start together: us_per_vehicle_step = the
+  span from the first plant's state 0 to the last plant's end (loop_start/end_unix_s of
+  the plants' stats) / (N x steps), i.e. the machine's throughput in vehicle-steps while
+  the fleet runs (N = 1: the loop's wall time per step). plant_step_p50_us_median (the
+  median over vehicles of the plant's step p50) is kept beside it. cpu_us_per_vehicle_step
+  = CPU seconds of the whole run, start-up included / (N x steps). A run that fails or times out ends the ladder (the
   larger N are recorded as not run, with the reason).
 - scale_realtime (100 Hz): the same with --clock realtime --rate-hz 100; N holds 100 Hz
   when every vehicle's plant had no deadline miss and at most 1 % of its steps with a late
@@ -96,17 +99,20 @@ def scale(args, scn, clock):
         if stop_reason:
             rows.append({"vehicles": n, "run": False, "reason": stop_reason})
             continue
+        # Start-up alone grows with N (7 N participants discover each other; 16 vehicles
+        # took about 2 min here before the first state), so the bound does too.
+        timeout = max(args.timeout, 120 + 15 * n)
         out = os.path.join(args.raw, f"scale-{clock}-{n}")
         shutil.rmtree(out, ignore_errors=True)
         argv = [os.path.join(args.bin, "uvms-launch"), "run", "--scenario", scn, "--out", out,
                 "--clock", clock, "--mode-plan", "0:rmpf", "--vehicle-id", "1",
-                "--timeout", str(args.timeout)]
+                "--timeout", str(timeout)]
         if clock == "realtime":
             argv += ["--rate-hz", "100"]
         if n > 1:
             argv += ["--vehicles", str(n)]
         print(f"[bench] scale {clock} N={n}", file=sys.stderr, flush=True)
-        code, wall, cpu, _ = run_child(argv, out + ".log", args.timeout + 120)
+        code, wall, cpu, _ = run_child(argv, out + ".log", timeout + 120)
         stats = [load(os.path.join(d, "stats", "plant.stats.json")) for d in vehicle_dirs(out, n)]
         done = [s for s in stats if s and s.get("completed")]
         row = {"vehicles": n, "run": True, "exit_code": code, "wall_s": round(wall, 3),
@@ -131,7 +137,14 @@ def scale(args, scn, clock):
             p50 = sorted(s["step_time"]["p50_us"] for s in done)
             med = p50[len(p50) // 2]
             row["plant_step_p50_us_median"] = med
-            row["us_per_vehicle_step"] = med / n
+            starts = [s.get("loop_start_unix_s") or 0 for s in done]
+            ends = [s.get("loop_end_unix_s") or 0 for s in done]
+            if all(starts) and all(ends):
+                span = max(ends) - min(starts)
+                row["loop_span_s"] = round(span, 3)
+                row["us_per_vehicle_step"] = 1e6 * span / (n * steps)
+            else:  # stats from a build before the loop timestamps
+                row["us_per_vehicle_step"] = med / n
             row["cpu_us_per_vehicle_step"] = 1e6 * cpu / (n * steps) if steps else None
         else:
             worst = 0.0

@@ -58,6 +58,7 @@ int PlantService::run() {
   }
   telemetry_.setState(::uvms::SERVICE_RUNNING);
   const int code = options_.clock_mode == ClockMode::kRealtime ? runRealtime() : runLockstep();
+  loop_end_unix_s_ = unixSeconds();
   const bool completed = last_step_ == n_steps_;
   // The last state must reach the others before the writer goes away (they exit on it).
   state_writer_.native()->wait_for_acknowledgments(
@@ -204,6 +205,7 @@ void PlantService::drainLockstep(std::uint64_t k) {
 int PlantService::runLockstep() {
   const double dt = scenario_.dt;
   publishState(0);
+  loop_start_unix_s_ = unixSeconds();
   for (std::uint64_t k = 0; k < n_steps_; ++k) {
     have_cmd_ = future_cmd_.take(k, cmd_msg_);
     have_dist_ = future_dist_.take(k, dist_msg_);
@@ -244,6 +246,7 @@ int PlantService::runRealtime() {
   const double dt = scenario_.dt;
   const auto period = static_cast<std::int64_t>(std::llround(1e9 / options_.rate_hz));
   publishState(0);
+  loop_start_unix_s_ = unixSeconds();
   const std::int64_t t0 = publish_ns_[0];
   std::int64_t previous_wake = t0;
   last_fresh_ns_ = t0;  // no command within the timeout of state 0 holds too
@@ -385,6 +388,9 @@ void PlantService::writeStats(bool completed) {
   j["latency_state_to_command"] = toJson(latency_.run());
   j["period_jitter"] = realtime ? toJson(jitter_.run()) : nlohmann::json(nullptr);
   j["step_time"] = realtime ? nlohmann::json(nullptr) : toJson(step_time_.run());
+  // Wall clock (Unix s) of state 0 and of the loop's end: lets a fleet's runs be overlaid.
+  j["loop_start_unix_s"] = loop_start_unix_s_;
+  j["loop_end_unix_s"] = loop_end_unix_s_;
   if (realtime) j["rate_hz"] = options_.rate_hz;
   j["final_state"] = {{"q", {x_.q[0], x_.q[1], x_.q[2], x_.q[3]}},
                       {"qd", {x_.qd[0], x_.qd[1], x_.qd[2], x_.qd[3]}}};

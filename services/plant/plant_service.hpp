@@ -82,6 +82,8 @@ class PlantService {
   bool any_dist_ = false;
 
   std::vector<std::int64_t> publish_ns_;  ///< publish time of state k, ring by step
+  double loop_start_unix_s_ = 0.0;  ///< wall clock at state 0 (0: not started)
+  double loop_end_unix_s_ = 0.0;    ///< wall clock when the loop returned
   LoopCounters counters_;
   std::uint64_t stale_ = 0;       ///< commands/disturbances for steps already done
   std::uint64_t duplicates_ = 0;  ///< second sample for the step in hand

@@ -236,21 +236,29 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
     children.push_back(rec);
   }
   std::vector<double> delay(1, 0.0);
+  // Start-up of a fleet is long on a small machine (every participant announces itself to
+  // all 7 N - 1 others): the bounded waits of the services that wait for their peers
+  // (plant, reference, disturbance) grow with it. Secured: every pair of participants runs
+  // a PKI-DH handshake (signatures, DH) before any endpoint matches; on a loaded 2-core
+  // machine that took over 30 s for 8 participants (security.secured_run, session 5).
+  int ready_s = cfg.fleet_size > 1 ? 30 + 5 * cfg.fleet_size : 30;
+  if (!security_dir.empty()) ready_s = std::max(ready_s, 90);
   for (const auto& s : serviceNames()) {
     Child c;
     c.name = s;
     c.argv = common_args("uvms-" + s);
+    const bool waits_for_peers = s == "plant" || s == "reference" || s == "disturbance";
+    if (waits_for_peers && ready_s != 30) {
+      c.argv.push_back("--ready-timeout");
+      c.argv.push_back(std::to_string(ready_s));
+    }
     if (s == "plant") {
-      // Every PlantState reader: reference, disturbance, supervisor, fuzzy, mpc, recorder;
-      // of every vehicle in the domain (a reader of the topic matches whatever its key), so
-      // with a fleet state 0 waits until the whole fleet is up and none of ours is missing.
+      // Every PlantState reader of this vehicle: reference, disturbance, supervisor, fuzzy,
+      // mpc, recorder. The streams of each vehicle live in its own partition
+      // (dds::ParticipantOptions::stream_vehicle), so other vehicles' readers never match.
       c.argv.push_back("--min-state-readers");
-      c.argv.push_back(std::to_string(6 * cfg.fleet_size));
-      if (cfg.fleet_size > 1) {
-        // Start-up of a fleet is long on a small machine: the plant's bounded wait for its
-        // peers grows with it, and a settle lets the other vehicles' matches complete.
-        c.argv.push_back("--ready-timeout");
-        c.argv.push_back(std::to_string(30 + 5 * cfg.fleet_size));
+      c.argv.push_back("6");
+      if (cfg.fleet_size > 1) {  // let this vehicle's other endpoint pairs match too
         c.argv.push_back("--settle-ms");
         c.argv.push_back("1000");
       }
@@ -321,6 +329,8 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
   const double total_s = scenario_json.value("duration", 0.0);
   Progress progress("run '" + run_id + "'", cfg.out + "/run.csv", total_s,
                     cfg.fleet_size == 1 && progressWanted(cfg.progress));
+  // The same bound as the services' own wait for their peers (ready_s above).
+  const double match_wait_s = ready_s;
   for (;;) {
     const int sig = waitSignal(std::chrono::milliseconds(20));
     if ((sig == SIGINT || sig == SIGTERM) && !stopping) {
@@ -335,12 +345,13 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
       if (started[i] || secondsBetween(services_t0, now) < delay[i]) continue;
       if (i + 1 == children.size()) {
         // The plant starts the loop: only once the recorder matched every other writer
-        // (VOLATILE topics: a sample written before the match would never reach it).
+        // (a sample written more than a history before the match would never reach it).
         if (!others_started) continue;
         if (access(matched_file.c_str(), F_OK) != 0) {
-          if (secondsBetween(others_started_at, now) < 30.0) continue;
+          if (secondsBetween(others_started_at, now) < match_wait_s) continue;
           failed = true;
-          failure = "the recorder did not match the services' writers within 30 s";
+          failure = "the recorder did not match the services' writers within " +
+                    std::to_string(static_cast<int>(match_wait_s)) + " s";
           stop_all(failure);
           continue;
         }

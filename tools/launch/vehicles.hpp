@@ -2,8 +2,8 @@
 /// @file `uvms-launch run --vehicles N`: N vehicles in one DDS domain, one set of services
 /// per vehicle. Each vehicle is an ordinary `uvms-launch run` child (its own recorder, six
 /// services, logs, stats and launch.json in DIR/vehicle-<id>/), all on the same domain and
-/// told the fleet size, so every plant waits for the PlantState readers of the whole fleet
-/// before state 0 (a common start, and none of its own readers can be missing then).
+/// told the fleet size (a longer bounded start-up wait). Each vehicle's streams live in its
+/// own DDS partition, so its services never match another vehicle's endpoints.
 #include <nlohmann/json.hpp>
 
 #include "run.hpp"

@@ -126,6 +126,7 @@ int main(int argc, char** argv) {
     popts.domain_id = static_cast<std::uint32_t>(o.domain);
     popts.name = "uvms_recorder";
     popts.qos_file = o.qos;
+    popts.stream_vehicle = o.vehicle_id;  // it records one vehicle
     auto participant = std::make_unique<uvms::dds::Participant>(popts);
 
     uvms::recording::RecorderOptions ropts;

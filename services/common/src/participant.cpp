@@ -86,7 +86,8 @@ void request_process_stop() { g_process_stop.store(true); }
 Participant::Participant(const ParticipantOptions& options)
     : domain_id_(options.domain_id),
       lossless_retry_(options.lossless_retry),
-      realtime_streams_(options.realtime_streams) {
+      realtime_streams_(options.realtime_streams),
+      stream_vehicle_(options.stream_vehicle) {
   qos_source_ = load_qos_profiles(options.qos_file);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
 
@@ -127,7 +128,18 @@ Participant::Participant(const ParticipantOptions& options)
   }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-  if (publisher_ == nullptr || subscriber_ == nullptr) {
+  if (stream_vehicle_) {
+    const std::string partition = "vehicle_" + std::to_string(*stream_vehicle_);
+    fdds::PublisherQos pq = fdds::PUBLISHER_QOS_DEFAULT;
+    pq.partition().push_back("");  // the default partition too: tools see every vehicle
+    pq.partition().push_back(partition.c_str());
+    stream_publisher_ = participant_->create_publisher(pq);
+    fdds::SubscriberQos sq = fdds::SUBSCRIBER_QOS_DEFAULT;
+    sq.partition().push_back(partition.c_str());
+    stream_subscriber_ = participant_->create_subscriber(sq);
+  }
+  if (publisher_ == nullptr || subscriber_ == nullptr ||
+      (stream_vehicle_ && (stream_publisher_ == nullptr || stream_subscriber_ == nullptr))) {
     participant_->delete_contained_entities();
     factory->delete_participant(participant_);
     throw DdsError("cannot create DDS publisher/subscriber");
@@ -167,6 +179,15 @@ fdds::Topic* Participant::topic_impl(const TopicSpec& spec, const char* type_nam
   if (topic == nullptr) throw DdsError(std::string("cannot create topic ") + spec.name);
   topics_.emplace(spec.name, topic);
   return topic;
+}
+
+fdds::Publisher* Participant::publisher_for(const TopicSpec& spec) const {
+  return stream_publisher_ != nullptr && spec.vehicle_partition ? stream_publisher_ : publisher_;
+}
+
+fdds::Subscriber* Participant::subscriber_for(const TopicSpec& spec) const {
+  return stream_subscriber_ != nullptr && spec.vehicle_partition ? stream_subscriber_
+                                                                   : subscriber_;
 }
 
 std::string Participant::transport_summary() const {
@@ -212,7 +233,7 @@ fdds::DataWriter* create_writer(Participant& participant, fdds::Topic* topic,
                    "' (topic " + spec.name + "); QoS file '" + participant.qos_source().file +
                    "'; set FASTRTPS_DEFAULT_PROFILES_FILE to config/qos/profiles.xml");
   fdds::DataWriter* writer =
-      participant.publisher()->create_datawriter_with_profile(topic, profile);
+      participant.publisher_for(spec)->create_datawriter_with_profile(topic, profile);
   if (writer == nullptr)
     throw DdsError(std::string("cannot create writer on ") + spec.name + " with profile " +
                    profile);
@@ -227,7 +248,7 @@ fdds::DataReader* create_reader(Participant& participant, fdds::Topic* topic,
     throw DdsError(std::string("no data_reader QoS profile '") + spec.profile +
                    "' (topic " + spec.name + "); QoS file '" + participant.qos_source().file +
                    "'; set FASTRTPS_DEFAULT_PROFILES_FILE to config/qos/profiles.xml");
-  fdds::DataReader* reader = participant.subscriber()->create_datareader_with_profile(
+  fdds::DataReader* reader = participant.subscriber_for(spec)->create_datareader_with_profile(
       topic, spec.profile, listener, fdds::StatusMask::all());
   if (reader == nullptr)
     throw DdsError(std::string("cannot create reader on ") + spec.name + " with profile " +
@@ -236,7 +257,9 @@ fdds::DataReader* create_reader(Participant& participant, fdds::Topic* topic,
 }
 
 void delete_writer(Participant& participant, fdds::DataWriter* writer) {
-  if (writer != nullptr) participant.publisher()->delete_datawriter(writer);
+  if (writer == nullptr) return;
+  for (fdds::Publisher* p : {participant.publisher(), participant.stream_publisher()})
+    if (p != nullptr && writer->get_publisher() == p) p->delete_datawriter(writer);
 }
 
 void flush_lossless(fdds::DataWriter* writer, const TopicSpec& spec) {
@@ -255,7 +278,9 @@ void flush_lossless(fdds::DataWriter* writer, const TopicSpec& spec) {
 }
 
 void delete_reader(Participant& participant, fdds::DataReader* reader) {
-  if (reader != nullptr) participant.subscriber()->delete_datareader(reader);
+  if (reader == nullptr) return;
+  for (fdds::Subscriber* p : {participant.subscriber(), participant.stream_subscriber()})
+    if (p != nullptr && reader->get_subscriber() == p) p->delete_datareader(reader);
 }
 
 bool wait_matched(const fdds::DataWriter* writer, const fdds::DataReader* reader, int count,

@@ -113,6 +113,7 @@ int runWithParticipant(const std::string& service, const Options& o,
     popts.qos_file = o.qos_file;
     popts.lossless_retry = o.clock_mode == ClockMode::kLockstep;
     popts.realtime_streams = o.clock_mode == ClockMode::kRealtime;
+    popts.stream_vehicle = o.vehicle_id;  // only this vehicle's streams reach us
     participant = std::make_unique<dds::Participant>(popts);
   } catch (const std::exception& e) {
     spdlog::error("cannot start DDS: {}", e.what());
@@ -139,6 +140,11 @@ std::int64_t monoNs() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * kNsPerSec + ts.tv_nsec;
+}
+
+double unixSeconds() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
 bool sleepUntil(std::int64_t t_ns, const dds::Waker& waker) {

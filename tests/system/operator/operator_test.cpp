@@ -327,7 +327,7 @@ TEST_F(Operator, BadInputIsRefusedAndChangesNothing) {
 TEST_F(Operator, EachShapeReachesTheAppliedTopicAndThePlant) {
   const int domain = domainFor(1);
   setenv("UVMS_DDS_DOMAIN", std::to_string(domain).c_str(), 1);
-  const double duration = 20.0;  // real time: the CLI steps below take ~10 s under load
+  const double duration = 25.0;  // real time: the CLI steps below take ~10 s under load
   const std::string scen = scenario(duration, json::array());
   const fs::path run = dir_ / "run";
   Proc launch = spawn({UVMS_LAUNCH, "run", "--scenario", scen, "--out", run.string(), "--clock",
@@ -340,29 +340,26 @@ TEST_F(Operator, EachShapeReachesTheAppliedTopicAndThePlant) {
     std::this_thread::sleep_for(50ms);
   ASSERT_TRUE(fs::exists(run / "stats/recorder.ready.matched")) << slurp((dir_ / "launch.log").string());
 
-  // Every shape, overlapping (each uvmsctl waits for its own ack), starting "now".
+  // Every shape, one uvmsctl after the other, each starting "now". (Six at once, 400 ms
+  // apart, lost one injector answer in 2 of ~10 runs under -j2 load: that uvmsctl never
+  // discovered the injector within 45 s. Reproduced in sessions 4 and 5, not understood;
+  // docs/reliability.md, "Open points".)
   const std::vector<std::vector<std::string>> shapes{
       // Long enough to be in the list below (the injector removes ended ones).
-      {"--axis", "x", "--shape", "step", "--amplitude", "400", "--duration", "6"},
+      {"--axis", "x", "--shape", "step", "--amplitude", "400", "--duration", "10"},
       {"--axis", "z", "--shape", "sine", "--amplitude", "50", "--frequency", "2"},
       {"--axis", "pitch", "--shape", "square", "--amplitude", "20", "--period", "0.5"},
-      {"--axis", "link", "--shape", "ramp", "--amplitude", "5", "--duration", "6"},
+      {"--axis", "link", "--shape", "ramp", "--amplitude", "5", "--duration", "10"},
       {"--axis", "x", "--shape", "pulse", "--amplitude", "100", "--frequency", "4", "--width", "0.05"},
       {"--axis", "z", "--shape", "noise", "--amplitude", "5", "--seed", "42"},
   };
-  std::vector<Proc> procs;
   for (std::size_t i = 0; i < shapes.size(); ++i) {
     std::vector<std::string> args{UVMSCTL_EXE, "inject"};
     args.insert(args.end(), shapes[i].begin(), shapes[i].end());
-    args.insert(args.end(), {"--timeout", "45"});  // six at once on a loaded machine
-    procs.push_back(spawn(args, (dir_ / ("inject_" + std::to_string(i) + ".out")).string()));
-    // Staggered: Fast DDS participants created in the same instant can pick the same
-    // participant id (ports) and then fail to discover each other.
-    std::this_thread::sleep_for(400ms);
-  }
-  for (std::size_t i = 0; i < procs.size(); ++i) {
+    args.insert(args.end(), {"--timeout", "20"});
     const std::string log = (dir_ / ("inject_" + std::to_string(i) + ".out")).string();
-    const int rc = waitFor(procs[i], 60.0);
+    Proc p = spawn(args, log);
+    const int rc = waitFor(p, 30.0);
     EXPECT_EQ(rc, 0) << shapes[i][3] << ": " << slurp(log);
     EXPECT_NE(slurp(log).find("accepted: added id"), std::string::npos) << slurp(log);
   }

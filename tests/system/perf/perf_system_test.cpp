@@ -276,14 +276,11 @@ TEST(PerfSystem, ServiceLoopsAllocateNothingOnceRunning) {
   }
 }
 
-// DISABLED (run it with --gtest_also_run_disabled_tests): a lockstep stall with two
-// vehicles. Session 4 on a quiet machine: 2 of 4 runs passed (9.5-9.9 s), 2 stalled until
-// the 150 s timeout. In a stalled run (kept and read): vehicle 3's mpc had written the
-// command of step 1442 (steps 1443, write failures 0), its plant had published state 1442
-// and counted the commands of steps 0..1441 only; the disturbance and reference were 8
-// steps ahead. So one sample of a RELIABLE KEEP_ALL stream never reached one reader and
-// was never repaired, while everything else flowed (docs/performance.md). Session 3: 2 of 3.
-TEST(PerfSystem, DISABLED_TwoVehiclesInOneDomainEachEqualTheirInProcessRun) {
+// Disabled in sessions 3-4: 2 of 4 runs stalled (one sample of a RELIABLE KEEP_ALL stream
+// never reached one reader and was never repaired) while every reader matched the writers
+// of both vehicles. Since session 5 each vehicle's streams live in its own partition and
+// behind a vehicle_id filter (docs/performance.md, "Several vehicles in one domain").
+TEST(PerfSystem, TwoVehiclesInOneDomainEachEqualTheirInProcessRun) {
   const fs::path dir = freshDir("vehicles2");
   const std::string scenario = shortScenario(dir, 2.0);
   const fs::path out = dir / "run";

@@ -68,6 +68,9 @@ int main(int argc, char** argv) {
     d::ParticipantOptions o;
     o.domain_id = static_cast<std::uint32_t>(domain);
     o.name = "uvms_intruder";
+    // In the vehicle's stream partition, like a real attacker would be: only DDS Security
+    // may keep its command from the plant.
+    o.stream_vehicle = vehicle;
     p = std::make_unique<d::Participant>(o);
   } catch (const std::exception& e) {
     std::printf("{\"participant\":\"refused\",\"error\":%s}\n", quoted(e.what()).c_str());

@@ -282,6 +282,7 @@ int main(int argc, char** argv) {
   popts.domain_id = domain;
   popts.name = "services_a_peer";
   popts.qos_file = qos;
+  popts.stream_vehicle = vehicle;  // inside the vehicle's partition, where its services listen
   d::Participant participant(popts);
   if (mode == "flood") return runFlood(participant, waker, vehicle, steps, report);
   return mode == "command" ? runCommand(participant, waker, vehicle, steps, delay_us, duplicate)

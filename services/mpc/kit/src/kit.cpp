@@ -128,6 +128,7 @@ int runService(int argc, char** argv, const std::string& name, const std::string
     popts.qos_file = options.qos_file;
     popts.lossless_retry = ctx.clock == Clock::kLockstep;
     popts.realtime_streams = ctx.clock == Clock::kRealtime;
+    popts.stream_vehicle = ctx.options.vehicle_id;  // only this vehicle's streams reach us
     participant = std::make_unique<dds::Participant>(popts);
     ctx.participant = participant.get();
     service->open(ctx);

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -49,6 +50,16 @@ struct ParticipantOptions {
   /// Real-time runs: writers of the lockstep-profile streams use profile uvms.realtime
   /// (KEEP_LAST) instead, so a dead or slow reader costs it samples, never a blocked write.
   bool realtime_streams = false;
+  /// Set (every service, the recorder): the endpoints of the per-step topics (state,
+  /// reference, disturbance applied, compensation, command, supervisor status:
+  /// TopicSpec::vehicle_partition) belong to this vehicle. Writers publish in the
+  /// partitions {"", "vehicle_<id>"}, readers subscribe in {"vehicle_<id>"} only. So a
+  /// service never even matches another vehicle's endpoints, while a tool in the default
+  /// partition (uvmsctl, any DDS tool) still sees every vehicle. Unset: default partition.
+  /// Why: with one shared partition every writer served the readers of all N vehicles
+  /// (acks, repairs, heartbeats and a deserialise-and-drop for 6 N readers per sample), so
+  /// the cost per vehicle-step grew with N (docs/performance.md, "Several vehicles").
+  std::optional<std::uint32_t> stream_vehicle;
 };
 
 /// Set once a stop was requested for this process (SignalWatcher sets it on SIGINT and
@@ -79,10 +90,19 @@ class Participant {
   eprosima::fastdds::dds::DomainParticipant* native() const { return participant_; }
   eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
+  /// The vehicle-partition pair (null unless ParticipantOptions::stream_vehicle is set).
+  eprosima::fastdds::dds::Publisher* stream_publisher() const { return stream_publisher_; }
+  eprosima::fastdds::dds::Subscriber* stream_subscriber() const { return stream_subscriber_; }
   const QosSource& qos_source() const { return qos_source_; }
   std::uint32_t domain_id() const { return domain_id_; }
   bool lossless_retry() const { return lossless_retry_; }
   bool realtime_streams() const { return realtime_streams_; }
+  const std::optional<std::uint32_t>& stream_vehicle() const { return stream_vehicle_; }
+
+  /// The Publisher / Subscriber for spec's endpoints: the vehicle-partition ones for
+  /// vehicle_partition topics when stream_vehicle is set, else the default ones.
+  eprosima::fastdds::dds::Publisher* publisher_for(const TopicSpec& spec) const;
+  eprosima::fastdds::dds::Subscriber* subscriber_for(const TopicSpec& spec) const;
 
   /// Registers T (once) and returns the topic for spec (created once, shared).
   template <class T>
@@ -103,10 +123,13 @@ class Participant {
   std::uint32_t domain_id_ = 0;
   bool lossless_retry_ = false;
   bool realtime_streams_ = false;
+  std::optional<std::uint32_t> stream_vehicle_;
   QosSource qos_source_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  eprosima::fastdds::dds::Publisher* stream_publisher_ = nullptr;    // vehicle partitions
+  eprosima::fastdds::dds::Subscriber* stream_subscriber_ = nullptr;  // vehicle partition
   std::mutex mutex_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
 };

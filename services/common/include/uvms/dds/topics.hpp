@@ -33,20 +33,23 @@ struct TopicSpec {
   const char* name;
   const char* type_name;
   const char* profile;
+  /// Per-step, per-vehicle traffic: a service's endpoints of it live in its vehicle's
+  /// partition (ParticipantOptions::stream_vehicle); tools in the default one see all.
+  bool vehicle_partition = false;
 };
 
 inline constexpr TopicSpec kPlantStateTopic{"uvms/plant/state", "uvms::PlantState",
-                                            profile::kLockstep};
+                                            profile::kLockstep, true};
 inline constexpr TopicSpec kReferenceTopic{"uvms/reference/trajectory", "uvms::Reference",
-                                           profile::kLockstep};
+                                           profile::kLockstep, true};
 inline constexpr TopicSpec kDisturbanceAppliedTopic{
-    "uvms/disturbance/applied", "uvms::DisturbanceApplied", profile::kLockstep};
+    "uvms/disturbance/applied", "uvms::DisturbanceApplied", profile::kLockstep, true};
 inline constexpr TopicSpec kCompensationTopic{"uvms/control/compensation",
-                                              "uvms::Compensation", profile::kLockstep};
+                                              "uvms::Compensation", profile::kLockstep, true};
 inline constexpr TopicSpec kActuatorCommandTopic{"uvms/control/command",
-                                                 "uvms::ActuatorCommand", profile::kLockstep};
+                                                 "uvms::ActuatorCommand", profile::kLockstep, true};
 inline constexpr TopicSpec kSupervisorStatusTopic{
-    "uvms/supervisor/status", "uvms::SupervisorStatus", profile::kStatus};
+    "uvms/supervisor/status", "uvms::SupervisorStatus", profile::kStatus, true};
 inline constexpr TopicSpec kModeRequestTopic{"uvms/supervisor/mode_request",
                                              "uvms::ModeRequest", profile::kRequest};
 inline constexpr TopicSpec kDisturbanceRequestTopic{

@@ -66,6 +66,8 @@ int runWithParticipant(const std::string& service, const Options& options,
 
 /// CLOCK_MONOTONIC now [ns].
 std::int64_t monoNs();
+/// Wall clock, seconds since the Unix epoch (for reports that overlay several processes).
+double unixSeconds();
 /// Sleeps until CLOCK_MONOTONIC reaches t_ns (clock_nanosleep TIMER_ABSTIME), in slices of
 /// at most 100 ms so a stop request is noticed. False when stopped first.
 bool sleepUntil(std::int64_t t_ns, const dds::Waker& waker);
