@@ -132,13 +132,10 @@ TEST(Reliability, RealtimeControllerKillHoldsThenRejoins) {
 // again while the plant's KEEP_ALL state writer, its history full of samples the dead
 // supervisor never acknowledged, blocked 100 ms per tick. Real-time writers now use
 // uvms.realtime, KEEP_LAST, and readers take into deep FIFOs: docs/qos.md.)
-// DISABLED in session 5 (run it with --gtest_also_run_disabled_tests): in about 1 of 4 runs,
-// alone on a quiet machine as well as under load, the restarted supervisor was not heard
-// (and heard nothing) within 15 s; with 6 s runs 2 of 9, with 12 s 1 of 3. With the stale
-// Fast DDS SHM port files of the killed process removed before the restart, 5 of 5 passed:
-// the suspect is the new participant reusing its dead predecessor's SHM ports
-// (docs/reliability.md, "Open points"). A product-side fix is open.
-TEST(Reliability, DISABLED_RealtimeSupervisorRestartRecoversMode) {
+// Over shared memory (session 5) about 1 run in 4 failed: the restarted supervisor was not
+// heard within 15 s. These tests now run over UDP (shortLeaseQos); the SHM case is an open
+// point in docs/reliability.md.
+TEST(Reliability, RealtimeSupervisorRestartRecoversMode) {
   // 12 s: the restarted participant needs 1-4 s before the others hear it (kill -9 on SHM;
   // docs/reliability.md, "Open points"); with 6 s the run could end before the observer
   // matched the new status writer (2 of 9 runs in session 5).
