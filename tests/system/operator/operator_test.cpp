@@ -327,7 +327,7 @@ TEST_F(Operator, BadInputIsRefusedAndChangesNothing) {
 TEST_F(Operator, EachShapeReachesTheAppliedTopicAndThePlant) {
   const int domain = domainFor(1);
   setenv("UVMS_DDS_DOMAIN", std::to_string(domain).c_str(), 1);
-  const double duration = 25.0;  // real time: the CLI steps below take ~10 s under load
+  const double duration = 30.0;  // real time: the CLI steps below take ~10 s under load
   const std::string scen = scenario(duration, json::array());
   const fs::path run = dir_ / "run";
   Proc launch = spawn({UVMS_LAUNCH, "run", "--scenario", scen, "--out", run.string(), "--clock",
@@ -346,7 +346,8 @@ TEST_F(Operator, EachShapeReachesTheAppliedTopicAndThePlant) {
   // docs/reliability.md, "Open points".)
   const std::vector<std::vector<std::string>> shapes{
       // Long enough to be in the list below (the injector removes ended ones).
-      {"--axis", "x", "--shape", "step", "--amplitude", "400", "--duration", "10"},
+      // (20 s: the six injections one after the other took up to 9 s in a CI run.)
+      {"--axis", "x", "--shape", "step", "--amplitude", "400", "--duration", "20"},
       {"--axis", "z", "--shape", "sine", "--amplitude", "50", "--frequency", "2"},
       {"--axis", "pitch", "--shape", "square", "--amplitude", "20", "--period", "0.5"},
       {"--axis", "link", "--shape", "ramp", "--amplitude", "5", "--duration", "10"},
