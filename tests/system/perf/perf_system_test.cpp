@@ -305,6 +305,9 @@ TEST(PerfSystem, TwoVehiclesInOneDomainEachEqualTheirInProcessRun) {
     EXPECT_EQ(l.at("domain").get<int>(), 141);
     const json plant = readJson(v / "stats" / "plant.stats.json");
     EXPECT_EQ(plant.at("vehicle_id").get<std::uint32_t>(), id);
+    // Each vehicle's streams are in its own partition: the other vehicle's commands and
+    // disturbances never reach this plant (with one shared partition: one of each per step).
+    EXPECT_EQ(plant.at("foreign_vehicle").get<std::uint64_t>(), 0u);
     const auto rows = uvms::io::readCsv((v / "run.csv").string());
     ASSERT_EQ(rows.size(), 2000u);
     EXPECT_LE(maxAbsDiff(rows, inproc.rows), 1e-9);

@@ -97,7 +97,6 @@ class Participant {
   std::uint32_t domain_id() const { return domain_id_; }
   bool lossless_retry() const { return lossless_retry_; }
   bool realtime_streams() const { return realtime_streams_; }
-  const std::optional<std::uint32_t>& stream_vehicle() const { return stream_vehicle_; }
 
   /// The Publisher / Subscriber for spec's endpoints: the vehicle-partition ones for
   /// vehicle_partition topics when stream_vehicle is set, else the default ones.
