@@ -3,13 +3,17 @@
 #include <uvms/dds/security.hpp>
 
 #include <atomic>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <memory>
+#include <mutex>
 #include <thread>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/log/Log.hpp>
 #include <fastdds/rtps/transport/TCPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/UDPv6TransportDescriptor.h>
@@ -32,6 +36,34 @@ bool file_exists(const std::string& path) { return std::ifstream(path).good(); }
 std::mutex& load_mutex() {
   static std::mutex m;
   return m;
+}
+
+/// Routes Fast DDS's own log to stderr: errors of every category, and the shared-memory
+/// transport's warnings (a port found dead or regenerated: docs/qos.md, "Shared memory"),
+/// which Fast DDS's default (errors only) hides. Plain stdio, not spdlog: Fast DDS's log
+/// thread may still run during static destruction.
+class FastDdsLogBridge : public fdds::LogConsumer {
+ public:
+  void Consume(const fdds::Log::Entry& entry) override {
+    const char* category = entry.context.category != nullptr ? entry.context.category : "";
+    const bool error = entry.kind == fdds::Log::Kind::Error;
+    if (!error && std::strstr(category, "SHM") == nullptr) return;
+    // Logged on every recycled buffer of a busy segment, lost data or not (Fast DDS issue
+    // #6206): the flood test's peer printed it 47,000 times in one run.
+    if (!error && entry.message.find("Buffer is being invalidated") != std::string::npos) return;
+    std::fprintf(stderr, "[fastdds] [%s] [%s] %s\n", error ? "error" : "warning", category,
+                 entry.message.c_str());
+    std::fflush(stderr);
+  }
+};
+
+void install_log_bridge() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    fdds::Log::ClearConsumers();
+    fdds::Log::RegisterConsumer(std::make_unique<FastDdsLogBridge>());
+    fdds::Log::SetVerbosity(fdds::Log::Kind::Warning);
+  });
 }
 
 }  // namespace
@@ -112,6 +144,7 @@ Participant::Participant(const ParticipantOptions& options)
   // "DYN_TYPES Error applying annotation" and a crash when done after creation).
   static std::once_flag types_once;
   std::call_once(types_once, [] { registeruvmsTypes(); });
+  install_log_bridge();
 
   participant_ = factory->create_participant(options.domain_id, qos);
   if (participant_ == nullptr)

@@ -213,6 +213,11 @@ TEST(UvmsDdsQos, EndpointProfilesIdenticalInBothFilesAndAsIntended) {
 
   EXPECT_NE(def.output().find("participant transports=SHM+UDPv4"), std::string::npos);
   EXPECT_NE(udp.output().find("participant transports=UDPv4\n"), std::string::npos);
+  // The SHM descriptor's settings are applied (a typo in its XML parses as the default).
+  EXPECT_NE(def.output().find("participant shm segment_size=1048576 healthy_check_timeout_ms=1000\n"),
+            std::string::npos)
+      << def.output();
+  EXPECT_EQ(udp.output().find("participant shm "), std::string::npos);
   const auto a = endpoint_lines(def.output());
   const auto b = endpoint_lines(udp.output());
   EXPECT_EQ(a.size(), 14u);  // 7 profiles x (writer, reader)

@@ -4,6 +4,8 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include <uvms/dds/participant.hpp>
 
@@ -60,6 +62,11 @@ int main(int argc, char** argv) {
     // A participant on an unused domain: needed for the publisher/subscriber profile API.
     Participant participant({231, "uvms_qos_dump", qos_file});
     std::printf("participant transports=%s\n", participant.transport_summary().c_str());
+    for (const auto& d : participant.native()->get_qos().transport().user_transports)
+      if (const auto* shm =
+              dynamic_cast<const eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(d.get()))
+        std::printf("participant shm segment_size=%u healthy_check_timeout_ms=%u\n",
+                    shm->segment_size(), shm->healthy_check_timeout_ms());
     const char* profiles[] = {profile::kLockstep, profile::kRealtime, profile::kStatus, profile::kRequest,
                               profile::kTelemetry, profile::kHeartbeat, profile::kBench};
     int missing = 0;

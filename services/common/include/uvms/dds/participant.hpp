@@ -10,6 +10,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -34,6 +35,11 @@ class DdsError : public std::runtime_error {
 };
 
 struct ParticipantOptions {
+  ParticipantOptions() = default;
+  /// The common case (tests, benches): domain, name and QoS file, the rest default.
+  ParticipantOptions(std::uint32_t domain, std::string participant_name, std::string qos = "")
+      : domain_id(domain), name(std::move(participant_name)), qos_file(std::move(qos)) {}
+
   std::uint32_t domain_id = 0;
   std::string name = "uvms";  ///< participant name seen by discovery tools
   /// XML profiles file. Empty: FASTRTPS_DEFAULT_PROFILES_FILE if set, else the
