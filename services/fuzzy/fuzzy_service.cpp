@@ -84,6 +84,18 @@ void FuzzyService::computeAndPublish(svc::Context& ctx, const ::uvms::PlantState
   ++steps_;
 }
 
+bool FuzzyService::plantLeftAfterLastStep(std::uint64_t n) {
+  const bool last_done = next_ >= n;
+  if (!plant_gone_.update(last_done, last_done ? state_->matched() : 1,
+                          dds::PlantGoneWatch::Clock::now()))
+    return false;
+  spdlog::warn("compensated every step through {}, but the plant left without its final state "
+               "(no PlantState writer for 2 s): ending the run", n - 1);
+  final_state_missing_ = true;
+  done_ = true;
+  return true;
+}
+
 int FuzzyService::run(svc::Context& ctx) {
   const auto n = static_cast<std::uint64_t>(ctx.scenario.steps());
   const bool lockstep = ctx.clock == svc::Clock::kLockstep;
@@ -129,6 +141,7 @@ int FuzzyService::run(svc::Context& ctx) {
       }
     }
     if (progressed) continue;
+    if (plantLeftAfterLastStep(n)) return svc::kExitOk;
     ++waits_;
     ctx.waker->wait_for(100ms, [&] {
       return state_->queued() > 0 || ref_->queued() > 0 || status_->queued() > 0;
@@ -143,6 +156,7 @@ void FuzzyService::finish(svc::Context& ctx) {
                                     {"run_id", ctx.options.run_id},
                                     {"clock", svc::clockName(ctx.clock)},
                                     {"completed", done_},
+                                    {"final_state_missing", final_state_missing_},
                                     {"steps", steps_},
                                     {"next_step", next_},
                                     {"waits", waits_},

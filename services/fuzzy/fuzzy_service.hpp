@@ -4,6 +4,7 @@
 #include <memory>
 
 #include <uvms/control/rmpf.hpp>
+#include <uvms/dds/run_end.hpp>
 #include <uvms/svc/kit.hpp>
 
 namespace uvms::fuzzysvc {
@@ -13,6 +14,8 @@ class FuzzyService final : public svc::Service {
   void configure(svc::Context& ctx) override;
   void open(svc::Context& ctx) override;
   int run(svc::Context& ctx) override;
+  /// True (and logged) once every step is compensated and the plant left without PlantState(N).
+  bool plantLeftAfterLastStep(std::uint64_t n);
   void finish(svc::Context& ctx) override;
 
  private:
@@ -39,6 +42,8 @@ class FuzzyService final : public svc::Service {
   bool have_newest_ref_ = false;
   std::uint64_t next_ = 0;
   bool done_ = false;
+  dds::PlantGoneWatch plant_gone_;
+  bool final_state_missing_ = false;  ///< ended by plant_gone_, not by PlantState(N)
 
   std::uint64_t steps_ = 0;
   std::uint64_t waits_ = 0;

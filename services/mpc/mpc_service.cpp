@@ -114,6 +114,18 @@ void MpcService::computeAndPublish(svc::Context& ctx, const ::uvms::PlantState& 
   ++steps_;
 }
 
+bool MpcService::plantLeftAfterLastStep(std::uint64_t n) {
+  const bool last_done = next_ >= n;
+  if (!plant_gone_.update(last_done, last_done ? state_->matched() : 1,
+                          dds::PlantGoneWatch::Clock::now()))
+    return false;
+  spdlog::warn("commanded every step through {}, but the plant left without its final state "
+               "(no PlantState writer for 2 s): ending the run", n - 1);
+  final_state_missing_ = true;
+  done_ = true;
+  return true;
+}
+
 int MpcService::runLockstep(svc::Context& ctx) {
   const auto n = static_cast<std::uint64_t>(ctx.scenario.steps());
   const rmpf::Compensation zero;
@@ -126,6 +138,7 @@ int MpcService::runLockstep(svc::Context& ctx) {
       done_ = true;
       return svc::kExitOk;
     }
+    if (plantLeftAfterLastStep(n)) return svc::kExitOk;
     const ::uvms::PlantState* s = states_.get(next_);
     const ::uvms::Reference* r = refs_.get(next_);
     bool progressed = false;
@@ -168,6 +181,7 @@ int MpcService::runRealtime(svc::Context& ctx) {
       done_ = true;
       return svc::kExitOk;
     }
+    if (plantLeftAfterLastStep(n)) return svc::kExitOk;
     if (have_newest_state_ && newest_state_.step() >= next_ && tracker_.any()) {
       const ::uvms::PlantState s = newest_state_;
       const std::uint64_t k = s.step();
@@ -237,6 +251,7 @@ void MpcService::finish(svc::Context& ctx) {
                      {"run_id", ctx.options.run_id},
                      {"clock", svc::clockName(ctx.clock)},
                      {"completed", done_},
+                     {"final_state_missing", final_state_missing_},
                      {"steps", steps_},
                      {"next_step", next_},
                      {"waits", waits_},

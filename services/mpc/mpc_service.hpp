@@ -6,6 +6,7 @@
 
 #include <uvms/control/mpc.hpp>
 #include <uvms/control/rmpf.hpp>
+#include <uvms/dds/run_end.hpp>
 #include <uvms/svc/kit.hpp>
 
 namespace uvms::mpcsvc {
@@ -28,6 +29,8 @@ class MpcService final : public svc::Service {
  private:
   int runLockstep(svc::Context& ctx);
   int runRealtime(svc::Context& ctx);
+  /// True (and logged) once every step is commanded and the plant left without PlantState(N).
+  bool plantLeftAfterLastStep(std::uint64_t n);
   /// Drains every reader into the rings / tracker (ours only). Returns states seen.
   void drain(svc::Context& ctx);
   /// Computes and publishes the command of step k. comp may be null when w == 0.
@@ -60,6 +63,8 @@ class MpcService final : public svc::Service {
   std::uint64_t next_ = 0;  ///< next step to command
   std::uint64_t final_seen_ = 0;
   bool done_ = false;
+  dds::PlantGoneWatch plant_gone_;
+  bool final_state_missing_ = false;  ///< ended by plant_gone_, not by PlantState(N)
 
   std::uint64_t steps_ = 0;
   std::uint64_t waits_ = 0;           ///< loop wake-ups without a step to do

@@ -363,6 +363,17 @@ int SupervisorService::run(svc::Context& ctx) {
       finished_run_ = true;
       break;
     }
+    const bool last_done = states_ > 0 && last_step_ + 1 >= n;
+    if (plant_gone_.update(last_done, last_done ? state_->matched() : 1,
+                           dds::PlantGoneWatch::Clock::now())) {
+      spdlog::warn("saw state {} (the last step), but the plant left without its final state "
+                   "(no PlantState writer for 2 s): ending the run", last_step_);
+      checkCommands();
+      pollHealth(ctx, true);
+      finished_run_ = true;
+      final_state_missing_ = true;
+      break;
+    }
   }
   return svc::kExitOk;
 }
@@ -405,6 +416,7 @@ void SupervisorService::finish(svc::Context& ctx) {
                                     {"states", states_},
                                     {"last_step", last_step_},
                                     {"completed", finished_run_},
+                                    {"final_state_missing", final_state_missing_},
                                     {"statuses_published", published_},
                                     {"status_write_failures", status_->failures()},
                                     {"requests_accepted", accepted_},

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <uvms/dds/answered_requests.hpp>
+#include <uvms/dds/run_end.hpp>
 #include <uvms/svc/kit.hpp>
 
 #include "health.hpp"
@@ -81,6 +82,8 @@ class SupervisorService final : public svc::Service {
   dds::AnsweredRequests answered_;  ///< a retried request gets its ack again (journal too)
   std::uint64_t last_step_ = 0;
   bool finished_run_ = false;
+  dds::PlantGoneWatch plant_gone_;
+  bool final_state_missing_ = false;  ///< ended by plant_gone_, not by PlantState(N)
   std::uint32_t vehicle_id_ = 0;  ///< --vehicle-id (set in open)
   bool recovered_ = false;        ///< journal replayed: first status waits for a state
   nlohmann::json journal_ = nlohmann::json::array();

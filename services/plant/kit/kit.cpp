@@ -337,6 +337,7 @@ int AheadPublisher::run(const Hooks& hooks) {
                output_topic_, next_ == 0 ? 0 : next_ - 1);
   int last_matched = hooks.matched();
   bool final_seen = false;
+  bool final_missing = false;  // ended by plant_gone_, not by PlantState(N)
   while (!waker_.stop_requested()) {
     if (hooks.service) hooks.service();
     if (follower_.update()) {
@@ -360,6 +361,14 @@ int AheadPublisher::run(const Hooks& hooks) {
                    end - 1);
     }
     last_matched = m;
+    const bool last_done = follower_.seen() && follower_.newest() + 1 >= n_steps_;
+    if (plant_gone_.update(last_done, last_done ? follower_.matched() : 1,
+                           dds::PlantGoneWatch::Clock::now())) {
+      spdlog::warn("saw state {} (the last step), but the plant left without its final state "
+                   "(no PlantState writer for 2 s): ending the run", follower_.newest());
+      final_missing = true;
+      break;
+    }
     telemetry_.poll(monoNs(), stateStep(), counters_, nullptr, &latency_);
     if (!waker_.wait_for(std::chrono::milliseconds(100), [&] {
           return follower_.queued() > 0 || (hooks.pending && hooks.pending());
@@ -376,14 +385,16 @@ int AheadPublisher::run(const Hooks& hooks) {
   j["lookahead"] = realtime ? 1 : lookahead_;
   j["states_received"] = follower_.received();
   j["last_state_step"] = stateStep();
-  j["completed"] = final_seen;
+  j["completed"] = final_seen || final_missing;
+  j["final_state_missing"] = final_missing;
   j["waits"] = waits_;
   j["latency_state_to_publish"] = toJson(latency_.run());
   j["period_jitter"] = nullptr;  // event-driven loop: no period of its own
   j["deadline_misses"] = 0;
   if (hooks.stats) hooks.stats(j);
   writeStatsFile(options_, service_, std::move(j));
-  spdlog::info("{}: published {} samples through step {}", final_seen ? "final state seen" : "stopped",
+  spdlog::info("{}: published {} samples through step {}",
+               final_seen ? "final state seen" : (final_missing ? "plant gone" : "stopped"),
                published_, next_ == 0 ? 0 : next_ - 1);
   return kExitOk;
 }

@@ -8,6 +8,7 @@
 #include <uvms/dds/inbox.hpp>
 #include <uvms/dds/lifecycle.hpp>
 #include <uvms/dds/participant.hpp>
+#include <uvms/dds/run_end.hpp>
 
 #include <unistd.h>
 
@@ -64,6 +65,25 @@ TEST(UvmsDdsInbox, WakerWakesOnNotifyAndOnStop) {
   const auto t0 = std::chrono::steady_clock::now();
   EXPECT_FALSE(waker.wait_for(std::chrono::seconds(5), [] { return false; }));
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
+}
+
+TEST(UvmsDdsRunEnd, EndsOnlyAfterTheLastStepWithNoPlantForTheWholeGrace) {
+  using namespace std::chrono_literals;
+  uvms::dds::PlantGoneWatch watch(2s);
+  const auto t0 = uvms::dds::PlantGoneWatch::Clock::now();
+  // Plant gone before the last step: a restart may come, never end.
+  EXPECT_FALSE(watch.update(false, 0, t0));
+  EXPECT_FALSE(watch.update(false, 0, t0 + 60s));
+  // Last step done, plant still there: wait for its final state.
+  EXPECT_FALSE(watch.update(true, 1, t0 + 61s));
+  // Last step done, no writer: only after the grace, counted from the first absence.
+  EXPECT_FALSE(watch.update(true, 0, t0 + 62s));
+  EXPECT_FALSE(watch.update(true, 0, t0 + 63s));
+  // A writer back (rematch) restarts the grace.
+  EXPECT_FALSE(watch.update(true, 1, t0 + 63500ms));
+  EXPECT_FALSE(watch.update(true, 0, t0 + 64s));
+  EXPECT_FALSE(watch.update(true, 0, t0 + 65s));
+  EXPECT_TRUE(watch.update(true, 0, t0 + 66s));
 }
 
 TEST(UvmsDdsConversions, RoundTripsEveryField) {

@@ -25,5 +25,10 @@ endif()
 add_dependencies(uvms_reliability_test uvms-plant uvms-reference uvms-disturbance uvms-mpc
   uvms-fuzzy uvms-supervisor uvms_services_a_peer)
 uvms_set_warnings(uvms_reliability_test)
-gtest_discover_tests(uvms_reliability_test PROPERTIES
+# The hostile flood alone: it loads both cores by design (8 processes and ~2000 garbage
+# samples a second), and beside another heavy test it measured the machine, not the product
+# (docs/reliability.md, "Open points"). Discovered twice, split by filter.
+gtest_discover_tests(uvms_reliability_test TEST_FILTER "-*HostileFlood*" PROPERTIES
   TIMEOUT 120 RESOURCE_LOCK uvms_cpu LABELS "system;reliability")
+gtest_discover_tests(uvms_reliability_test TEST_FILTER "*HostileFlood*" PROPERTIES
+  TIMEOUT 150 RUN_SERIAL TRUE LABELS "system;reliability")

@@ -23,6 +23,7 @@
 #include <uvms/dds/inbox.hpp>
 #include <uvms/dds/participant.hpp>
 #include <uvms/dds/realtime.hpp>
+#include <uvms/dds/run_end.hpp>
 #include <uvms/sim/scenario.hpp>
 
 namespace uvms::services {
@@ -441,6 +442,7 @@ class AheadPublisher {
   std::uint64_t waits_ = 0;
   LoopCounters counters_;
   SampleSet latency_;  ///< PlantState j arrived -> samples through j + W written [us]
+  dds::PlantGoneWatch plant_gone_;
 };
 
 }  // namespace uvms::services
