@@ -314,5 +314,42 @@ TEST(Reliability, LockstepHostileFloodIsFilteredAndChangesNothing) {
   EXPECT_GT(dirty.at("supervisor").value("requests_rejected", 0ULL), 0u);
 }
 
+// The plant's scenario is one step shorter than everyone else's: it publishes state N - 1
+// as its final state and leaves. To the other services that is exactly a lost
+// PlantState(N) after they did their part of the last step (what one CI run showed
+// under load, session 5), on demand. Each must end by itself (PlantGoneWatch), exit 0 and
+// say so in its stats, instead of waiting for ever.
+TEST(Reliability, LockstepServicesEndWhenThePlantLeavesWithoutItsFinalState) {
+  LoopRun run = makeRun("plant_gone", 124, "lockstep", 0.6, 0.002);
+  nlohmann::json short_scenario = readJson(run.scenario);
+  short_scenario["duration"] = 0.598;  // 299 steps against the services' 300
+  const std::string plant_scenario = run.dir + "/plant_scenario.json";
+  std::ofstream(plant_scenario) << short_scenario.dump(2);
+  std::map<std::string, std::unique_ptr<Child>> kids;
+  const char* services[] = {"reference", "disturbance", "supervisor", "fuzzy", "mpc"};
+  for (const char* s : services) kids[s] = run.start(s);
+  std::vector<std::string> pargs = run.args("plant");
+  for (std::size_t i = 0; i + 1 < pargs.size(); ++i) {
+    if (pargs[i] == "--scenario") pargs[i + 1] = plant_scenario;
+    if (pargs[i] == "--min-state-readers") pargs[i + 1] = "5";  // no observer here
+  }
+  kids["plant"] = std::make_unique<Child>(run.exe("plant"), pargs, run.dir + "/plant.log");
+  ASSERT_EQ(kids["plant"]->waitExit(60s), 0);
+  const auto plant_gone = Clock::now();
+  for (const char* s : services) EXPECT_EQ(kids[s]->waitExit(20s), 0) << s;
+  const double ended_s = std::chrono::duration<double>(Clock::now() - plant_gone).count();
+  const nlohmann::json plant = run.stats("plant");
+  ASSERT_TRUE(plant.is_object());
+  EXPECT_EQ(plant.value("steps", 0ULL), 299u);
+  for (const char* s : services) {
+    const nlohmann::json st = run.stats(s);
+    ASSERT_TRUE(st.is_object()) << s << " wrote no stats";
+    EXPECT_TRUE(st.value("final_state_missing", false)) << s;
+    EXPECT_TRUE(st.value("completed", false)) << s;
+  }
+  std::printf("REPORT plant gone after state 299 of 300: every service ended by itself, the "
+              "last %.1f s after the plant exited\n", ended_s);
+}
+
 }  // namespace
 }  // namespace uvms::reliability_test
