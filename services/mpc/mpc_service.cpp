@@ -115,14 +115,9 @@ void MpcService::computeAndPublish(svc::Context& ctx, const ::uvms::PlantState& 
 }
 
 bool MpcService::plantLeftAfterLastStep(std::uint64_t n) {
-  const bool last_done = next_ >= n;
-  if (!plant_gone_.update(last_done, last_done ? state_->matched() : 1,
-                          dds::PlantGoneWatch::Clock::now()))
-    return false;
-  spdlog::warn("commanded every step through {}, but the plant left without its final state "
-               "(no PlantState writer for 2 s): ending the run", n - 1);
-  final_state_missing_ = true;
-  done_ = true;
+  if (!plant_gone_.check(next_ >= n, [&] { return state_->matched(); })) return false;
+  dds::log_plant_gone(n - 1, plant_gone_);
+  final_state_missing_ = done_ = true;
   return true;
 }
 

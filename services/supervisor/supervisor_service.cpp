@@ -363,11 +363,9 @@ int SupervisorService::run(svc::Context& ctx) {
       finished_run_ = true;
       break;
     }
-    const bool last_done = states_ > 0 && last_step_ + 1 >= n;
-    if (plant_gone_.update(last_done, last_done ? state_->matched() : 1,
-                           dds::PlantGoneWatch::Clock::now())) {
-      spdlog::warn("saw state {} (the last step), but the plant left without its final state "
-                   "(no PlantState writer for 2 s): ending the run", last_step_);
+    if (plant_gone_.check(states_ > 0 && last_step_ + 1 >= n,
+                          [&] { return state_->matched(); })) {
+      dds::log_plant_gone(last_step_, plant_gone_);
       checkCommands();
       pollHealth(ctx, true);
       finished_run_ = true;

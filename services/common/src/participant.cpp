@@ -39,7 +39,7 @@ std::mutex& load_mutex() {
 }
 
 /// Routes Fast DDS's own log to stderr: errors of every category, and the shared-memory
-/// transport's warnings (a port found dead or regenerated: docs/qos.md, "Shared memory"),
+/// transport's warnings (a port found dead or regenerated: docs/reliability.md, "Open points"),
 /// which Fast DDS's default (errors only) hides. Plain stdio, not spdlog: Fast DDS's log
 /// thread may still run during static destruction.
 class FastDdsLogBridge : public fdds::LogConsumer {

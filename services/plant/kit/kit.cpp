@@ -361,11 +361,9 @@ int AheadPublisher::run(const Hooks& hooks) {
                    end - 1);
     }
     last_matched = m;
-    const bool last_done = follower_.seen() && follower_.newest() + 1 >= n_steps_;
-    if (plant_gone_.update(last_done, last_done ? follower_.matched() : 1,
-                           dds::PlantGoneWatch::Clock::now())) {
-      spdlog::warn("saw state {} (the last step), but the plant left without its final state "
-                   "(no PlantState writer for 2 s): ending the run", follower_.newest());
+    if (plant_gone_.check(follower_.seen() && follower_.newest() + 1 >= n_steps_,
+                          [&] { return follower_.matched(); })) {
+      dds::log_plant_gone(follower_.newest(), plant_gone_);
       final_missing = true;
       break;
     }

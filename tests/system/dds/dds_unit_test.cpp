@@ -86,6 +86,18 @@ TEST(UvmsDdsRunEnd, EndsOnlyAfterTheLastStepWithNoPlantForTheWholeGrace) {
   EXPECT_TRUE(watch.update(true, 0, t0 + 66s));
 }
 
+TEST(UvmsDdsRunEnd, CheckAsksForTheWritersOnlyOnceTheLastStepIsDone) {
+  uvms::dds::PlantGoneWatch watch(std::chrono::milliseconds(0));
+  int asked = 0;
+  const auto writers = [&](int n) { return [&asked, n] { ++asked; return n; }; };
+  EXPECT_FALSE(watch.check(false, writers(0)));  // the loop's steady state: no DDS call
+  EXPECT_EQ(asked, 0);
+  EXPECT_FALSE(watch.check(true, writers(1)));
+  EXPECT_EQ(asked, 1);
+  EXPECT_TRUE(watch.check(true, writers(0)));  // zero grace: at once
+  EXPECT_EQ(asked, 2);
+}
+
 TEST(UvmsDdsConversions, RoundTripsEveryField) {
   uvms::plant::State x;
   x.q << 1.5, -2.25, 0.125, -0.75;

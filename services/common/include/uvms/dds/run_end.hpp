@@ -1,6 +1,7 @@
 #pragma once
 /// @file When a service may end a run whose end marker never came.
 #include <chrono>
+#include <cstdint>
 
 namespace uvms::dds {
 
@@ -28,11 +29,23 @@ class PlantGoneWatch {
     }
     return now - since_ >= grace_;
   }
+  /// The per-iteration form for service loops: while the last step is not done it reads
+  /// neither the clock nor DDS; state_writers() (matched PlantState writers) only after.
+  template <class WritersFn>
+  bool check(bool last_step_done, WritersFn&& state_writers) {
+    if (!last_step_done) return update(false, 0, Clock::time_point{});
+    return update(true, state_writers(), Clock::now());
+  }
+  Clock::duration grace() const { return grace_; }
 
  private:
   Clock::duration grace_;
   bool absent_ = false;
   Clock::time_point since_{};
 };
+
+/// Logs (warning) why a service ends without PlantState(N): last_step is the last step it
+/// did. One wording for every service (the logger names the service).
+void log_plant_gone(std::uint64_t last_step, const PlantGoneWatch& watch);
 
 }  // namespace uvms::dds
