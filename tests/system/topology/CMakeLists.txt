@@ -2,9 +2,10 @@
 # namespace on one bridge, started by docker/entrypoint.sh with the image's UDP-only QoS; a
 # short paper scenario in lockstep must equal the in-process run. Needs root and
 # `ip netns` (skipped with exit 77 otherwise); domains 80-99. Both runs carry the operator's
-# uvmsctl inject + mode + status from a seventh namespace. 8 s scenario: each uvmsctl call
-# needs a second or more of discovery, and a quiet machine runs 3000 steps in 5 s, so a 3 s
-# run could end before the mode request (inject at 4 s, switch at 6 s; ~25-50 s each).
+# uvmsctl inject + status + mode from a seventh namespace. 12 s scenario: each uvmsctl call
+# needs a second or more of discovery, and a quiet machine runs about 1000 steps a second,
+# so a short run could end before the last request (an 8 s run did once, ci21; inject at
+# 6 s, switch at 9 s).
 find_program(UVMS_BASH bash REQUIRED)
 set(_deps uvms-launch uvms-recorder uvms-plant uvms-reference uvms-disturbance uvms-mpc
   uvms-fuzzy uvms-supervisor uvmsctl)
@@ -24,8 +25,8 @@ function(uvms_topology_test name discovery domain)
     SKIP_RETURN_CODE 77 RESOURCE_LOCK uvms_cpu)
 endfunction()
 
-uvms_topology_test(uvms_topology_multicast_uvmsctl multicast 82 ctl 8)
-uvms_topology_test(uvms_topology_discovery_server_uvmsctl server 83 ctl 8)
+uvms_topology_test(uvms_topology_multicast_uvmsctl multicast 82 ctl 12)
+uvms_topology_test(uvms_topology_discovery_server_uvmsctl server 83 ctl 12)
 
 # Packet loss (issue #6): 5 % and 20 % of every participant's unicast datagrams dropped by
 # nftables inside the test's namespaces; lockstep must still equal the in-process run.

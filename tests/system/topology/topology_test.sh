@@ -10,7 +10,7 @@
 #                           participant its client (UVMS_QOS=discovery), multicast dropped
 #                           by nftables in every participant's namespace (a cloud network)
 #     ctl        (or "-": none) a seventh namespace runs `uvmsctl inject` (a step on x from d/2 for 0.25 s),
-#                `uvmsctl mode rmpf --at 3d/4` and `uvmsctl status` during the run
+#                `uvmsctl status` and `uvmsctl mode rmpf --at 3d/4` during the run
 #                (scenario plan 0:mpc); compared with the in-process run of the scenario
 #                plus that disturbance and plan 0:mpc, T:rmpf, T the step the supervisor
 #                acknowledged
@@ -245,17 +245,19 @@ mode_plan=
 expected=$work/scenario.json
 if [ -n "$ctl" ]; then
   # Three operator commands, each a new participant in the seventh namespace, timed in
-  # simulation time so the lockstep result is fixed: a disturbance from d/2 and a switch
-  # to rmpf at 3d/4, then the status.
+  # simulation time so the lockstep result is fixed: a disturbance from d/2, the status,
+  # and a switch to rmpf at 3d/4. The status comes before the switch: the switch tolerates
+  # a late request (it is scheduled later) and a status asked last could find the
+  # supervisor gone (ci21: the status call began 1.7 s before an 8 s run ended).
   inject_at=$(awk -v d="$duration" 'BEGIN { printf "%.3f", d * 0.5 }')
   in_ns ctl sh "$entrypoint" uvmsctl inject --axis x --shape step --amplitude 20 \
     --start "$inject_at" --duration 0.25 --timeout 20 >"$work/logs/ctl-inject.log" 2>&1 ||
     fail "uvmsctl inject (exit $?): $(head -c 300 "$work/logs/ctl-inject.log")"
+  in_ns ctl sh "$entrypoint" uvmsctl status --timeout 20 >"$work/logs/ctl-status.log" 2>&1 ||
+    fail "uvmsctl status (exit $?): $(head -c 300 "$work/logs/ctl-status.log")"
   switch_at=$(awk -v d="$duration" 'BEGIN { printf "%.3f", d * 0.75 }')
   in_ns ctl sh "$entrypoint" uvmsctl mode rmpf --at "$switch_at" --timeout 20 >"$work/logs/ctl-mode.log" 2>&1 ||
     fail "uvmsctl mode rmpf (exit $?): $(head -c 300 "$work/logs/ctl-mode.log")"
-  in_ns ctl sh "$entrypoint" uvmsctl status --timeout 20 >"$work/logs/ctl-status.log" 2>&1 ||
-    fail "uvmsctl status (exit $?): $(head -c 300 "$work/logs/ctl-status.log")"
   note "uvmsctl inject: $(cat "$work/logs/ctl-inject.log")"
   note "uvmsctl mode: $(cat "$work/logs/ctl-mode.log")"
   note "uvmsctl status: $(tr '\n' ' ' <"$work/logs/ctl-status.log" | head -c 300)"
