@@ -1,3 +1,10 @@
+# uvms::shm: which /dev/shm files live processes use (plain POSIX; the launcher links it
+# without DDS).
+add_library(uvms_shm STATIC shm/src/in_use.cpp)
+add_library(uvms::shm ALIAS uvms_shm)
+target_include_directories(uvms_shm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/shm/include)
+uvms_set_warnings(uvms_shm)
+
 # uvms::dds: the adapter every DDS service builds on (participant, typed endpoints,
 # listener inboxes, lifecycle, IDL <-> Eigen conversions). No control law in here.
 add_library(uvms_dds
@@ -6,12 +13,13 @@ add_library(uvms_dds
   src/realtime.cpp
   src/conversions.cpp
   src/security.cpp
-  src/run_end.cpp)
+  src/run_end.cpp
+  src/participant_slot.cpp)
 add_library(uvms::dds ALIAS uvms_dds)
 target_include_directories(uvms_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(uvms_dds
   PUBLIC uvms::idl uvms::rmpf nlohmann_json::nlohmann_json spdlog::spdlog
-  PRIVATE CLI11::CLI11)
+  PRIVATE CLI11::CLI11 uvms::shm)
 # Fallback profiles file when neither --qos nor FASTRTPS_DEFAULT_PROFILES_FILE is given.
 set(UVMS_QOS_DIR ${PROJECT_SOURCE_DIR}/config/qos CACHE PATH "Directory of the Fast DDS XML profiles")
 target_compile_definitions(uvms_dds PRIVATE UVMS_DEFAULT_QOS_FILE="${UVMS_QOS_DIR}/profiles.xml")

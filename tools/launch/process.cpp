@@ -1,5 +1,7 @@
 #include "process.hpp"
 
+#include <uvms/shm/in_use.hpp>
+
 #include <dirent.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -154,33 +156,7 @@ std::vector<std::string> shmOfDomain(const std::vector<std::string>& names, std:
 
 std::vector<std::string> unusedShm(const std::vector<std::string>& names) {
   if (names.empty()) return {};
-  // Every /dev/shm file some live process maps or has open.
-  std::set<std::string> used;
-  DIR* proc = opendir("/proc");
-  if (proc != nullptr) {
-    while (dirent* e = readdir(proc)) {
-      if (e->d_name[0] < '0' || e->d_name[0] > '9') continue;
-      const std::string base = std::string("/proc/") + e->d_name;
-      std::ifstream maps(base + "/maps");
-      std::string line;
-      while (std::getline(maps, line)) {
-        const auto pos = line.find("/dev/shm/");
-        if (pos != std::string::npos) used.insert(line.substr(pos + 9));
-      }
-      if (DIR* fds = opendir((base + "/fd").c_str())) {
-        while (dirent* f = readdir(fds)) {
-          char target[512];
-          const std::string link = base + "/fd/" + f->d_name;
-          const ssize_t n = readlink(link.c_str(), target, sizeof(target) - 1);
-          if (n <= 0) continue;
-          target[n] = '\0';
-          if (std::strncmp(target, "/dev/shm/", 9) == 0) used.insert(target + 9);
-        }
-        closedir(fds);
-      }
-    }
-    closedir(proc);
-  }
+  const std::set<std::string> used = uvms::shm::names_in_use();
   std::vector<std::string> out;
   for (const auto& n : names) {
     std::string plain = n;

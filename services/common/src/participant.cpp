@@ -1,4 +1,6 @@
 #include <uvms/dds/participant.hpp>
+#include <uvms/dds/participant_slot.hpp>
+#include <uvms/shm/in_use.hpp>
 #include <uvms/dds/statistics.hpp>
 #include <uvms/dds/security.hpp>
 
@@ -9,6 +11,7 @@
 #include <fstream>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -110,6 +113,25 @@ QosSource load_qos_profiles(const std::string& qos_file) {
 
 namespace {
 std::atomic<bool> g_process_stop{false};
+
+bool uses_shm(const fdds::DomainParticipantQos& qos) {
+  if (qos.transport().use_builtin_transports) return true;
+  for (const auto& t : qos.transport().user_transports)
+    if (std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t))
+      return true;
+  return false;
+}
+
+// Ids this process's participants hold; the mutex spans choice and creation, so two
+// participants created at once in one process never pick the same id.
+std::mutex g_ids_mutex;
+std::set<int> g_ids_held;
+
+void release_participant_id(int id) {
+  if (id < 0) return;
+  std::lock_guard<std::mutex> ids_lock(g_ids_mutex);
+  g_ids_held.erase(id);
+}
 }  // namespace
 
 bool process_stop_requested() { return g_process_stop.load(std::memory_order_relaxed); }
@@ -146,7 +168,35 @@ Participant::Participant(const ParticipantOptions& options)
   std::call_once(types_once, [] { registeruvmsTypes(); });
   install_log_bridge();
 
-  participant_ = factory->create_participant(options.domain_id, qos);
+  {
+    std::lock_guard<std::mutex> ids_lock(g_ids_mutex);
+    // Over shared memory, not the id of a participant that died moments ago: its peers
+    // would not hear the new one for ~2 s (participant_slot.hpp, docs/reliability.md).
+    if (qos.wire_protocol().participant_id < 0 && uses_shm(qos)) {
+      const auto& pp = qos.wire_protocol().port;
+      PortNumbers ports;
+      ports.base = pp.portBase;
+      ports.domain_gain = pp.domainIDGain;
+      ports.id_gain = pp.participantIDGain;
+      ports.d1 = pp.offsetd1;
+      ports.d3 = pp.offsetd3;
+      chosen_id_ = unused_participant_id(options.domain_id, ports, "/dev/shm",
+                                         uvms::shm::names_in_use(), [&](int id) {
+        return g_ids_held.count(id) > 0 ||
+               udp_port_in_use(ports.metatraffic(options.domain_id, static_cast<std::uint32_t>(id))) ||
+               udp_port_in_use(ports.user(options.domain_id, static_cast<std::uint32_t>(id)));
+      });
+      qos.wire_protocol().participant_id = chosen_id_;
+    }
+    participant_ = factory->create_participant(options.domain_id, qos);
+    if (participant_ == nullptr && chosen_id_ >= 0) {
+      spdlog::warn("dds: participant id {} refused; letting Fast DDS choose", chosen_id_);
+      chosen_id_ = -1;
+      qos.wire_protocol().participant_id = -1;
+      participant_ = factory->create_participant(options.domain_id, qos);
+    }
+    if (participant_ != nullptr && chosen_id_ >= 0) g_ids_held.insert(chosen_id_);
+  }
   if (participant_ == nullptr)
     throw DdsError("cannot create DDS participant on domain " +
                    std::to_string(options.domain_id));
@@ -157,6 +207,7 @@ Participant::Participant(const ParticipantOptions& options)
   } catch (const std::exception& e) {
     factory->delete_participant(participant_);
     participant_ = nullptr;
+    release_participant_id(chosen_id_);
     throw DdsError(e.what());
   }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
@@ -175,16 +226,20 @@ Participant::Participant(const ParticipantOptions& options)
       (stream_vehicle_ && (stream_publisher_ == nullptr || stream_subscriber_ == nullptr))) {
     participant_->delete_contained_entities();
     factory->delete_participant(participant_);
+    participant_ = nullptr;
+    release_participant_id(chosen_id_);
     throw DdsError("cannot create DDS publisher/subscriber");
   }
-  spdlog::debug("dds: participant '{}' domain {} QoS file '{}' transports {}", options.name,
-                options.domain_id, qos_source_.file, transport_summary());
+  spdlog::info("dds: participant '{}' domain {} QoS file '{}' transports {} participant id {}",
+                options.name, options.domain_id, qos_source_.file, transport_summary(),
+                chosen_id_ >= 0 ? std::to_string(chosen_id_) : std::string("automatic"));
 }
 
 Participant::~Participant() {
   if (participant_ == nullptr) return;
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  release_participant_id(chosen_id_);
 }
 
 fdds::Topic* Participant::topic_impl(const TopicSpec& spec, const char* type_name,

@@ -8,11 +8,16 @@
 #include <uvms/dds/inbox.hpp>
 #include <uvms/dds/lifecycle.hpp>
 #include <uvms/dds/participant.hpp>
+#include <uvms/dds/participant_slot.hpp>
 #include <uvms/dds/run_end.hpp>
 
 #include <unistd.h>
 
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <string>
 
 using namespace uvms::dds;
 
@@ -250,4 +255,53 @@ TEST(UvmsDdsReader, LockstepFifoKeepsTheDdsHistoryFromFilling) {
     ASSERT_TRUE(reader.pop(got));
     EXPECT_EQ(got.step(), static_cast<std::uint64_t>(k));
   }
+}
+
+// The participant-id choice that keeps a restarted process off its dead predecessor's SHM
+// ports (participant_slot.hpp). Port files are faked in a scratch directory.
+TEST(UvmsDdsParticipantSlot, PortNumbersFollowTheRtpsFormula) {
+  const PortNumbers ports;
+  EXPECT_EQ(ports.metatraffic(121, 2), 37664u);  // 7400 + 250 * 121 + 10 + 2 * 2
+  EXPECT_EQ(ports.user(121, 2), 37665u);
+  EXPECT_EQ(ports.metatraffic(0, 0), 7410u);
+}
+
+TEST(UvmsDdsParticipantSlot, SkipsIdsWhosePortsALiveProcessMaps) {
+  const std::string dir = ::testing::TempDir() + "/slot_" + std::to_string(getpid());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const PortNumbers ports;
+  const auto touch = [&](std::uint32_t port) {
+    std::ofstream(dir + "/fastrtps_port" + std::to_string(port)) << "x";
+  };
+  const auto none = [](int) { return false; };
+  EXPECT_EQ(unused_participant_id(7, ports, dir, {}, none), 0);
+  // Files of ids 0 and 1 exist. Mapped by nobody (a finished run's leftovers): reusable.
+  for (std::uint32_t id : {0u, 1u}) touch(ports.metatraffic(7, id)), touch(ports.user(7, id));
+  EXPECT_EQ(unused_participant_id(7, ports, dir, {}, none), 0);
+  // Id 0's user port is mapped by a live peer (its owner was just killed), id 1's
+  // metatraffic port too: the first free id is 2.
+  const std::set<std::string> mapped = {"fastrtps_port" + std::to_string(ports.user(7, 0)),
+                                        "fastrtps_port" + std::to_string(ports.metatraffic(7, 1))};
+  EXPECT_EQ(unused_participant_id(7, ports, dir, mapped, none), 2);
+  // A name that is mapped but has no file here (another /dev/shm) does not block.
+  EXPECT_EQ(unused_participant_id(7, ports, dir, {"fastrtps_port" + std::to_string(ports.user(7, 5))}, none), 0);
+  // busy() (this process's ids, a UDP port in use) is honoured.
+  EXPECT_EQ(unused_participant_id(7, ports, dir, mapped, [](int id) { return id == 2; }), 3);
+  // Nothing free in the domain's range: -1, and the range ends before domain 8's ports.
+  int asked = 0;
+  EXPECT_EQ(unused_participant_id(7, ports, dir, {}, [&](int) { return ++asked, true; }), -1);
+  EXPECT_EQ(ports.user(7, static_cast<std::uint32_t>(asked - 1)) < ports.base + ports.domain_gain * 8, true);
+  EXPECT_GE(ports.user(7, static_cast<std::uint32_t>(asked)), ports.base + ports.domain_gain * 8);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(UvmsDdsParticipantSlot, ParticipantsOfOneProcessOverShmGetDistinctIds) {
+  ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", UVMS_QOS_DIR "/profiles.xml", 1);
+  const auto domain = static_cast<std::uint32_t>(200 + (getpid() + 11) % 30);
+  Participant a({domain, "uvms_unit_a", ""});
+  Participant b({domain, "uvms_unit_b", ""});
+  EXPECT_GE(a.chosen_participant_id(), 0);
+  EXPECT_GE(b.chosen_participant_id(), 0);
+  EXPECT_NE(a.chosen_participant_id(), b.chosen_participant_id());
 }

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -19,6 +20,7 @@
 #include <memory>
 #include <mutex>
 #include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -360,22 +362,25 @@ inline LoopRun makeRun(const std::string& name, std::uint32_t domain, const std:
   return r;
 }
 
-/// A copy of config/qos/udp.xml whose participants announce themselves every 0.5 s
-/// and are dropped 2 s after falling silent (Fast DDS default: 20 s). A reliable KEEP_ALL
-/// writer keeps a killed reader matched until its participant's lease ends and blocks once
-/// 256 samples are unacknowledged: with the default lease a kill -9 throttles the whole
-/// realtime loop for ~20 s (docs/reliability.md).
-/// UDP only: over shared memory a process restarted after kill -9 was sometimes not heard
-/// for more than 15 s (a supervisor restart failed about 1 run in 4, a fuzzy restart in a
-/// CI run; over UDP 6 of 6 passed, first status 0.2-0.6 s after the start). That is an open
-/// product bug with the SHM transport (docs/reliability.md, "Open points"); these tests
-/// check the restart behaviour itself.
-/// Written once per suite (not per test): Fast DDS loads one profiles file per process, so
-/// tests run in one process (a gtest filter) must name the same file.
+/// A copy of the default profiles (config/qos/profiles.xml: SHM + UDP) whose participants
+/// announce themselves every 0.5 s and are dropped 2 s after falling silent (Fast DDS
+/// default: 20 s). A reliable KEEP_ALL writer keeps a killed reader matched until its
+/// participant's lease ends and blocks once 256 samples are unacknowledged: with the default
+/// lease a kill -9 throttles the whole realtime loop for ~20 s (docs/reliability.md).
+/// UVMS_TEST_RESTART_QOS=udp.xml builds it from the UDP-only profile instead (ctest runs the
+/// real-time tests both ways). Sessions 5-6 ran these tests over UDP only: over shared
+/// memory a restarted process took its dead predecessor's participant id and SHM ports and
+/// was not heard for about 2 s, sometimes more than 15 s; since session 7 the participant
+/// takes an id no live peer still maps (uvms/dds/participant_slot.hpp).
+/// Written once per suite and base (not per test): Fast DDS loads one profiles file per
+/// process, so tests run in one process (a gtest filter) must name the same file.
 inline std::string shortLeaseQos(const std::string& /*run_dir*/) {
   const std::string dir = UVMS_TEST_WORK_DIR;
-  std::ifstream in(std::string(UVMS_QOS_DIR) + "/udp.xml");
-  std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const char* env = std::getenv("UVMS_TEST_RESTART_QOS");
+  const std::string base = env != nullptr && *env != '\0' ? env : "profiles.xml";
+  std::ostringstream text;
+  text << std::ifstream(std::string(UVMS_QOS_DIR) + "/" + base).rdbuf();
+  std::string xml = text.str();
   const std::string anchor = "<name>uvms</name>";
   const auto at = xml.find(anchor);
   if (at == std::string::npos) return "";
@@ -384,11 +389,41 @@ inline std::string shortLeaseQos(const std::string& /*run_dir*/) {
              "<leaseDuration><sec>2</sec></leaseDuration>"
              "<leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>"
              "</discovery_config></builtin>");
-  const std::string path = dir + "/short_lease.xml";
+  const std::string path = dir + "/short_lease_" + base;
   const std::string tmp = path + ".tmp" + std::to_string(getpid());
   std::ofstream(tmp) << xml;
   fs::rename(tmp, path);  // whole or not at all: another test process may be reading it
+  std::printf("REPORT restart QoS: %s\n", path.c_str());
   return path;
+}
+
+/// The RTPS participant ids a service's log names, one per instance in start order
+/// ("participant id N" from uvms::dds; -1 for "automatic").
+inline std::vector<int> participantIds(const std::string& log) {
+  std::vector<int> ids;
+  std::ifstream in(log);
+  std::string line;
+  const std::string key = " participant id ";
+  while (std::getline(in, line)) {
+    const auto at = line.rfind(key);
+    if (at == std::string::npos || line.find("dds: participant '") == std::string::npos) continue;
+    const std::string v = line.substr(at + key.size());
+    ids.push_back(v.rfind("automatic", 0) == 0 ? -1 : std::atoi(v.c_str()));
+  }
+  return ids;
+}
+
+/// Over shared memory a restarted instance must not take its killed predecessor's
+/// participant id: its peers still map that id's SHM ports and would not hear it for ~2 s
+/// (uvms/dds/participant_slot.hpp). Over UDP the id may be reused (nothing is mapped).
+inline void expectFreshParticipantId(const std::string& log) {
+  const std::vector<int> ids = participantIds(log);
+  ASSERT_EQ(ids.size(), 2u) << "expected two instances' participant lines in " << log;
+  std::printf("REPORT participant ids: killed instance %d, restarted %d\n", ids[0], ids[1]);
+  const char* env = std::getenv("UVMS_TEST_RESTART_QOS");
+  if (env != nullptr && std::string(env) == "udp.xml") return;
+  EXPECT_GE(ids[1], 0) << "the restarted instance left the id to Fast DDS (" << log << ")";
+  EXPECT_NE(ids[1], ids[0]) << "the restarted instance took its dead predecessor's id";
 }
 
 /// Waits until the observer saw state step >= k (false at timeout).

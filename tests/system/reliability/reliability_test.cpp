@@ -60,6 +60,7 @@ TEST(Reliability, RealtimeControllerKillHoldsThenRejoins) {
   EXPECT_EQ(kids["plant"]->waitExit(40s), 0);
   for (const char* s : {"reference", "disturbance", "supervisor", "fuzzy", "mpc"})
     EXPECT_EQ(kids[s]->waitExit(10s), 0) << s;
+  expectFreshParticipantId(run.dir + "/mpc.log");
 
   const nlohmann::json plant = run.stats("plant");
   ASSERT_TRUE(plant.is_object()) << "no plant.stats.json";
@@ -133,12 +134,12 @@ TEST(Reliability, RealtimeControllerKillHoldsThenRejoins) {
 // supervisor never acknowledged, blocked 100 ms per tick. Real-time writers now use
 // uvms.realtime, KEEP_LAST, and readers take into deep FIFOs: docs/qos.md.)
 // Over shared memory (session 5) about 1 run in 4 failed: the restarted supervisor was not
-// heard within 15 s. These tests now run over UDP (shortLeaseQos); the SHM case is an open
-// point in docs/reliability.md.
+// heard within 15 s (it took its dead predecessor's participant id and SHM ports). Sessions
+// 5-6 ran it over UDP only; since session 7 it runs over both (shortLeaseQos).
 TEST(Reliability, RealtimeSupervisorRestartRecoversMode) {
-  // 12 s: the restarted participant needs 1-4 s before the others hear it (kill -9 on SHM;
-  // docs/reliability.md, "Open points"); with 6 s the run could end before the observer
-  // matched the new status writer (2 of 9 runs in session 5).
+  // 12 s: in session 5 the restarted participant needed 1-4 s before the others heard it
+  // over SHM, and with 6 s the run could end before the observer matched the new status
+  // writer (2 of 9 runs). Kept: the margin costs little.
   LoopRun run = makeRun("supervisor_restart", 121, "realtime", 12.0, 0.004);
   run.qos = shortLeaseQos(run.dir);
   ASSERT_FALSE(run.qos.empty());
@@ -181,6 +182,7 @@ TEST(Reliability, RealtimeSupervisorRestartRecoversMode) {
   }
   const double recover_ms = static_cast<double>(nowNs() - restart_ns) * 1e-6;
   ASSERT_TRUE(fresh) << "no status from the restarted supervisor";
+  expectFreshParticipantId(run.dir + "/supervisor.log");
   std::printf("REPORT supervisor_restart: killed at step %llu, first status of the new instance "
               "%.0f ms after its start, mode %s, switches %u (before the crash %u)\n",
               static_cast<unsigned long long>(crash_step), recover_ms,

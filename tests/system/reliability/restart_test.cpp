@@ -110,6 +110,7 @@ TEST_P(RealtimeRestart, KilledServiceIsDetectedTheLoopGoesOnAndItRejoins) {
   EXPECT_GE(detect_ms, 0.0) << "the health view never showed " << victim << " lost";
   EXPECT_LT(detect_ms, 6000.0);
   ASSERT_GE(rejoin_ms, 0.0) << "the health view never showed the restarted " << victim;
+  expectFreshParticipantId(run.dir + "/" + victim + ".log");
 
   // The restarted service's own stream resumed (the stats file is the new instance's).
   const nlohmann::json mine = run.stats(victim);
@@ -208,6 +209,7 @@ TEST(Reliability, RealtimePlantKillIsSafeAndARestartedPlantHoldsUntilPastTheOldS
   EXPECT_LT(detect_ms, 6000.0);
   EXPECT_EQ(commands_later, commands_then) << "commands without a plant state";
   EXPECT_GT(newest_new, kill_step + 100) << "the restarted plant did not run";
+  expectFreshParticipantId(run.dir + "/plant.log");
   // Held from its start (nobody commands steps older than those already seen) until its
   // step passed the old plant's last one; then commanded as usual.
   const auto& episodes = plant.at("failsafe").at("episodes");

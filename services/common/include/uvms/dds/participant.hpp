@@ -101,6 +101,9 @@ class Participant {
   eprosima::fastdds::dds::Subscriber* stream_subscriber() const { return stream_subscriber_; }
   const QosSource& qos_source() const { return qos_source_; }
   std::uint32_t domain_id() const { return domain_id_; }
+  /// The RTPS participant id picked for it (participant_slot.hpp); -1 when Fast DDS chose
+  /// (no SHM transport, an id set in the profile, or none free).
+  int chosen_participant_id() const { return chosen_id_; }
   bool lossless_retry() const { return lossless_retry_; }
   bool realtime_streams() const { return realtime_streams_; }
 
@@ -131,6 +134,7 @@ class Participant {
   std::optional<std::uint32_t> stream_vehicle_;
   QosSource qos_source_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  int chosen_id_ = -1;  // RTPS participant id this class picked (-1: Fast DDS's own choice)
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   eprosima::fastdds::dds::Publisher* stream_publisher_ = nullptr;    // vehicle partitions
