@@ -32,7 +32,7 @@ void FuzzyService::drain(svc::Context& ctx) {
   const bool lockstep = ctx.clock == svc::Clock::kLockstep;
   ::uvms::PlantState s;
   // Lockstep: stop taking states once the ring would overflow (they wait in DDS).
-  while ((!lockstep || !have_newest_state_ || newest_state_.step() < next_ + 200) && state_->pop(s)) {
+  while (takesStates(lockstep) && state_->pop(s)) {
     if (s.vehicle_id() != me) continue;
     if (!have_newest_state_ || s.step() >= newest_state_.step()) {
       if (have_newest_state_ && s.step() > newest_state_.step() && !lockstep &&
@@ -45,7 +45,7 @@ void FuzzyService::drain(svc::Context& ctx) {
     if (!states_.put(s.step(), s, next_)) ++ring_overflow_;
   }
   ::uvms::Reference r;
-  while ((!lockstep || !have_newest_ref_ || newest_ref_.step() < next_ + 450) && ref_->pop(r)) {
+  while (takesRefs(lockstep) && ref_->pop(r)) {
     if (r.vehicle_id() != me) continue;
     if (!dds::all_finite(r)) {  // never stored: it would replace the real sample of its step
       ++rejected_refs_;
@@ -138,8 +138,12 @@ int FuzzyService::run(svc::Context& ctx) {
     if (progressed) continue;
     if (plantLeftAfterLastStep(n)) return svc::kExitOk;
     ++waits_;
+    // Only queues drain() will take from: a sample held back by the flow control must not
+    // end the wait, or a service stuck on a missing step spins a core (a secured run did:
+    // 765 million waits in 150 s, docs/security.md).
     ctx.waker->wait_for(100ms, [&] {
-      return state_->queued() > 0 || ref_->queued() > 0 || status_->queued() > 0;
+      return (takesStates(lockstep) && state_->queued() > 0) ||
+             (takesRefs(lockstep) && ref_->queued() > 0) || status_->queued() > 0;
     });
   }
   return svc::kExitOk;

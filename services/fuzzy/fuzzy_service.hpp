@@ -20,6 +20,14 @@ class FuzzyService final : public svc::Service {
 
  private:
   void drain(svc::Context& ctx);
+  // Lockstep flow control: states and references are taken at most 200 / 450 steps ahead of
+  // next_ (the step rings' capacity); beyond that they wait in DDS.
+  bool takesStates(bool lockstep) const {
+    return !lockstep || !have_newest_state_ || newest_state_.step() < next_ + 200;
+  }
+  bool takesRefs(bool lockstep) const {
+    return !lockstep || !have_newest_ref_ || newest_ref_.step() < next_ + 450;
+  }
   void computeAndPublish(svc::Context& ctx, const ::uvms::PlantState& s,
                          const ::uvms::Reference& ref, double w, ::uvms::Mode mode,
                          std::uint64_t hold_start);
