@@ -34,6 +34,7 @@ void FuzzyService::drain(svc::Context& ctx) {
   // Lockstep: stop taking states once the ring would overflow (they wait in DDS).
   while (takesStates(lockstep) && state_->pop(s)) {
     if (s.vehicle_id() != me) continue;
+    if (states_in_++ == 0) first_state_ = static_cast<std::int64_t>(s.step());
     if (!have_newest_state_ || s.step() >= newest_state_.step()) {
       if (have_newest_state_ && s.step() > newest_state_.step() && !lockstep &&
           newest_state_.step() >= next_)
@@ -51,6 +52,7 @@ void FuzzyService::drain(svc::Context& ctx) {
       ++rejected_refs_;
       continue;
     }
+    if (refs_in_++ == 0) first_ref_ = static_cast<std::int64_t>(r.step());
     if (!refs_.put(r.step(), r, next_)) ++ring_overflow_;
     if (!have_newest_ref_ || r.step() >= newest_ref_.step()) {
       newest_ref_ = r;
@@ -111,6 +113,21 @@ int FuzzyService::run(svc::Context& ctx) {
         tracker_.prune(next_);
         ++next_;
         progressed = true;
+        stuck_.progressed();
+      } else if (next_ < n) {
+        // This step cannot be done yet: say which input it lacks, every 5 s, as the plant
+        // does for its own (before the plant starts too: then it is the PlantState).
+        if (stuck_.due(svc::SteadyClock::now())) {
+          spdlog::warn("step {}: still waiting for{}{}{} (received {} states from step {}, {} "
+                       "references from step {}; newest state {}, reference {}; writers matched: "
+                       "state {}, reference {}, status {})",
+                       next_, s == nullptr ? " PlantState" : "", r == nullptr ? " Reference" : "",
+                       tracker_.validThrough(next_) ? "" : " SupervisorStatus", states_in_,
+                       first_state_, refs_in_, first_ref_,
+                       have_newest_state_ ? static_cast<std::int64_t>(newest_state_.step()) : -1,
+                       have_newest_ref_ ? static_cast<std::int64_t>(newest_ref_.step()) : -1,
+                       state_->matched(), ref_->matched(), status_->matched());
+        }
       }
     } else {
       if (have_newest_state_ && newest_state_.step() >= n) {
@@ -159,6 +176,10 @@ void FuzzyService::finish(svc::Context& ctx) {
                                     {"steps", steps_},
                                     {"next_step", next_},
                                     {"waits", waits_},
+                                    {"received", {{"states", states_in_},
+                                                  {"first_state_step", first_state_},
+                                                  {"references", refs_in_},
+                                                  {"first_reference_step", first_ref_}}},
                                     {"skipped_states", skipped_states_},
                                     {"stale_references", stale_refs_},
                                     {"ring_overflows", ring_overflow_},

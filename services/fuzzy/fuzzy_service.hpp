@@ -55,6 +55,10 @@ class FuzzyService final : public svc::Service {
 
   std::uint64_t steps_ = 0;
   std::uint64_t waits_ = 0;
+  // Per-stream receipt (this vehicle's samples), to tell which input a stuck step lacks.
+  std::uint64_t states_in_ = 0, refs_in_ = 0;
+  std::int64_t first_state_ = -1, first_ref_ = -1;  ///< first step received; -1: none
+  svc::StuckReport stuck_;                          ///< lockstep "still waiting" lines
   std::uint64_t ring_overflow_ = 0;
   std::uint64_t rejected_refs_ = 0;  ///< references with NaN/inf (dropped)
   std::uint64_t skipped_states_ = 0;

@@ -149,11 +149,29 @@ int MpcService::runLockstep(svc::Context& ctx) {
         tracker_.prune(next_);
         ++next_;
         progressed = true;
+        stuck_.progressed();
       } else {
         waiting_comp = true;
       }
     }
     if (progressed) continue;
+    if (next_ < n && stuck_.due(svc::SteadyClock::now())) {
+      // Which input this step lacks, every 5 s (a lost stream shows as one missing input).
+      const auto newest = [](bool have, std::uint64_t step) {
+        return have ? static_cast<std::int64_t>(step) : std::int64_t{-1};
+      };
+      const bool have_status = tracker_.validThrough(next_);
+      spdlog::warn("step {}: still waiting for{}{}{}{} (newest state {}, reference {}, "
+                   "compensation {}; writers matched: state {}, reference {}, compensation {}, "
+                   "status {})",
+                   next_, s == nullptr ? " PlantState" : "", r == nullptr ? " Reference" : "",
+                   have_status ? "" : " SupervisorStatus",
+                   waiting_comp ? " Compensation" : "",
+                   newest(have_newest_state_, newest_state_.step()),
+                   newest(have_newest_ref_, newest_ref_.step()),
+                   newest(have_newest_comp_, newest_comp_.step()), state_->matched(),
+                   ref_->matched(), comp_->matched(), status_->matched());
+    }
     ++waits_;
     ctx.waker->wait_for(100ms, [&] {
       return state_->queued() > 0 || ref_->queued() > 0 || comp_->queued() > 0 ||

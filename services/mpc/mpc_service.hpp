@@ -60,6 +60,7 @@ class MpcService final : public svc::Service {
   bool have_newest_ref_ = false;
   ::uvms::Compensation newest_comp_;
   bool have_newest_comp_ = false;
+  svc::StuckReport stuck_;  ///< lockstep "still waiting" lines
   std::uint64_t next_ = 0;  ///< next step to command
   std::uint64_t final_seen_ = 0;
   bool done_ = false;

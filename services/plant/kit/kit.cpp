@@ -382,6 +382,7 @@ int AheadPublisher::run(const Hooks& hooks) {
   j["n_steps"] = n_steps_;
   j["lookahead"] = realtime ? 1 : lookahead_;
   j["states_received"] = follower_.received();
+  if (hooks.matched) j["matched_readers_at_end"] = hooks.matched();
   j["last_state_step"] = stateStep();
   j["completed"] = final_seen || final_missing;
   j["final_state_missing"] = final_missing;

@@ -39,6 +39,6 @@ add_dependencies(uvms_security_intruder uvms-launch uvms-recorder uvms-plant uvm
 # the secured run stalled mid-run at step 501, the MPC -> RMPF switch, where mpc first
 # needs fuzzy's compensation (passed in the other two and in 3 of 4 local runs). Not yet
 # understood; run it with `ctest -R secured_run` after removing this line. Session 7
-# reproduced it (1 of 3 local runs): fuzzy never did step 0, one of its step-0 inputs never
-# arrived (docs/security.md, "Known issues").
+# reproduced it (7 of 27 local runs): each time one pair of secured participants exchanged
+# no data while every other pair worked (docs/security.md, "Known issues").
 set_tests_properties(security.secured_run PROPERTIES DISABLED TRUE)

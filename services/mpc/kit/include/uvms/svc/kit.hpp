@@ -120,6 +120,28 @@ inline double microsBetween(SteadyClock::time_point a, SteadyClock::time_point b
   return std::chrono::duration<double, std::micro>(b - a).count();
 }
 
+/// Lockstep: when to say that a step cannot be done yet. The first call of due() after
+/// progress arms it `every` ahead; it is true once that passes, then again each `every`.
+/// A service then logs which input its step lacks (a lost stream shows as one input).
+class StuckReport {
+ public:
+  explicit StuckReport(SteadyClock::duration every = std::chrono::seconds(5)) : every_(every) {}
+  void progressed() { at_ = SteadyClock::time_point{}; }
+  bool due(SteadyClock::time_point now) {
+    if (at_ == SteadyClock::time_point{}) {
+      at_ = now + every_;
+      return false;
+    }
+    if (now < at_) return false;
+    at_ = now + every_;
+    return true;
+  }
+
+ private:
+  SteadyClock::duration every_;
+  SteadyClock::time_point at_{};
+};
+
 /// Samples by step index in a fixed ring (lockstep streams arrive ahead of use).
 template <class T, std::size_t N = 512>
 class StepRing {
