@@ -8,6 +8,7 @@
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include <uvms/dds/participant.hpp>
+#include <spdlog/spdlog.h>
 
 using namespace uvms::dds;
 namespace fdds = eprosima::fastdds::dds;
@@ -58,6 +59,8 @@ int main(int argc, char** argv) {
   CLI::App app{"dump the parsed uvms QoS profiles"};
   app.add_option("--qos", qos_file)->required();
   CLI11_PARSE(app, argc, argv);
+  // stdout is the dump, compared line by line (docker_lint.sh): no info log lines in it.
+  spdlog::set_level(spdlog::level::warn);
   try {
     // A participant on an unused domain: needed for the publisher/subscriber profile API.
     Participant participant({231, "uvms_qos_dump", qos_file});
