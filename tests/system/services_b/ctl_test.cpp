@@ -161,11 +161,19 @@ TEST_F(SupervisorCtl, RequestIsAckedAndChangesTheStatus) {
     req.at_time(-1.0);
     std::vector<std::string> reasons;
     for (int copy = 0; copy < 3; ++copy) {
+      // Resent (same id) each second until acked, as uvmsctl does: acks are VOLATILE, and
+      // our reader matching the ack writer does not mean the writer has matched our reader
+      // yet, so the first ack can be written before it and lost (ci25).
       ASSERT_TRUE(requests.write(req));
+      auto resend_at = std::chrono::steady_clock::now() + std::chrono::seconds(1);
       const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
       ::uvms::RequestAck ack;
       bool got = false;
       while (!got && std::chrono::steady_clock::now() < until) {
+        if (std::chrono::steady_clock::now() >= resend_at) {
+          ASSERT_TRUE(requests.write(req));
+          resend_at += std::chrono::seconds(1);
+        }
         waker.wait_for(std::chrono::milliseconds(100), [&] { return acks.queued() > 0; });
         while (!got && acks.pop(ack))
           if (ack.request_id() == 4242) {
