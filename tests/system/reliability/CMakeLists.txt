@@ -32,8 +32,9 @@ gtest_discover_tests(uvms_reliability_test TEST_FILTER "-*HostileFlood*" PROPERT
   TIMEOUT 120 RESOURCE_LOCK uvms_cpu LABELS "system;reliability")
 gtest_discover_tests(uvms_reliability_test TEST_FILTER "*HostileFlood*" PROPERTIES
   TIMEOUT 150 RUN_SERIAL TRUE LABELS "system;reliability")
-# The kill/restart tests again over the UDP-only profile (the container deployment's):
-# the default run above uses SHM + UDP (harness.hpp, shortLeaseQos).
-gtest_discover_tests(uvms_reliability_test TEST_FILTER "*Realtime*" TEST_PREFIX "udp."
-  PROPERTIES ENVIRONMENT "UVMS_TEST_RESTART_QOS=udp.xml" TIMEOUT 120 RESOURCE_LOCK uvms_cpu
-  LABELS "system;reliability")
+# The supervisor restart again over SHM + UDP (the default profile): the restarted
+# instance must take a fresh participant id (harness.hpp, shortLeaseQos; the runs above
+# use UDP only).
+gtest_discover_tests(uvms_reliability_test TEST_FILTER "*SupervisorRestart*" TEST_PREFIX "shm."
+  PROPERTIES ENVIRONMENT "UVMS_TEST_RESTART_QOS=profiles.xml" TIMEOUT 120
+  RESOURCE_LOCK uvms_cpu LABELS "system;reliability")

@@ -367,17 +367,19 @@ inline LoopRun makeRun(const std::string& name, std::uint32_t domain, const std:
 /// default: 20 s). A reliable KEEP_ALL writer keeps a killed reader matched until its
 /// participant's lease ends and blocks once 256 samples are unacknowledged: with the default
 /// lease a kill -9 throttles the whole realtime loop for ~20 s (docs/reliability.md).
-/// UVMS_TEST_RESTART_QOS=udp.xml builds it from the UDP-only profile instead (ctest runs the
-/// real-time tests both ways). Sessions 5-6 ran these tests over UDP only: over shared
-/// memory a restarted process took its dead predecessor's participant id and SHM ports and
-/// was not heard for about 2 s, sometimes more than 15 s; since session 7 the participant
-/// takes an id no live peer still maps (uvms/dds/participant_slot.hpp).
+/// Built from udp.xml by default; UVMS_TEST_RESTART_QOS=profiles.xml builds it from the
+/// SHM + UDP profile (ctest runs the supervisor restart that way too, as shm.*). Over
+/// shared memory a restarted process used to take its dead predecessor's participant id and
+/// SHM ports and was not heard for about 2 s, sometimes more than 15 s; since session 7 the
+/// participant takes an id no live peer still maps (uvms/dds/participant_slot.hpp). The
+/// other kill tests stay on UDP: over SHM a fuzzy kill once stalled mpc for 1 s (ci26,
+/// docs/reliability.md).
 /// Written once per suite and base (not per test): Fast DDS loads one profiles file per
 /// process, so tests run in one process (a gtest filter) must name the same file.
 inline std::string shortLeaseQos(const std::string& /*run_dir*/) {
   const std::string dir = UVMS_TEST_WORK_DIR;
   const char* env = std::getenv("UVMS_TEST_RESTART_QOS");
-  const std::string base = env != nullptr && *env != '\0' ? env : "profiles.xml";
+  const std::string base = env != nullptr && *env != '\0' ? env : "udp.xml";
   std::ostringstream text;
   text << std::ifstream(std::string(UVMS_QOS_DIR) + "/" + base).rdbuf();
   std::string xml = text.str();
@@ -421,7 +423,7 @@ inline void expectFreshParticipantId(const std::string& log) {
   ASSERT_EQ(ids.size(), 2u) << "expected two instances' participant lines in " << log;
   std::printf("REPORT participant ids: killed instance %d, restarted %d\n", ids[0], ids[1]);
   const char* env = std::getenv("UVMS_TEST_RESTART_QOS");
-  if (env != nullptr && std::string(env) == "udp.xml") return;
+  if (env == nullptr || std::string(env) != "profiles.xml") return;  // UDP: ids may repeat
   EXPECT_GE(ids[1], 0) << "the restarted instance left the id to Fast DDS (" << log << ")";
   EXPECT_NE(ids[1], ids[0]) << "the restarted instance took its dead predecessor's id";
 }

@@ -134,8 +134,8 @@ TEST(Reliability, RealtimeControllerKillHoldsThenRejoins) {
 // supervisor never acknowledged, blocked 100 ms per tick. Real-time writers now use
 // uvms.realtime, KEEP_LAST, and readers take into deep FIFOs: docs/qos.md.)
 // Over shared memory (session 5) about 1 run in 4 failed: the restarted supervisor was not
-// heard within 15 s (it took its dead predecessor's participant id and SHM ports). Sessions
-// 5-6 ran it over UDP only; since session 7 it runs over both (shortLeaseQos).
+// heard within 15 s (it took its dead predecessor's participant id and SHM ports). It runs
+// over UDP, and since session 7 over SHM + UDP too as shm.* (shortLeaseQos).
 TEST(Reliability, RealtimeSupervisorRestartRecoversMode) {
   // 12 s: in session 5 the restarted participant needed 1-4 s before the others heard it
   // over SHM, and with 6 s the run could end before the observer matched the new status
