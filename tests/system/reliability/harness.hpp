@@ -362,9 +362,9 @@ inline LoopRun makeRun(const std::string& name, std::uint32_t domain, const std:
   return r;
 }
 
-/// A copy of the default profiles (config/qos/profiles.xml: SHM + UDP) whose participants
-/// announce themselves every 0.5 s and are dropped 2 s after falling silent (Fast DDS
-/// default: 20 s). A reliable KEEP_ALL writer keeps a killed reader matched until its
+/// A copy of a QoS profiles file (config/qos/udp.xml unless UVMS_TEST_RESTART_QOS names
+/// another) whose participants announce themselves every 0.5 s and are dropped 2 s after
+/// falling silent (Fast DDS default: 20 s). A reliable KEEP_ALL writer keeps a killed reader matched until its
 /// participant's lease ends and blocks once 256 samples are unacknowledged: with the default
 /// lease a kill -9 throttles the whole realtime loop for ~20 s (docs/reliability.md).
 /// Built from udp.xml by default; UVMS_TEST_RESTART_QOS=profiles.xml builds it from the
