@@ -31,7 +31,7 @@
 
     <!-- ==== Endpoint profiles. Identical in profiles.xml and udp.xml (checked by the
          test UvmsDdsQos.EndpointProfilesIdenticalInBothFiles); each writer profile has a
-         reader profile of the same name. Reasons: docs/qos.md. ==== -->
+         reader profile of the same name (uvms.lockstep.watched is reader only). Reasons: docs/qos.md. ==== -->
 
     <!-- Lockstep streams (plant state, reference, disturbance applied, compensation,
          actuator command): nothing may be lost, so RELIABLE + KEEP_ALL within bounded
@@ -70,6 +70,29 @@
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="uvms.lockstep">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <max_samples>2048</max_samples>
+          <max_instances>8</max_instances>
+          <max_samples_per_instance>256</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+    </data_reader>
+    <!-- Readers ask for no liveliness lease (infinite), as the transport-floor bench does:
+         with a finite lease Fast DDS 2.9 re-arms the writer's liveliness timer on every
+         sample received, a wake-up of its event thread each time (22 % of a lockstep run's
+         context switches, docs/performance.md). Only the supervisor watches writer
+         liveliness (mpc's commands, fuzzy's compensation: health "liveliness lost"); its
+         two readers use this copy of uvms.lockstep with the 3 s lease. Reader only. -->
+    <data_reader profile_name="uvms.lockstep.watched">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
         <resourceLimitsQos>
@@ -136,10 +159,6 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness>
-          <kind>AUTOMATIC</kind>
-          <lease_duration><sec>3</sec></lease_duration>
-        </liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
@@ -188,10 +207,6 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness>
-          <kind>AUTOMATIC</kind>
-          <lease_duration><sec>3</sec></lease_duration>
-        </liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>

@@ -125,8 +125,10 @@ void SupervisorService::open(svc::Context& ctx) {
                                                              dds::ReaderOptions{dds::kLockstepFifo, ctx.waker});
   requests_ = std::make_unique<dds::Reader<::uvms::ModeRequest>>(
       p, dds::kModeRequestTopic, dds::ReaderOptions{16, ctx.waker});
+  // The health table watches these two writers' liveliness: the leased reader profile.
   commands_ = std::make_unique<dds::Reader<::uvms::ActuatorCommand>>(
-      p, dds::kActuatorCommandTopic, dds::ReaderOptions{dds::kLockstepFifo, ctx.waker});
+      p, dds::kActuatorCommandTopic,
+      dds::ReaderOptions{dds::kLockstepFifo, ctx.waker, 8, dds::profile::kLockstepWatched});
   status_ = std::make_unique<dds::Writer<::uvms::SupervisorStatus>>(p, dds::kSupervisorStatusTopic);
   acks_ = std::make_unique<dds::Writer<::uvms::RequestAck>>(p, dds::kRequestAckTopic);
   vehicle_id_ = ctx.options.vehicle_id;
@@ -145,7 +147,8 @@ void SupervisorService::open(svc::Context& ctx) {
   loop_stats_ = std::make_unique<dds::Reader<::uvms::LoopStats>>(
       p, dds::kLoopStatsTopic, dds::ReaderOptions{64, ctx.waker});
   comps_ = std::make_unique<dds::Reader<::uvms::Compensation>>(
-      p, dds::kCompensationTopic, dds::ReaderOptions{dds::kLockstepFifo, ctx.waker});
+      p, dds::kCompensationTopic,
+      dds::ReaderOptions{dds::kLockstepFifo, ctx.waker, 8, dds::profile::kLockstepWatched});
   refs_ = std::make_unique<dds::Reader<::uvms::Reference>>(p, dds::kReferenceTopic,
                                                            dds::ReaderOptions{dds::kLockstepFifo, ctx.waker});
   health_writer_ = std::make_unique<dds::Writer<::uvms::HealthStatus>>(p, dds::kHealthStatusTopic);

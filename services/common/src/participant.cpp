@@ -329,18 +329,19 @@ fdds::DataWriter* create_writer(Participant& participant, fdds::Topic* topic,
 }
 
 fdds::DataReader* create_reader(Participant& participant, fdds::Topic* topic,
-                                const TopicSpec& spec, fdds::DataReaderListener* listener) {
+                                const TopicSpec& spec, const char* profile,
+                                fdds::DataReaderListener* listener) {
+  const char* name = profile != nullptr ? profile : spec.profile;
   fdds::DataReaderQos qos;
-  if (participant.subscriber()->get_datareader_qos_from_profile(spec.profile, qos) !=
+  if (participant.subscriber()->get_datareader_qos_from_profile(name, qos) !=
       ReturnCode_t::RETCODE_OK)
-    throw DdsError(std::string("no data_reader QoS profile '") + spec.profile +
-                   "' (topic " + spec.name + "); QoS file '" + participant.qos_source().file +
+    throw DdsError(std::string("no data_reader QoS profile '") + name + "' (topic " +
+                   spec.name + "); QoS file '" + participant.qos_source().file +
                    "'; set FASTRTPS_DEFAULT_PROFILES_FILE to config/qos/profiles.xml");
   fdds::DataReader* reader = participant.subscriber_for(spec)->create_datareader_with_profile(
-      topic, spec.profile, listener, fdds::StatusMask::all());
+      topic, name, listener, fdds::StatusMask::all());
   if (reader == nullptr)
-    throw DdsError(std::string("cannot create reader on ") + spec.name + " with profile " +
-                   spec.profile);
+    throw DdsError(std::string("cannot create reader on ") + spec.name + " with profile " + name);
   return reader;
 }
 

@@ -220,8 +220,18 @@ TEST(UvmsDdsQos, EndpointProfilesIdenticalInBothFilesAndAsIntended) {
   EXPECT_EQ(udp.output().find("participant shm "), std::string::npos);
   const auto a = endpoint_lines(def.output());
   const auto b = endpoint_lines(udp.output());
-  EXPECT_EQ(a.size(), 14u);  // 7 profiles x (writer, reader)
+  EXPECT_EQ(a.size(), 15u);  // 7 profiles x (writer, reader) + uvms.lockstep.watched (reader)
   EXPECT_EQ(a, b);
+  // Only the supervisor's watched reader asks for a liveliness lease (docs/qos.md): a
+  // leased reader wakes Fast DDS's event thread on every sample.
+  for (const char* name : {"uvms.lockstep", "uvms.realtime", "uvms.status", "uvms.bench"})
+    EXPECT_NE(line_of(a, std::string("reader ") + name).find("liveliness_lease=inf"),
+              std::string::npos) << name;
+  const auto watched = line_of(a, "reader uvms.lockstep.watched");
+  EXPECT_NE(watched.find("reliability=RELIABLE history=KEEP_ALL durability=TRANSIENT_LOCAL "
+                         "deadline=inf liveliness_lease=3.0 limits=2048/8/256/64 "),
+            std::string::npos) << watched;
+  EXPECT_EQ(line_of(a, "writer uvms.lockstep.watched"), "");
 
   // Spot checks that the XML said what docs/qos.md claims (a typo parses as default).
   for (const char* end : {"writer", "reader"}) {

@@ -71,11 +71,17 @@ int main(int argc, char** argv) {
         std::printf("participant shm segment_size=%u healthy_check_timeout_ms=%u\n",
                     shm->segment_size(), shm->healthy_check_timeout_ms());
     const char* profiles[] = {profile::kLockstep, profile::kRealtime, profile::kStatus, profile::kRequest,
-                              profile::kTelemetry, profile::kHeartbeat, profile::kBench};
+                              profile::kTelemetry, profile::kHeartbeat, profile::kBench,
+                              profile::kLockstepWatched};
+    const auto reader_only = [](const char* name) {
+      return std::string(name) == profile::kLockstepWatched;
+    };
     int missing = 0;
     for (const char* name : profiles) {
       fdds::DataWriterQos w;
-      if (participant.publisher()->get_datawriter_qos_from_profile(name, w) != ReturnCode_t::RETCODE_OK) {
+      if (reader_only(name)) {
+        // no data_writer profile of this name
+      } else if (participant.publisher()->get_datawriter_qos_from_profile(name, w) != ReturnCode_t::RETCODE_OK) {
         std::printf("writer %s MISSING\n", name);
         ++missing;
       } else {

@@ -10,13 +10,8 @@ target_compile_definitions(uvms_services_b_test PRIVATE
 add_dependencies(uvms_services_b_test uvmsctl uvms-supervisor)
 uvms_set_warnings(uvms_services_b_test)
 gtest_discover_tests(uvms_services_b_test PROPERTIES TIMEOUT 30 LABELS system)
-# Work-around, reported to the lead: config/qos's uvms.request profile sets max_samples 64
-# < max_instances 8 * max_samples_per_instance 64, which Fast DDS 2.9 refuses for every
-# request/ack endpoint. The tests run on a copy with max_samples 512 (no-op once fixed).
-file(READ ${PROJECT_SOURCE_DIR}/config/qos/profiles.xml UVMS_B_QOS)
-string(REPLACE "<max_samples>64</max_samples>\n          <max_instances>8</max_instances>"
-               "<max_samples>512</max_samples>\n          <max_instances>8</max_instances>"
-               UVMS_B_QOS "${UVMS_B_QOS}")
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/profiles.xml "${UVMS_B_QOS}")
+# The product's own profiles (the copy with a larger uvms.request max_samples that used to be
+# written here at configure time is gone: the profile itself was fixed, and a configure-time
+# copy went stale whenever config/qos changed).
 target_compile_definitions(uvms_services_b_test PRIVATE
-  UVMS_B_QOS_FILE="${CMAKE_CURRENT_BINARY_DIR}/profiles.xml")
+  UVMS_B_QOS_FILE="${PROJECT_SOURCE_DIR}/config/qos/profiles.xml")

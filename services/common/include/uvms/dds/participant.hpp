@@ -150,7 +150,7 @@ eprosima::fastdds::dds::DataWriter* create_writer(Participant& participant,
                                                   const TopicSpec& spec);
 eprosima::fastdds::dds::DataReader* create_reader(
     Participant& participant, eprosima::fastdds::dds::Topic* topic, const TopicSpec& spec,
-    eprosima::fastdds::dds::DataReaderListener* listener);
+    const char* profile, eprosima::fastdds::dds::DataReaderListener* listener);
 void delete_writer(Participant& participant, eprosima::fastdds::dds::DataWriter* writer);
 /// Seconds a lossless writer waits at deletion for its readers to acknowledge everything.
 inline constexpr int kFlushTimeoutS = 5;
@@ -264,6 +264,8 @@ struct ReaderOptions {
   /// Notified after every stored sample (may be null: poll instead).
   Waker* waker = nullptr;
   std::size_t expected_vehicles = 8;  ///< latest-box slots reserved up front
+  /// data_reader profile instead of the topic's (e.g. profile::kLockstepWatched); null: the topic's.
+  const char* profile = nullptr;
 };
 
 /// Counters a reader keeps (all monotonic).
@@ -289,7 +291,8 @@ class Reader {
         latest_(options.expected_vehicles),
         fifo_(options.fifo_capacity),
         listener_(*this) {
-    auto* reader = detail::create_reader(participant, participant.topic<T>(spec), spec, &listener_);
+    auto* reader = detail::create_reader(participant, participant.topic<T>(spec), spec,
+                                         options.profile, &listener_);
     {
       std::lock_guard<std::mutex> lock(mutex_);
       reader_ = reader;

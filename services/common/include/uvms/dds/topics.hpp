@@ -19,6 +19,10 @@ inline constexpr const char* kParticipantProfile = "uvms.participant";
 /// Endpoint QoS profile names (data_writer and data_reader of the same name).
 namespace profile {
 inline constexpr const char* kLockstep = "uvms.lockstep";    ///< per-step streams, lossless
+/// Reader only: uvms.lockstep plus a 3 s liveliness lease, for a reader that watches its
+/// writers' liveliness (the supervisor's health table). Other readers ask for no lease:
+/// Fast DDS 2.9 wakes its event thread on every sample a leased reader receives.
+inline constexpr const char* kLockstepWatched = "uvms.lockstep.watched";
 /// The same streams' writers in real-time runs (ParticipantOptions::realtime_streams).
 inline constexpr const char* kRealtime = "uvms.realtime";
 inline constexpr const char* kStatus = "uvms.status";        ///< state for late joiners

@@ -161,7 +161,7 @@ class StampedReader {
         waker_(waker),
         listener_(*this) {
     auto* reader =
-        dds::detail::create_reader(participant, participant.topic<T>(spec), spec, &listener_);
+        dds::detail::create_reader(participant, participant.topic<T>(spec), spec, nullptr, &listener_);
     {
       std::lock_guard<std::mutex> lock(mutex_);
       reader_ = reader;
