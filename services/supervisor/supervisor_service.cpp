@@ -320,13 +320,28 @@ int SupervisorService::run(svc::Context& ctx) {
     publish(ctx, 0);
   }
   auto last_publish = svc::SteadyClock::now();
+  // Lockstep: the status of state j promises the ramps through j + W (W = --lookahead), so
+  // consumers need a new one only every W/2 states (or when a switch is put in force), and
+  // this loop wakes once per W/2 states, not for every state and command: a thread wake-up
+  // costs more CPU here than the status itself (docs/performance.md). W = 1: every state.
+  const std::uint64_t refresh = std::max<std::uint64_t>(1, opts_.lookahead / 2);
+  std::uint64_t published_promise = planner_->promised();
 
   ::uvms::PlantState state;
   ::uvms::ModeRequest req;
   while (!ctx.stopRequested()) {
-    ctx.waker->wait_for(lockstep ? 100ms : 10ms, [&] {
-      return state_->queued() > 0 || requests_->queued() > 0 || commands_->queued() > 0;
-    });
+    if (lockstep)
+      ctx.waker->wait_for(20ms, [&] {
+        // Every state again once the promise published is about to run out (a horizon
+        // capped before a switch not yet revealed).
+        const std::size_t q = state_->queued();
+        return q >= refresh || (q > 0 && published_promise <= last_step_ + refresh) ||
+               requests_->queued() > 0;
+      });
+    else
+      ctx.waker->wait_for(10ms, [&] {
+        return state_->queued() > 0 || requests_->queued() > 0 || commands_->queued() > 0;
+      });
     while (requests_->pop(req)) handleRequest(ctx, req);
     checkCommands();
     bool changed = false;
@@ -339,11 +354,15 @@ int SupervisorService::run(svc::Context& ctx) {
       healthState(state);
       have_state = true;
       newest = std::max(newest, state.step());
-      if (lockstep) {  // every state in order: one status per state
+      if (lockstep) {  // every state in order; a status when a switch or the horizon needs one
         changed = planner_->advance(state.step()) > 0;
         logNewSwitches(ctx);
-        publish(ctx, state.step());
-        react_.add(svc::microsBetween(arrival, svc::SteadyClock::now()));
+        if (changed || planner_->promised() >= published_promise + refresh ||
+            state.step() >= n) {
+          publish(ctx, state.step());
+          published_promise = planner_->promised();
+          react_.add(svc::microsBetween(arrival, svc::SteadyClock::now()));
+        }
         if (state.step() >= n) break;
       }
     }

@@ -336,6 +336,7 @@ int AheadPublisher::run(const Hooks& hooks) {
   spdlog::info("{} reader(s) matched on {}; published steps 0..{}", hooks.matched(),
                output_topic_, next_ == 0 ? 0 : next_ - 1);
   int last_matched = hooks.matched();
+  const std::size_t batch = realtime ? 1 : std::max<std::size_t>(1, lookahead_ / 2);
   bool final_seen = false;
   bool final_missing = false;  // ended by plant_gone_, not by PlantState(N)
   while (!waker_.stop_requested()) {
@@ -368,9 +369,14 @@ int AheadPublisher::run(const Hooks& hooks) {
       break;
     }
     telemetry_.poll(monoNs(), stateStep(), counters_, nullptr, &latency_);
-    if (!waker_.wait_for(std::chrono::milliseconds(100), [&] {
-          return follower_.queued() > 0 || (hooks.pending && hooks.pending());
-        }))
+    // Lockstep: we are lookahead steps ahead, so wake once per half of it, not per state
+    // (a thread wake-up costs more CPU here than the samples; docs/performance.md). The
+    // short timeout bounds what an unfinished batch waits (the final state, a rejoin).
+    if (!waker_.wait_for(realtime ? std::chrono::milliseconds(100) : std::chrono::milliseconds(20),
+                         [&] {
+                           return follower_.queued() >= batch ||
+                                  (hooks.pending && hooks.pending());
+                         }))
       ++waits_;
   }
   if (hooks.service) hooks.service();  // answer what is still queued

@@ -72,6 +72,67 @@ TEST(UvmsDdsInbox, WakerWakesOnNotifyAndOnStop) {
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
 }
 
+namespace {
+// Waits (bounded) until n threads wait on the waker.
+bool until_waiting(const Waker& waker, int n) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (waker.waiters() < n) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return true;
+}
+}  // namespace
+
+// A notification the waiting loop's predicate rejects (a sample it is not waiting for)
+// does not wake its thread; the one it accepts does.
+TEST(UvmsDdsInbox, WakerWakesOnlyWhenTheWaitersPredicateHolds) {
+  Waker waker;
+  std::atomic<int> stored{0};
+  std::atomic<bool> result{false};
+  std::thread loop([&] {
+    result = waker.wait_for(std::chrono::seconds(20), [&] { return stored.load() >= 3; });
+  });
+  ASSERT_TRUE(until_waiting(waker, 1));
+  for (int i = 1; i <= 2; ++i) {
+    stored = i;
+    waker.notify();
+  }
+  EXPECT_EQ(waker.wakes(), 0u);
+  EXPECT_EQ(waker.waiters(), 1);  // still waiting
+  stored = 3;
+  waker.notify();
+  loop.join();
+  EXPECT_TRUE(result.load());
+  EXPECT_EQ(waker.wakes(), 1u);
+  EXPECT_EQ(waker.notifications(), 3u);
+  EXPECT_EQ(waker.waiters(), 0);
+  waker.notify();  // nobody waits: counted, wakes nothing
+  EXPECT_EQ(waker.wakes(), 1u);
+}
+
+// With two waiting threads (or a wait_any) every notification wakes: one registered
+// predicate cannot speak for another thread.
+TEST(UvmsDdsInbox, WakerWakesEveryWaiterWhenMoreThanOneWaits) {
+  Waker waker;
+  std::atomic<bool> go{false};
+  std::atomic<int> woken{0};
+  std::thread a([&] {
+    if (waker.wait_for(std::chrono::seconds(20), [&] { return go.load(); })) ++woken;
+  });
+  ASSERT_TRUE(until_waiting(waker, 1));
+  std::thread b([&] {
+    if (waker.wait_any(std::chrono::seconds(20))) ++woken;
+  });
+  ASSERT_TRUE(until_waiting(waker, 2));
+  go = true;
+  waker.notify();
+  a.join();
+  b.join();
+  EXPECT_EQ(woken.load(), 2);
+  EXPECT_EQ(waker.waiters(), 0);
+}
+
 TEST(UvmsDdsRunEnd, EndsOnlyAfterTheLastStepWithNoPlantForTheWholeGrace) {
   using namespace std::chrono_literals;
   uvms::dds::PlantGoneWatch watch(2s);

@@ -18,6 +18,8 @@ struct Stream {
 
   /// Something new to feed (a held sample waits for the joiner, not for DDS).
   bool ready() const { return !has_pending && reader.queued() > 0; }
+  /// Samples that a feed would take now.
+  std::size_t readyCount() const { return has_pending ? 0 : reader.queued(); }
 
   /// Moves samples into the joiner until it refuses one or the reader is empty.
   /// Returns how many were consumed.
@@ -122,10 +124,20 @@ RecordResult Recorder::run() {
       result.complete = true;
       break;
     }
-    waker_.wait_for(std::chrono::milliseconds(50), [&] {
+    const auto any_ready = [&] {
       return s.state.ready() || s.ref.ready() || s.cmd.ready() || s.comp.ready() ||
              s.dist.ready();
-    });
+    };
+    if (fed > 0 || any_ready()) {
+      // Samples are flowing: collect a batch instead of waking for each one.
+      waker_.wait_for(options_.batch_wait, [&] {
+        return s.state.readyCount() + s.ref.readyCount() + s.cmd.readyCount() +
+                   s.comp.readyCount() + s.dist.readyCount() >=
+               options_.batch_samples;
+      });
+    } else {
+      waker_.wait_for(std::chrono::milliseconds(50), any_ready);
+    }
   }
   joiner_.finish();
   result.join = joiner_.counters();

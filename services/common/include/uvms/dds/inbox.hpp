@@ -12,17 +12,29 @@
 
 namespace uvms::dds {
 
-/// Wakes a service loop when any of its readers stored something, or when a stop was
-/// requested (signal). One per service, shared by all its readers.
+/// Wakes a service loop when one of its readers stored something the loop is waiting for,
+/// or when a stop was requested (signal). One per service, shared by all its readers.
+///
+/// The loop's wait_for predicate is evaluated by notify() too, so a sample the loop is not
+/// waiting for (a reference of step k + 8 while it waits for the state of step k) does not
+/// wake its thread: on this machine a thread wake-up costs more than the whole control step,
+/// and a lockstep run spends most of its CPU time on them (docs/performance.md).
 class Waker {
  public:
   /// Called by listeners after they stored a sample (never while holding a reader lock).
   void notify() {
+    bool wake = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       ++generation_;
+      // One waiter with a predicate: wake only if it holds. Otherwise (wait_any, or more
+      // than one waiting thread) wake every waiter.
+      if (waiters_ > 0) wake = waiters_ > 1 || ready_ == nullptr || ready_(ready_arg_);
     }
-    cv_.notify_all();
+    if (wake) {
+      ++wakes_;
+      cv_.notify_all();
+    }
   }
   /// Sets the stop flag and wakes every waiter (from the signal thread or anywhere).
   void request_stop() {
@@ -35,12 +47,15 @@ class Waker {
   bool stop_requested() const { return stop_.load(); }
 
   /// Waits until ready() is true, a stop is requested or timeout passes; returns ready().
-  /// ready() is evaluated under this waker's lock and may read inbox state (Reader::latest,
-  /// queued, counters) but must not call into DDS (matched(), write(), ...): listeners
-  /// notify while Fast DDS holds its reader lock, so that would invert the lock order.
+  /// ready() is evaluated under this waker's lock, by this thread and by notify() in a
+  /// listener's thread while this one waits. It may read inbox state (Reader::latest,
+  /// queued, counters) and the waiting loop's own variables (the loop is blocked here), but
+  /// must not call into DDS (matched(), write(), ...): listeners notify while Fast DDS holds
+  /// its reader lock, so that would invert the lock order.
   template <class Pred>
   bool wait_for(std::chrono::nanoseconds timeout, Pred ready) {
     std::unique_lock<std::mutex> lock(mutex_);
+    Registration reg(*this, &call<Pred>, &ready);
     cv_.wait_for(lock, timeout, [&] { return stop_.load() || ready(); });
     return ready();
   }
@@ -48,14 +63,55 @@ class Waker {
   /// if woken by a notification or stop, false on timeout.
   bool wait_any(std::chrono::nanoseconds timeout) {
     std::unique_lock<std::mutex> lock(mutex_);
+    Registration reg(*this, nullptr, nullptr);
     const std::uint64_t seen = generation_;
     return cv_.wait_for(lock, timeout, [&] { return stop_.load() || generation_ != seen; });
   }
+  /// Threads waiting now (wait_for or wait_any).
+  int waiters() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return waiters_;
+  }
+  /// Notifications that woke a waiter (the others were filtered by its predicate).
+  std::uint64_t wakes() const { return wakes_.load(); }
+  /// Every notification.
+  std::uint64_t notifications() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return generation_;
+  }
 
  private:
-  std::mutex mutex_;
+  using ReadyFn = bool (*)(const void*);
+  template <class Pred>
+  static bool call(const void* pred) {
+    return (*static_cast<const Pred*>(pred))();
+  }
+  // Registered under mutex_ for the duration of one wait (the predicate lives on the
+  // waiting thread's stack); removed under mutex_ before the wait returns.
+  struct Registration {
+    Registration(Waker& w, ReadyFn fn, const void* arg) : w_(w) {
+      if (++w_.waiters_ == 1) {
+        w_.ready_ = fn;
+        w_.ready_arg_ = arg;
+      }
+    }
+    // Any waiter leaving clears the predicate: a remaining waiter is then woken by every
+    // notification (never by a predicate that has gone out of scope).
+    ~Registration() {
+      --w_.waiters_;
+      w_.ready_ = nullptr;
+      w_.ready_arg_ = nullptr;
+    }
+    Waker& w_;
+  };
+
+  mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::uint64_t generation_ = 0;
+  int waiters_ = 0;
+  ReadyFn ready_ = nullptr;
+  const void* ready_arg_ = nullptr;
+  std::atomic<std::uint64_t> wakes_{0};
   std::atomic<bool> stop_{false};
 };
 

@@ -27,6 +27,12 @@ struct RecorderOptions {
   /// Per-topic reader FIFO: the recorder is the consumer most likely to fall behind, so
   /// twice the services' (dds::kLockstepFifo explains why the DDS history must not fill).
   std::size_t fifo_capacity = 2 * dds::kLockstepFifo;
+  /// While samples flow, take them in batches: wait up to batch_wait, or until batch_samples
+  /// are queued, before feeding the joiner. The recorder is on no loop's critical path, and
+  /// a thread wake-up per sample (five per step) cost the control loop's processes CPU time
+  /// on a 2-core machine. Both far below what the FIFOs hold.
+  std::chrono::microseconds batch_wait{5000};
+  std::size_t batch_samples = 64;
   /// Called once from run() when the reference, command, compensation, disturbance and
   /// status readers each matched a writer. The lockstep topics are VOLATILE: a launcher
   /// starts the plant (which starts the loop) only after this, so no step-0 sample is
