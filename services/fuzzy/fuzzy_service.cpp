@@ -158,9 +158,20 @@ int FuzzyService::run(svc::Context& ctx) {
     // Only queues drain() will take from: a sample held back by the flow control must not
     // end the wait, or a service stuck on a missing step spins a core (a secured run did:
     // 765 million waits in 150 s, docs/security.md).
+    // Lockstep: wake only when every input step next_ lacks has something queued (the
+    // reference of step k + 8 or a status arriving while the state of k is missing does not
+    // wake this thread; a sample of another step costs one re-check). notify() evaluates
+    // this too (dds::Waker), with this loop blocked here.
+    const bool takes_states = takesStates(lockstep);
+    const bool takes_refs = takesRefs(lockstep);
     ctx.waker->wait_for(100ms, [&] {
-      return (takesStates(lockstep) && state_->queued() > 0) ||
-             (takesRefs(lockstep) && ref_->queued() > 0) || status_->queued() > 0;
+      const bool states = takes_states && state_->queued() > 0;
+      const bool refs = takes_refs && ref_->queued() > 0;
+      const bool statuses = status_->queued() > 0;
+      if (!lockstep) return states || refs || statuses;
+      if (next_ >= n) return states;  // only the final state is still to come
+      return (states || states_.get(next_) != nullptr) && (refs || refs_.get(next_) != nullptr) &&
+             (statuses || tracker_.validThrough(next_));
     });
   }
   return svc::kExitOk;

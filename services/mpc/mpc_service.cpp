@@ -173,9 +173,17 @@ int MpcService::runLockstep(svc::Context& ctx) {
                    ref_->matched(), comp_->matched(), status_->matched());
     }
     ++waits_;
+    // Wake only when every input step next_ lacks has something queued: the state of k
+    // arriving before fuzzy's compensation of k, or a reference of k + 8, does not wake this
+    // thread (a sample of another step costs one re-check). notify() evaluates this too
+    // (dds::Waker), with this loop blocked here.
     ctx.waker->wait_for(100ms, [&] {
-      return state_->queued() > 0 || ref_->queued() > 0 || comp_->queued() > 0 ||
-             status_->queued() > 0;
+      const bool states = state_->queued() > 0;
+      if (next_ >= n) return states;  // only the final state is still to come
+      if (!states && states_.get(next_) == nullptr) return false;
+      if (ref_->queued() == 0 && refs_.get(next_) == nullptr) return false;
+      if (!tracker_.validThrough(next_)) return status_->queued() > 0;
+      return tracker_.weight(next_) == 0.0 || comp_->queued() > 0 || comps_.get(next_) != nullptr;
     });
   }
   return svc::kExitOk;
