@@ -332,11 +332,20 @@ int AheadPublisher::run(const Hooks& hooks) {
   if (!sleepUntil(monoNs() + static_cast<std::int64_t>(settle_ms_) * 1000000, waker_))
     return kExitOk;
   telemetry_.setState(::uvms::SERVICE_RUNNING);
-  publishThrough(realtime ? 1 : lookahead_, hooks);
+  // Real time: ahead by at most 8 ms of steps (a request takes effect at the first step not
+  // yet published, so this bounds how much later than asked it acts), and at least the next
+  // step. So at 1 kHz this service wakes once per 4 states, not on the critical moment of
+  // every step, when the plant's state also wakes the control chain.
+  const std::uint64_t ahead =
+      realtime ? std::clamp<std::uint64_t>(
+                     static_cast<std::uint64_t>(options_.rate_hz * kRealtimeAheadS + 1e-9), 1,
+                     lookahead_)
+               : lookahead_;
+  publishThrough(ahead, hooks);
   spdlog::info("{} reader(s) matched on {}; published steps 0..{}", hooks.matched(),
                output_topic_, next_ == 0 ? 0 : next_ - 1);
   int last_matched = hooks.matched();
-  const std::size_t batch = realtime ? 1 : std::max<std::size_t>(1, lookahead_ / 2);
+  const std::size_t batch = std::max<std::size_t>(1, ahead / 2);
   bool final_seen = false;
   bool final_missing = false;  // ended by plant_gone_, not by PlantState(N)
   while (!waker_.stop_requested()) {
@@ -344,7 +353,7 @@ int AheadPublisher::run(const Hooks& hooks) {
     if (follower_.update()) {
       const std::uint64_t j = follower_.newest();
       if (realtime) next_ = std::max(next_, j);  // never publish for states already past
-      publishThrough(realtime ? j + 1 : j + lookahead_, hooks);
+      publishThrough(j + ahead, hooks);
       latency_.add(static_cast<double>(monoNs() - follower_.newestArrivalNs()) * 1e-3);
       if (j >= n_steps_) {
         final_seen = true;
@@ -369,10 +378,10 @@ int AheadPublisher::run(const Hooks& hooks) {
       break;
     }
     telemetry_.poll(monoNs(), stateStep(), counters_, nullptr, &latency_);
-    // Lockstep: we are lookahead steps ahead, so wake once per half of it, not per state
-    // (a thread wake-up costs more CPU here than the samples; docs/performance.md). The
-    // short timeout bounds what an unfinished batch waits (the final state, a rejoin).
-    if (!waker_.wait_for(realtime ? std::chrono::milliseconds(100) : std::chrono::milliseconds(20),
+    // We are `ahead` steps ahead, so wake once per half of it, not per state (a thread
+    // wake-up costs more CPU here than the samples; docs/performance.md). The short timeout
+    // bounds what an unfinished batch waits (the final state, a rejoin).
+    if (!waker_.wait_for(batch > 1 ? std::chrono::milliseconds(20) : std::chrono::milliseconds(100),
                          [&] {
                            return follower_.queued() >= batch ||
                                   (hooks.pending && hooks.pending());
@@ -386,7 +395,7 @@ int AheadPublisher::run(const Hooks& hooks) {
   j["republished"] = republished_;
   j["next_step"] = next_;
   j["n_steps"] = n_steps_;
-  j["lookahead"] = realtime ? 1 : lookahead_;
+  j["lookahead"] = ahead;
   j["states_received"] = follower_.received();
   if (hooks.matched) j["matched_readers_at_end"] = hooks.matched();
   j["last_state_step"] = stateStep();

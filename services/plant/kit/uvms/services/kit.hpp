@@ -402,10 +402,14 @@ class StateFollower {
   std::int64_t arrival_ns_ = 0;
 };
 
+/// Real-time runs publish at most this far ahead of the newest state [s].
+inline constexpr double kRealtimeAheadS = 0.008;
+
 /// The loop of a service whose samples are pure functions of the step (reference,
-/// disturbance): lockstep, Sample(k) for every k <= j + lookahead, j = newest PlantState
-/// step (0..lookahead at start); realtime, the steps j and j + 1 of each new state. Ends on
-/// PlantState(N) or a stop request, then writes <service>.stats.json.
+/// disturbance): Sample(k) for every k <= j + ahead, j = newest PlantState step (0..ahead at
+/// start), taken ahead / 2 states at a time. Lockstep: ahead = lookahead; realtime: the
+/// steps of kRealtimeAheadS at the loop rate, within 1..lookahead (8 at 1 kHz, 1 at 100 Hz).
+/// Ends on PlantState(N) or a stop request, then writes <service>.stats.json.
 class AheadPublisher {
  public:
   struct Hooks {
