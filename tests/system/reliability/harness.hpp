@@ -42,10 +42,45 @@ inline std::int64_t nowNs() {
       .count();
 }
 
+/// Appends every thread's stack of a live process to log (gdb, if installed): a service
+/// that outlives its SIGTERM by the test's bound shows where it hangs (slow DDS teardown,
+/// docs/reliability.md). Bounded to 30 s; a no-op without /usr/bin/gdb.
+inline void dumpStacks(pid_t pid, const std::string& log) {
+  if (access("/usr/bin/gdb", X_OK) != 0) return;
+  {
+    std::ofstream out(log, std::ios::app);
+    out << "\n==== test harness: pid " << pid << " did not exit in time; its stacks (gdb):\n";
+  }
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
+                                   O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  std::vector<std::string> argv_s = {"/usr/bin/gdb", "-p", std::to_string(pid), "-batch",
+                                     "-ex", "thread apply all bt 30"};
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t gdb = -1;
+  if (posix_spawn(&gdb, argv_s[0].c_str(), &actions, nullptr, argv.data(), environ) == 0) {
+    const auto end = Clock::now() + std::chrono::seconds(30);
+    while (waitpid(gdb, nullptr, WNOHANG) != gdb) {
+      if (Clock::now() >= end) {
+        kill(gdb, SIGKILL);
+        waitpid(gdb, nullptr, 0);
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  }
+  posix_spawn_file_actions_destroy(&actions);
+}
+
 /// A child process, stdout and stderr appended to log.
 class Child {
  public:
-  Child(const std::string& exe, const std::vector<std::string>& args, const std::string& log) {
+  Child(const std::string& exe, const std::vector<std::string>& args, const std::string& log)
+      : log_(log) {
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
@@ -85,6 +120,7 @@ class Child {
     for (;;) {
       if (waitpid(pid_, &status, WNOHANG) == pid_) break;
       if (Clock::now() >= deadline) {
+        dumpStacks(pid_, log_);
         kill(pid_, SIGKILL);
         waitpid(pid_, &status, 0);
         reaped_ = true;
@@ -99,6 +135,7 @@ class Child {
   }
 
  private:
+  std::string log_;
   pid_t pid_ = -1;
   bool reaped_ = false;
   int code_ = -1;

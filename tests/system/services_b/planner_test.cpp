@@ -148,3 +148,22 @@ TEST(SupervisorPlanner, ModePlanText) {
 }
 
 }  // namespace
+
+// The "still waiting" report of a lockstep step that cannot be done: armed by the first
+// check after progress, due once per period after that, re-armed by progress.
+TEST(SvcStuckReport, DueOncePerPeriodAndReArmedByProgress) {
+  using namespace std::chrono_literals;
+  using Clock = uvms::svc::SteadyClock;
+  uvms::svc::StuckReport report(5s);
+  const Clock::time_point t0 = Clock::now();
+  EXPECT_FALSE(report.due(t0));  // arms
+  EXPECT_FALSE(report.due(t0 + 4999ms));
+  EXPECT_TRUE(report.due(t0 + 5s));
+  EXPECT_FALSE(report.due(t0 + 6s));
+  EXPECT_FALSE(report.due(t0 + 9999ms));
+  EXPECT_TRUE(report.due(t0 + 10s));
+  report.progressed();
+  EXPECT_FALSE(report.due(t0 + 11s));  // re-armed from here
+  EXPECT_FALSE(report.due(t0 + 15s));
+  EXPECT_TRUE(report.due(t0 + 16s));
+}
