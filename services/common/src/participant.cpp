@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -126,11 +127,20 @@ bool uses_shm(const fdds::DomainParticipantQos& qos) {
 // participants created at once in one process never pick the same id.
 std::mutex g_ids_mutex;
 std::set<int> g_ids_held;
+std::map<int, int> g_id_claims;  // id -> flock descriptor (claim_participant_id)
+
+void release_claim_nts(int id) {
+  const auto it = g_id_claims.find(id);
+  if (it == g_id_claims.end()) return;
+  release_participant_claim(it->second);
+  g_id_claims.erase(it);
+}
 
 void release_participant_id(int id) {
   if (id < 0) return;
   std::lock_guard<std::mutex> ids_lock(g_ids_mutex);
   g_ids_held.erase(id);
+  release_claim_nts(id);
 }
 }  // namespace
 
@@ -182,15 +192,23 @@ Participant::Participant(const ParticipantOptions& options)
       ports.d3 = pp.offsetd3;
       chosen_id_ = unused_participant_id(options.domain_id, ports, "/dev/shm",
                                          uvms::shm::names_in_use(), [&](int id) {
-        return g_ids_held.count(id) > 0 ||
-               udp_port_in_use(ports.metatraffic(options.domain_id, static_cast<std::uint32_t>(id))) ||
-               udp_port_in_use(ports.user(options.domain_id, static_cast<std::uint32_t>(id)));
+        if (g_ids_held.count(id) > 0 ||
+            udp_port_in_use(ports.metatraffic(options.domain_id, static_cast<std::uint32_t>(id))) ||
+            udp_port_in_use(ports.user(options.domain_id, static_cast<std::uint32_t>(id))))
+          return true;
+        // Last, so only the id taken is claimed: a process starting at the same moment
+        // skips it (it had found the same id free).
+        const int claim = claim_participant_id("/dev/shm", options.domain_id, id);
+        if (claim == -1) return true;
+        if (claim >= 0) g_id_claims[id] = claim;
+        return false;
       });
       qos.wire_protocol().participant_id = chosen_id_;
     }
     participant_ = factory->create_participant(options.domain_id, qos);
     if (participant_ == nullptr && chosen_id_ >= 0) {
       spdlog::warn("dds: participant id {} refused; letting Fast DDS choose", chosen_id_);
+      release_claim_nts(chosen_id_);
       chosen_id_ = -1;
       qos.wire_protocol().participant_id = -1;
       participant_ = factory->create_participant(options.domain_id, qos);

@@ -1,6 +1,8 @@
 #include "uvms/dds/participant_slot.hpp"
 
+#include <fcntl.h>
 #include <netinet/in.h>
+#include <sys/file.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -32,6 +34,23 @@ int unused_participant_id(std::uint32_t domain, const PortNumbers& ports, const 
     return static_cast<int>(id);
   }
   return -1;
+}
+
+int claim_participant_id(const std::string& dir, std::uint32_t domain, int id) {
+  const std::string path =
+      dir + "/uvms_participant_" + std::to_string(domain) + "_" + std::to_string(id) + ".lock";
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+  if (fd < 0) return -2;
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const bool held = errno == EWOULDBLOCK;
+    ::close(fd);
+    return held ? -1 : -2;
+  }
+  return fd;
+}
+
+void release_participant_claim(int fd) {
+  if (fd >= 0) ::close(fd);  // closing the only descriptor releases the flock
 }
 
 bool udp_port_in_use(std::uint32_t port) {

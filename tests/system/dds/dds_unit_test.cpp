@@ -366,3 +366,27 @@ TEST(UvmsDdsParticipantSlot, ParticipantsOfOneProcessOverShmGetDistinctIds) {
   EXPECT_GE(b.chosen_participant_id(), 0);
   EXPECT_NE(a.chosen_participant_id(), b.chosen_participant_id());
 }
+
+// Two processes starting at the same moment both found the same id free (session 8: two
+// services of one launch logged "participant id 3"); the flock claim makes one of them
+// skip it. flock conflicts between open file descriptions, so one process shows it too.
+TEST(UvmsDdsParticipantSlot, AClaimedIdIsRefusedUntilReleased) {
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           ("uvms_claim_" + std::to_string(getpid())))
+                              .string();
+  std::filesystem::create_directories(dir);
+  const int first = uvms::dds::claim_participant_id(dir, 5, 3);
+  ASSERT_GE(first, 0);
+  EXPECT_EQ(uvms::dds::claim_participant_id(dir, 5, 3), -1);   // held
+  const int other = uvms::dds::claim_participant_id(dir, 5, 4);  // another id is free
+  EXPECT_GE(other, 0);
+  const int other_domain = uvms::dds::claim_participant_id(dir, 6, 3);
+  EXPECT_GE(other_domain, 0);
+  uvms::dds::release_participant_claim(first);
+  const int again = uvms::dds::claim_participant_id(dir, 5, 3);
+  EXPECT_GE(again, 0);
+  for (int fd : {other, other_domain, again}) uvms::dds::release_participant_claim(fd);
+  // A directory we cannot write: no claim, and no refusal either.
+  EXPECT_EQ(uvms::dds::claim_participant_id(dir + "/missing", 5, 3), -2);
+  std::filesystem::remove_all(dir);
+}

@@ -5,11 +5,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -341,6 +343,22 @@ TEST(LockstepSystem, LateMpcStillGivesTheInProcessResult) {
             std::string::npos);
   const json report = readJson(out / "launch.json");
   expectCleanReport(report);
+  // Six participants start at the same moment and the mpc later: each logs the RTPS
+  // participant id it took, and no two took the same (claim_participant_id; before it, two
+  // services of one launch could both log "participant id 3").
+  std::set<int> ids;
+  int logged = 0;
+  for (const auto& e : fs::directory_iterator(out / "logs")) {
+    const std::string text = slurp(e.path());
+    const std::string key = "participant id ";
+    const auto at = text.find(key);
+    if (at == std::string::npos || !std::isdigit(static_cast<unsigned char>(text[at + key.size()])))
+      continue;
+    ++logged;
+    ids.insert(std::stoi(text.substr(at + key.size())));
+  }
+  EXPECT_EQ(logged, 7);
+  EXPECT_EQ(ids.size(), static_cast<std::size_t>(logged));
   for (const auto& p : report.at("processes"))
     if (p.at("name") == "mpc") {
       EXPECT_GE(p.at("delay_s").get<double>(), 2.0);

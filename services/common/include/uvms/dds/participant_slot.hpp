@@ -39,6 +39,16 @@ int unused_participant_id(std::uint32_t domain, const PortNumbers& ports, const 
                           const std::set<std::string>& shm_in_use,
                           const std::function<bool(int)>& busy);
 
+/// Claims `id` of `domain` for this process against every process sharing `dir` (the SHM
+/// directory): an exclusive flock on <dir>/uvms_participant_<domain>_<id>.lock, held until
+/// release_participant_claim() or the process's end (kill -9 included). Without it, two
+/// participants started at the same moment both found the same id free; Fast DDS then moved
+/// one of them to other ports, and its logged id was wrong. Returns the lock's file
+/// descriptor (>= 0), -1 when another holder has it, -2 when it cannot tell (the directory
+/// is not writable: no claim, the caller goes on without).
+int claim_participant_id(const std::string& dir, std::uint32_t domain, int id);
+void release_participant_claim(int fd);
+
 /// True when a UDP socket cannot bind `port` on every interface right now (another
 /// participant, or anything else, holds it).
 bool udp_port_in_use(std::uint32_t port);
