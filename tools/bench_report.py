@@ -252,8 +252,10 @@ def main():
         "command": a.command,
         "quick": quick,
         "machine": dict(machine(), load_average_start=a.load_start, load_average_end=a.load_end,
-                        note="shared 2-core machine, other engineers' builds running: "
-                             "noisy; CPU-time medians are the steadier figure"),
+                        note="shared 2-core machine: a high load at the start means other "
+                             "work ran beside the benchmark (noisy wall-clock figures; the "
+                             "CPU-time medians are the steadier ones); the scale ladder's "
+                             "own runs raise the load at the end"),
         "statistic": "median (Google Benchmark: CPU time of 5 repetitions; transport and "
                      "loop: p50/p99/max of the samples)",
         "compute_ns": {k: compute[k] for k in ("plant_step", "mpc", "estimator", "fuzzy",
@@ -370,7 +372,8 @@ def update_doc(path, r):
              f"{' (QUICK run: fewer repetitions, shorter runs)' if r['quick'] else ''}; "
              f"{m['nproc']} x {m['cpu_model']}, kernel {m['kernel']}, load average "
              f"{m['load_average_start']} at the start, {m['load_average_end']} at the end "
-             "(shared machine: other builds were running, so the figures are noisy).",
+             "(shared machine: a high load at the start means other work ran beside this "
+             "run; the scale ladder's own runs raise the load at the end).",
              "Compute rows: CPU-time medians. Full data: `bench-results.json`.",
              "",
              "| measurement | median | aim | verdict |",
