@@ -81,7 +81,7 @@
     </data_reader>
     <!-- Readers ask for no liveliness lease (infinite), as the transport-floor bench does:
          with a finite lease Fast DDS 2.9 re-arms the writer's liveliness timer on every
-         sample received, a wake-up of its event thread each time (22 % of a lockstep run's
+         sample received, a wake-up of its event thread each time (a fifth of a lockstep run's
          context switches, docs/performance.md). Only the supervisor watches writer
          liveliness (mpc's commands, fuzzy's compensation: health "liveliness lost"); its
          two readers use this copy of uvms.lockstep with the 3 s lease. Reader only. -->

@@ -18,3 +18,14 @@ add_dependencies(uvms_perf_system_test uvms_alloc_counter uvms-launch uvms-recor
 uvms_set_warnings(uvms_perf_system_test)
 gtest_discover_tests(uvms_perf_system_test PROPERTIES
   TIMEOUT 240 RESOURCE_LOCK uvms_cpu LABELS "system;perf")
+
+# tools/bench_ab.py (the side-by-side comparison docs/performance.md quotes) end to end: one
+# pair of the same build, each run completes and the report has the medians and ratio line.
+add_test(NAME PerfSystem.BenchAbComparesTwoSidesRunByRun
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/bench_ab.py
+          --a ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --b ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+          --pairs 1 --seconds 0.5 --domain 160 --work ${CMAKE_CURRENT_BINARY_DIR}/bench_ab)
+set_tests_properties(PerfSystem.BenchAbComparesTwoSidesRunByRun PROPERTIES TIMEOUT 120
+  RESOURCE_LOCK uvms_cpu LABELS "system;perf"
+  PASS_REGULAR_EXPRESSION "step_p50_us +[0-9.]+ +[0-9.]+ +[0-9.]+"
+  FAIL_REGULAR_EXPRESSION "run failed")

@@ -16,10 +16,9 @@ struct Stream {
   T pending;
   bool has_pending = false;
 
-  /// Something new to feed (a held sample waits for the joiner, not for DDS).
-  bool ready() const { return !has_pending && reader.queued() > 0; }
-  /// Samples that a feed would take now.
+  /// Samples a feed would take now (a held sample waits for the joiner, not for DDS).
   std::size_t readyCount() const { return has_pending ? 0 : reader.queued(); }
+  bool ready() const { return readyCount() > 0; }
 
   /// Moves samples into the joiner until it refuses one or the reader is empty.
   /// Returns how many were consumed.
