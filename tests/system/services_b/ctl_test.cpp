@@ -34,14 +34,19 @@ struct Proc {
   pid_t pid = -1;
 };
 
-Proc spawn(const std::vector<std::string>& args, const std::string& out_file) {
+/// stderr goes to err_file, or with stdout when err_file is empty.
+Proc spawn(const std::vector<std::string>& args, const std::string& out_file,
+           const std::string& err_file = {}) {
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 1, out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  if (err_file.empty())
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  else
+    posix_spawn_file_actions_addopen(&fa, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   Proc p;
   if (posix_spawn(&p.pid, argv[0], &fa, nullptr, argv.data(), environ) != 0) p.pid = -1;
   posix_spawn_file_actions_destroy(&fa);
@@ -84,12 +89,19 @@ class SupervisorCtl : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  int ctl(const std::vector<std::string>& args, std::string& out, double timeout = 15.0) {
+  /// Runs uvmsctl; `out` gets stdout then stderr. A Fast DDS warning on stderr (an SHM
+  /// port of an earlier test found dead) once broke a JSON parse of the merged text (ci32),
+  /// so `--json` output is parsed from `json_out`, stdout alone.
+  int ctl(const std::vector<std::string>& args, std::string& out, double timeout = 15.0,
+          std::string* json_out = nullptr) {
     std::vector<std::string> full{UVMSCTL_EXE};
     full.insert(full.end(), args.begin(), args.end());
     const std::string file = (dir_ / "ctl.out").string();
-    const int rc = waitFor(spawn(full, file), timeout);
-    out = slurp(file);
+    const std::string err = (dir_ / "ctl.err").string();
+    const int rc = waitFor(spawn(full, file, err), timeout);
+    const std::string std_out = slurp(file);
+    out = std_out + slurp(err);
+    if (json_out != nullptr) *json_out = std_out;
     return rc;
   }
 
@@ -124,15 +136,19 @@ TEST_F(SupervisorCtl, RequestIsAckedAndChangesTheStatus) {
   ASSERT_GT(sup.pid, 0);
   std::string out;
   // Transient-local: a tool started after the supervisor sees its status.
-  ASSERT_EQ(ctl({"status", "--json", "--timeout", "10"}, out), 0) << out << slurp((dir_ / "supervisor.log").string());
-  auto j = nlohmann::json::parse(out);
+  std::string json_text;
+  ASSERT_EQ(ctl({"status", "--json", "--timeout", "10"}, out, 15.0, &json_text), 0)
+      << out << slurp((dir_ / "supervisor.log").string());
+  auto j = nlohmann::json::parse(json_text, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << out;
   EXPECT_EQ(j["mode"], "mpc");
   EXPECT_EQ(j["switch_count"], 1);
 
   ASSERT_EQ(ctl({"mode", "rmpf", "--timeout", "10"}, out), 0) << out;
   EXPECT_NE(out.find("accepted"), std::string::npos) << out;
-  ASSERT_EQ(ctl({"status", "--json", "--timeout", "10"}, out), 0) << out;
-  j = nlohmann::json::parse(out);
+  ASSERT_EQ(ctl({"status", "--json", "--timeout", "10"}, out, 15.0, &json_text), 0) << out;
+  j = nlohmann::json::parse(json_text, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << out;
   EXPECT_EQ(j["mode"], "rmpf");
   EXPECT_EQ(j["previous_mode"], "mpc");
   EXPECT_EQ(j["switch_count"], 2);
