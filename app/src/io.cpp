@@ -74,6 +74,12 @@ void CsvWriter::consume(const sim::Sample& s) {
   ++rows_;
 }
 
+bool CsvWriter::flush() {
+  if (!file_) return false;
+  if (std::fflush(file_) != 0) ok_ = false;
+  return ok_;
+}
+
 void CsvWriter::commit() {
   if (!file_) throw std::runtime_error(path_ + ": already committed");
   const bool flushed = std::fflush(file_) == 0;

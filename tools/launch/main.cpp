@@ -45,6 +45,14 @@ void addCommon(CLI::App* cmd, uvms::launch::RunConfig& rc, std::vector<std::stri
                   "terminal")
       ->check(CLI::IsMember({"auto", "always", "never"}))
       ->capture_default_str();
+  cmd->add_option("--stall-timeout", rc.stall_s,
+                  "A run with no new recorded step (start-up included) for S seconds has "
+                  "stalled: stop it (exit 6); 0 = never")
+      ->check(CLI::Range(0.0, 86400.0));
+  cmd->add_option("--retries", rc.retries,
+                  "Lockstep: after a stall or a failed process, start the whole run again, up "
+                  "to N times (each failed attempt kept in OUT/attempt-K/)")
+      ->check(CLI::Range(0, 20));
 }
 
 }  // namespace

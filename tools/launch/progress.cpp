@@ -31,12 +31,17 @@ bool progressWanted(const std::string& mode) {
   throw std::invalid_argument("--progress: '" + mode + "' is not allowed (auto, always, never)");
 }
 
-Progress::Progress(std::string label, std::string csv_path, double total_s, bool enabled)
-    : label_(std::move(label)), path_(std::move(csv_path)), total_s_(total_s), enabled_(enabled) {}
+Progress::Progress(std::string label, std::string csv_path, double total_s, bool enabled,
+                   bool track)
+    : label_(std::move(label)),
+      path_(std::move(csv_path)),
+      total_s_(total_s),
+      enabled_(enabled),
+      track_(track) {}
 
 void Progress::readNew() {
   // The recorder writes <csv>.tmp and renames it when complete (same bytes, so the offset
-  // carries over); it flushes about every megabyte.
+  // carries over); it flushes at least twice a second.
   std::ifstream in(path_ + ".tmp", std::ios::binary);
   if (!in) in.open(path_, std::ios::binary);
   if (!in) return;  // not created yet
@@ -91,10 +96,10 @@ void Progress::draw(double wall_s) {
 }
 
 void Progress::poll(double wall_s) {
-  if (!enabled_ || (last_draw_ >= 0.0 && wall_s - last_draw_ < 0.5)) return;
+  if (!(enabled_ || track_) || (last_draw_ >= 0.0 && wall_s - last_draw_ < 0.5)) return;
   last_draw_ = wall_s;
   readNew();
-  draw(wall_s);
+  if (enabled_) draw(wall_s);
 }
 
 void Progress::finish(double wall_s) {

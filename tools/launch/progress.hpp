@@ -15,8 +15,12 @@ bool progressWanted(const std::string& mode);
 /// ("\r", no scrolling) at most twice a second.
 class Progress {
  public:
-  /// total_s: the scenario duration [s]; enabled false makes every call a no-op.
-  Progress(std::string label, std::string csv_path, double total_s, bool enabled);
+  /// total_s: the scenario duration [s]; enabled false draws nothing; track true follows
+  /// the file anyway (for rows(), the stall watch), at the same twice-a-second cadence.
+  Progress(std::string label, std::string csv_path, double total_s, bool enabled,
+           bool track = false);
+  /// Rows (steps) seen in the file so far.
+  std::uint64_t rows() const { return rows_; }
   /// wall_s: seconds since the run started.
   void poll(double wall_s);
   /// Draws the final state and ends the line (only if something was drawn).
@@ -30,6 +34,7 @@ class Progress {
   std::string path_;
   double total_s_;
   bool enabled_;
+  bool track_;
   std::uint64_t offset_ = 0;
   std::string partial_;    // bytes after the last newline
   int t_col_ = -1;         // column of "t" (from the header)

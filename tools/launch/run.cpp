@@ -115,7 +115,9 @@ std::string selfDir() {
   return fs::path(buf).parent_path().string();
 }
 
-int runDistributed(const RunConfig& cfg, json* report_out) {
+namespace {
+
+int runOnce(const RunConfig& cfg, json* report_out) {
   const auto t0 = Clock::now();
   // --- configure: everything checked before any process starts.
   const std::string bin = cfg.bin_dir.empty() ? selfDir() : cfg.bin_dir;
@@ -286,7 +288,7 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
   const std::vector<std::string> shm_before = shmSegments();
   spdlog::info("run '{}': {} on domain {}, output {}", run_id, clock, domain, cfg.out);
 
-  bool failed = false, timed_out = false, interrupted = false, stopping = false;
+  bool failed = false, timed_out = false, interrupted = false, stopping = false, stalled = false;
   std::string failure;
   auto stop_all = [&](const std::string& why) {
     if (!stopping) spdlog::info("stopping every process ({})", why);
@@ -328,7 +330,13 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
   // --- watch.
   const double total_s = scenario_json.value("duration", 0.0);
   Progress progress("run '" + run_id + "'", cfg.out + "/run.csv", total_s,
-                    cfg.fleet_size == 1 && progressWanted(cfg.progress));
+                    cfg.fleet_size == 1 && progressWanted(cfg.progress), cfg.stall_s > 0.0);
+  // --stall-timeout: the run has progressed when a process starts, the recorder has matched
+  // every writer, or a new row is recorded; a start delayed on purpose (--late) is waiting,
+  // not stalled.
+  Clock::time_point last_progress = Clock::now();
+  std::uint64_t rows_seen = 0;
+  bool matched_seen = false;
   // The same bound as the services' own wait for their peers (ready_s above).
   const double match_wait_s = ready_s;
   for (;;) {
@@ -357,6 +365,7 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
         }
       }
       started[i] = true;
+      last_progress = now;
       if (std::string err = spawn(children[i], env); !err.empty()) {
         failed = true;
         failure = "cannot start uvms-" + children[i].name + ": " + err;
@@ -391,6 +400,27 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
     }
     if (all_done) break;
     progress.poll(secondsBetween(t0, now));
+    if (!stopping && cfg.stall_s > 0.0) {
+      if (!matched_seen && access(matched_file.c_str(), F_OK) == 0) {
+        matched_seen = true;
+        last_progress = now;
+      }
+      if (progress.rows() != rows_seen) {
+        rows_seen = progress.rows();
+        last_progress = now;
+      }
+      for (std::size_t i = 1; i < children.size(); ++i)
+        if (!started[i] && secondsBetween(services_t0, now) < delay[i]) last_progress = now;
+      if (secondsBetween(last_progress, now) > cfg.stall_s) {
+        stalled = true;
+        failed = true;
+        failure = fmt::format(
+            "stalled: no new step recorded for {:g} s ({} rows so far; the services' logs say "
+            "which input each step still waits for)",
+            cfg.stall_s, rows_seen);
+        stop_all(failure);
+      }
+    }
     const Child& plant = children.back();
     if (!stopping && plant.exited && children[0].exited) stop_all("plant and recorder finished");
     if (!stopping && cfg.timeout_s > 0.0 && secondsBetween(t0, now) > cfg.timeout_s) {
@@ -415,6 +445,7 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
   for (const auto& c : children) killed = killed || c.kill_sent;
   int code = kOk;
   if (timed_out) code = kTimeout;
+  else if (stalled) code = kStalled;
   else if (failed || killed) code = kServiceFailed;
   else if (!shm_left.empty()) code = kShmLeftover;
 
@@ -432,6 +463,7 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
   }
   report["interrupted"] = interrupted;
   report["timed_out"] = timed_out;
+  report["stalled"] = stalled;
   report["failure"] = failure;
   report["exit_code"] = code;
   report["wall_seconds"] = secondsBetween(t0, Clock::now());
@@ -476,6 +508,71 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
   if (report_out != nullptr) *report_out = report;
   if (interrupted && code == kOk) return kOk;
   return code;
+}
+
+}  // namespace
+
+int runDistributed(const RunConfig& cfg, json* report_out) {
+  if (cfg.retries <= 0) return runOnce(cfg, report_out);
+  // A realtime run depends on timing: a second attempt is another experiment, not the same
+  // run, so only lockstep runs are retried.
+  std::string clock = cfg.clock;
+  if (clock.empty()) {
+    try {
+      const json s = readJson(cfg.scenario);
+      if (s.contains("clock") && s["clock"].is_string()) clock = s["clock"].get<std::string>();
+    } catch (const std::exception&) {
+      // runOnce reports the unreadable scenario
+    }
+  }
+  if (clock == "realtime") {
+    spdlog::error("--retries: only for lockstep runs (a realtime attempt is a different run); "
+                  "got clock realtime");
+    return kUsage;
+  }
+  json attempts = json::array();
+  for (int attempt = 1;; ++attempt) {
+    json report = json::object();  // stays empty when the attempt ends before it starts
+    const int code = runOnce(cfg, &report);
+    const std::string failure = report.value("failure", std::string());
+    attempts.push_back({{"attempt", attempt},
+                        {"exit_code", code},
+                        {"failure", failure},
+                        {"wall_seconds", report.value("wall_seconds", 0.0)}});
+    const bool retry = (code == kStalled || code == kServiceFailed) &&
+                       !report.value("interrupted", false) && attempt <= cfg.retries;
+    if (!retry) {
+      report["attempts"] = attempts;
+      if (fs::exists(cfg.out + "/launch.json")) {
+        try {
+          uvms::io::writeFileAtomic(cfg.out + "/launch.json", report.dump(2) + "\n");
+        } catch (const std::exception& e) {
+          spdlog::error("cannot write launch.json: {}", e.what());
+        }
+      }
+      if (attempt > 1)
+        spdlog::log(code == kOk ? spdlog::level::info : spdlog::level::err,
+                    "{} after {} attempt(s); the failed ones are kept in {}/attempt-*",
+                    code == kOk ? "done" : "FAILED", attempt, cfg.out);
+      if (report_out != nullptr) *report_out = report;
+      return code;
+    }
+    // Keep what the failed attempt wrote, out of the next attempt's way.
+    const fs::path keep = fs::path(cfg.out) / ("attempt-" + std::to_string(attempt));
+    std::error_code ec;
+    fs::remove_all(keep, ec);
+    fs::create_directories(keep, ec);
+    for (const char* name : {"logs", "stats", "launch.json", "run.csv", "run.csv.tmp"})
+      if (fs::exists(fs::path(cfg.out) / name)) fs::rename(fs::path(cfg.out) / name, keep / name, ec);
+    if (ec) {
+      spdlog::error("cannot keep attempt {} in {}: {}", attempt, keep.string(), ec.message());
+      if (report_out != nullptr) *report_out = report;
+      return code;
+    }
+    spdlog::warn("attempt {} of {} failed (exit {}: {}); its files are in {}; starting the "
+                 "whole run again",
+                 attempt, cfg.retries + 1, code, failure, keep.string());
+  }
 }
 
 }  // namespace uvms::launch

@@ -17,6 +17,7 @@ enum ExitCode {
   kCannotStart = 3,    ///< an executable is missing or could not be spawned
   kTimeout = 4,        ///< --timeout passed before the run ended
   kShmLeftover = 5,    ///< everything exited 0 but Fast DDS SHM files were left behind
+  kStalled = 6,        ///< --stall-timeout: no new step recorded for that long
 };
 
 struct LateStart {
@@ -46,6 +47,8 @@ struct RunConfig {
   std::string cpu_affinity;    ///< --cpu-affinity for every service ("" = all CPUs)
   std::string security_dir;    ///< --security: DDS Security credentials for every process
   std::string progress = "auto";  ///< --progress: status line on stderr (auto: on a terminal)
+  double stall_s = 0.0;        ///< --stall-timeout: no new recorded step for S s = stalled (0 = off)
+  int retries = 0;             ///< --retries: lockstep: start the whole run again after a stall or a failed process
 };
 
 /// The six services in start order (the plant last: it starts the loop).
@@ -58,6 +61,9 @@ LateStart parseLate(const std::string& text);
 
 /// Runs it; returns an ExitCode. `stop` set by the caller's signal handling is not used:
 /// the run watches SIGINT/SIGTERM itself (blockSignals must have been called).
+/// With config.retries > 0 (lockstep only: a new attempt gives the same result) a stalled
+/// or failed attempt is stopped, its files moved to <out>/attempt-<k>/, and the whole run
+/// started again; the report lists every attempt.
 int runDistributed(const RunConfig& config, nlohmann::json* report = nullptr);
 
 /// Directory of the running executable.

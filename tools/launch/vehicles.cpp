@@ -60,6 +60,8 @@ std::vector<std::string> vehicleArgs(const RunConfig& cfg, const std::string& se
   opt("--cpu-affinity", cfg.cpu_affinity);
   if (cfg.rt_priority > 0) opt("--rt-priority", std::to_string(cfg.rt_priority));
   if (cfg.timeout_s > 0.0) opt("--timeout", num(cfg.timeout_s));
+  if (cfg.stall_s > 0.0) opt("--stall-timeout", num(cfg.stall_s));
+  if (cfg.retries > 0) opt("--retries", std::to_string(cfg.retries));
   if (cfg.recorder_duration_s > 0.0) opt("--record-duration", num(cfg.recorder_duration_s));
   for (const auto& l : cfg.late) opt("--late", l.service + ":" + num(l.seconds));
   return a;

@@ -1,5 +1,6 @@
 // uvms-recorder: records one vehicle of a distributed run (state, reference, command,
 // compensation, disturbance, status) into the in-process CSV format, streaming, atomically.
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -32,6 +33,26 @@ struct Options {
   std::string ready_file;
   std::string qos;
   long domain = -1;
+};
+
+/// Hands the CSV's rows to the temp file at most `every` apart, so a follower of the file
+/// (uvms-launch's status line and its --stall-timeout) sees the run go on; without it the
+/// 1 MiB buffer held about 4 s of a 1 kHz run. Rows still reach run.csv only at commit.
+class FlushingSink final : public uvms::sim::SampleSink {
+ public:
+  FlushingSink(uvms::io::CsvWriter& csv, std::chrono::milliseconds every) : csv_(csv), every_(every) {}
+  void consume(const uvms::sim::Sample& s) override {
+    csv_.consume(s);
+    const auto now = std::chrono::steady_clock::now();
+    if (now - flushed_ < every_) return;
+    flushed_ = now;
+    csv_.flush();  // a failed write is kept by the writer and reported at commit
+  }
+
+ private:
+  uvms::io::CsvWriter& csv_;
+  std::chrono::milliseconds every_;
+  std::chrono::steady_clock::time_point flushed_ = std::chrono::steady_clock::now();
 };
 
 // The scenario's optional top-level "clock" ("lockstep"|"realtime"); "" when absent.
@@ -146,7 +167,8 @@ int main(int argc, char** argv) {
     int code = 0;
     {
       uvms::io::CsvWriter csv(o.csv);
-      uvms::recording::Recorder recorder(*participant, waker, ropts, csv);
+      FlushingSink sink(csv, std::chrono::milliseconds(500));
+      uvms::recording::Recorder recorder(*participant, waker, ropts, sink);
       if (!o.ready_file.empty()) uvms::io::writeFileAtomic(o.ready_file, "ready\n");
       spdlog::info("recording vehicle {} on domain {} ({}, {} steps) into {}", o.vehicle_id,
                    o.domain, o.clock, scenario.steps(), o.csv);

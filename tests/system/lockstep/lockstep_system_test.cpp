@@ -438,3 +438,70 @@ TEST(LockstepSystem, FrozenRecorderSlowsTheRunButLosesNoStep) {
   EXPECT_LE(maxAbsDiff(rows, inproc.rows, &mode_mismatches), 1e-9);
   EXPECT_EQ(mode_mismatches, 0);
 }
+
+// (6) --stall-timeout and --retries: a service that stops answering mid-run (SIGSTOP of
+// mpc, standing in for the secured pairs Fast DDS 2.9.1 sometimes never connects,
+// docs/security.md) stalls the loop; the launcher sees no new recorded step for 3 s, stops
+// the attempt (exit 6 in its report), keeps its files in attempt-1/ and starts the whole
+// run again. The second attempt completes and still equals the in-process run, which a
+// lockstep run must, however many attempts it took.
+TEST(LockstepSystem, StalledRunIsStoppedKeptAndStartedAgain) {
+  const fs::path dir = freshDir("stalled");
+  const std::string scenario = shortScenario(dir, 3.0);
+  const fs::path out = dir / "run";
+  const std::string run_id = "lockstep-test-stalled-" + std::to_string(getpid());
+  const pid_t launcher = start({kLaunch, "run", "--scenario", scenario, "--out", out.string(),
+                                "--mode-plan", "0:mpc,1:rmpf", "--domain", "179", "--run-id",
+                                run_id, "--stall-timeout", "3", "--retries", "1", "--timeout",
+                                "120"},
+                               (dir / "launch.log").string());
+  // Stop mpc once some rows are on disk (the recorder hands them over twice a second), so
+  // the stall is mid-run, not at start-up.
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  int mpc = 0;
+  while (std::chrono::steady_clock::now() < deadline) {
+    mpc = processOfRun(run_id, "uvms-mpc");
+    const std::string rows = slurp(out / "run.csv.tmp");
+    if (mpc > 0 && std::count(rows.begin(), rows.end(), '\n') > 10) break;
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_GT(mpc, 0) << slurp(dir / "launch.log");
+  ASSERT_EQ(kill(mpc, SIGSTOP), 0);
+  const auto stopped_at = std::chrono::steady_clock::now();
+  ASSERT_EQ(waitExit(launcher, 200s), 0) << slurp(dir / "launch.log") << failureContext(out);
+  EXPECT_GT(std::chrono::steady_clock::now() - stopped_at, 3s);
+
+  const json first = readJson(out / "attempt-1" / "launch.json");
+  EXPECT_EQ(first.value("exit_code", -1), 6) << first.dump(2);
+  EXPECT_TRUE(first.value("stalled", false));
+  EXPECT_NE(first.value("failure", std::string()).find("no new step recorded for 3 s"),
+            std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "attempt-1" / "logs" / "mpc.log"));
+  const json report = readJson(out / "launch.json");
+  ASSERT_EQ(report["attempts"].size(), 2u) << report.dump(2);
+  EXPECT_EQ(report["attempts"][0]["exit_code"], 6);
+  EXPECT_EQ(report["attempts"][1]["exit_code"], 0);
+  EXPECT_EQ(report.value("exit_code", -1), 0);
+
+  // The run's scenario copy carries the mode plan; compare's default tolerance is 1e-9.
+  EXPECT_EQ(uvms::io::readCsv((out / "run.csv").string()).size(), 3000u);
+  EXPECT_EQ(run({kLaunch, "compare", "--scenario", (out / "scenario.json").string(), "--csv",
+                 (out / "run.csv").string(), "--out", (dir / "compare.json").string()},
+                (dir / "compare.log").string(), 60s),
+            0)
+      << slurp(dir / "compare.log");
+}
+
+// A realtime attempt is a new experiment, not the same run: --retries refuses it before
+// anything starts.
+TEST(LockstepSystem, RetriesAreRefusedForRealtime) {
+  const fs::path dir = freshDir("retries_rt");
+  const std::string scenario = shortScenario(dir, 1.0);
+  const std::string log = (dir / "launch.log").string();
+  EXPECT_EQ(run({kLaunch, "run", "--scenario", scenario, "--out", (dir / "run").string(),
+                 "--clock", "realtime", "--retries", "1", "--domain", "179"},
+                log, 30s),
+            2);
+  EXPECT_NE(slurp(log).find("--retries: only for lockstep runs"), std::string::npos) << slurp(log);
+  EXPECT_FALSE(fs::exists(dir / "run" / "logs"));
+}

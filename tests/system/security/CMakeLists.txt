@@ -32,13 +32,8 @@ set_tests_properties(security.secured_run PROPERTIES ENVIRONMENT "${_uvms_securi
   SKIP_RETURN_CODE 77 LABELS "system;security")
 add_dependencies(uvms_security_intruder uvms-launch uvms-recorder uvms-plant uvms-reference
   uvms-disturbance uvms-mpc uvms-fuzzy uvms-supervisor uvmsctl)
-# Disabled in session 4 after stalls at step 0: secure handshakes delay a writer's SEDP, so
-# mpc's VOLATILE command 0 could be written before its writer matched the plant's reader.
-# The lockstep streams are TRANSIENT_LOCAL since session 5 (docs/qos.md), and the step-0
-# stalls were not seen again. DISABLED AGAIN in session 5: in 1 of 3 fresh-clone CI runs
-# the secured run stalled mid-run at step 501, the MPC -> RMPF switch, where mpc first
-# needs fuzzy's compensation (passed in the other two and in 3 of 4 local runs). Not yet
-# understood; run it with `ctest -R secured_run` after removing this line. Session 7
-# reproduced it (7 of 27 local runs): each time one pair of secured participants exchanged
-# no data while every other pair worked (docs/security.md, "Known issues").
-set_tests_properties(security.secured_run PROPERTIES DISABLED TRUE)
+# History: disabled in sessions 2, 4 and 5 for stalls; session 7 found each stall is one
+# pair of secured participants that Fast DDS 2.9.1 never connects (7 of 27 runs), not the
+# control loop (docs/security.md, "Known issues"). Since session 9 the secured launch runs
+# with --stall-timeout 30 --retries 2: a stalled attempt is stopped and the whole lockstep
+# run started again (same result); the test prints how many attempts it took.

@@ -214,7 +214,11 @@ EOF
   #    HEARTBEAT"), which would make the comparison below fail for a reason other than
   #    the one tested (docs/security.md, known issues).
   start_capture "$secure_domain" "$run/secure.pcap"
-  "${launch[@]}" --security "$CREDS" --out "$run/secure" --domain "$secure_domain" --late plant:12 >"$run/secure.log" 2>&1 &
+  # --retries: Fast DDS 2.9.1 sometimes never connects one pair of secured participants
+  # (docs/security.md, "Known issues"); a lockstep attempt that stalls 30 s is stopped and
+  # the whole run started again, which gives the same result. The attempts are reported.
+  "${launch[@]}" --security "$CREDS" --out "$run/secure" --domain "$secure_domain" --late plant:12 \
+    --stall-timeout 30 --retries 2 >"$run/secure.log" 2>&1 &
   local launch_pid=$!
   local i
   for i in $(seq 1 600); do
@@ -257,6 +261,10 @@ EOF
   wait "$launch_pid" || code=$?
   stop_capture
   check "secured run exit 0 (got $code; $run/secure.log)" test "$code" -eq 0
+  echo "secured run attempts: $(python3 -c 'import json,sys
+a=json.load(open(sys.argv[1])).get("attempts",[])
+print(len(a) or 1, "".join("; attempt %d exit %d: %s" % (x["attempt"], x["exit_code"], x["failure"]) for x in a if x["exit_code"]))' \
+    "$run/secure/launch.json" 2>/dev/null || echo unknown)"
   check "authenticated intruders and tools had finished before the plant started" test "$before_plant" -eq 1
   check "the run was still going when the unauthenticated intruders gave up" test "$alive" -eq 1
 

@@ -28,6 +28,9 @@ class CsvWriter final : public sim::SampleSink {
   CsvWriter& operator=(const CsvWriter&) = delete;
 
   void consume(const sim::Sample& s) override;
+  /// Hands the buffered rows to the temp file (a reader following it sees them); the
+  /// file is still renamed only by commit(). False when the write failed.
+  bool flush();
   /// Flushes, checks every write succeeded, renames. Throws std::runtime_error.
   void commit();
   long rows() const { return rows_; }
