@@ -400,7 +400,8 @@ int runOnce(const RunConfig& cfg, json* report_out) {
     }
     if (all_done) break;
     progress.poll(secondsBetween(t0, now));
-    if (!stopping && cfg.stall_s > 0.0) {
+    // Once the recorder has ended (realtime --record-duration) there are no rows to follow.
+    if (!stopping && cfg.stall_s > 0.0 && !children[0].exited) {
       if (!matched_seen && access(matched_file.c_str(), F_OK) == 0) {
         matched_seen = true;
         last_progress = now;
