@@ -1,8 +1,8 @@
 #!/usr/bin/python3
-"""Two builds (or two QoS files) side by side: alternating distributed runs, medians, ratio.
+"""Two builds (or two QoS files, or two sets of launcher options) side by side: alternating distributed runs, medians, ratio.
 
-  tools/bench_ab.py --a BIN_DIR[:QOS_FILE] --b BIN_DIR[:QOS_FILE] [--pairs 7] [--seconds 8]
-                    [--clock lockstep|realtime] [--rate-hz 1000] [--mode-plan 0:rmpf]
+  tools/bench_ab.py --a BIN_DIR[:QOS_FILE] --b BIN_DIR[:QOS_FILE] [--a-args ARGS]
+                    [--b-args ARGS] [--pairs 7] [--seconds 8] [--clock lockstep|realtime] [--rate-hz 1000] [--mode-plan 0:rmpf]
                     [--scenario config/paper.json] [--domain D] [--work DIR] [--json FILE]
 
 The machine is shared and noisy, so a comparison is only worth quoting when both sides ran
@@ -17,6 +17,7 @@ Exit 0; 1 when a run failed; 2 bad arguments.
 import argparse
 import json
 import os
+import shlex
 import shutil
 import statistics
 import subprocess
@@ -40,7 +41,7 @@ def side(text, name):
                     "(allowed: BIN_DIR[:QOS_FILE])")
     if qos and not os.path.isfile(qos):
         usage_error(f"--{name}: QoS file '{qos}' does not exist")
-    return {"name": name, "bin": bin_dir, "qos": qos}
+    return {"name": name, "bin": bin_dir, "qos": qos, "args": []}
 
 
 def perf_works():
@@ -59,6 +60,7 @@ def one_run(s, args, scn, out, domain, use_perf):
         argv += ["--rate-hz", str(args.rate_hz)]
     if s["qos"]:
         argv += ["--profile", s["qos"]]
+    argv += s["args"]
     perf_out = out + ".perf"
     if use_perf:
         argv = ["perf", "stat", "-a", "-e", "context-switches", "-x,", "-o", perf_out, "--"] + argv
@@ -88,6 +90,9 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--a", required=True, help="BIN_DIR[:QOS_FILE] of side A (the reference)")
     ap.add_argument("--b", required=True, help="BIN_DIR[:QOS_FILE] of side B")
+    ap.add_argument("--a-args", default="", help="extra uvms-launch run arguments of side A, "
+                    "e.g. '--rt-priority 20'")
+    ap.add_argument("--b-args", default="", help="extra uvms-launch run arguments of side B")
     ap.add_argument("--pairs", type=int, default=7)
     ap.add_argument("--seconds", type=float, default=8.0, help="simulated seconds per run")
     ap.add_argument("--clock", choices=["lockstep", "realtime"], default="lockstep")
@@ -106,6 +111,11 @@ def main():
     if args.domain is not None and not 0 <= args.domain <= 232:
         ap.error(f"--domain: must be in [0, 232] (got {args.domain})")
     sides = [side(args.a, "a"), side(args.b, "b")]
+    for s, extra, name in ((sides[0], args.a_args, "a"), (sides[1], args.b_args, "b")):
+        try:
+            s["args"] = shlex.split(extra)
+        except ValueError as e:
+            usage_error(f"--{name}-args: {e} (allowed: uvms-launch run arguments, shell-quoted)")
     domain = args.domain if args.domain is not None else 100 + os.getpid() % 100
     work = args.work or tempfile.mkdtemp(prefix="uvms_bench_ab_")
     os.makedirs(work, exist_ok=True)

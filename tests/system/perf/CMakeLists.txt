@@ -20,12 +20,23 @@ gtest_discover_tests(uvms_perf_system_test PROPERTIES
   TIMEOUT 240 RESOURCE_LOCK uvms_cpu LABELS "system;perf")
 
 # tools/bench_ab.py (the side-by-side comparison docs/performance.md quotes) end to end: one
-# pair of the same build, each run completes and the report has the medians and ratio line.
+# pair of the same build (B with one more launcher option, which must reach uvms-launch),
+# each run completes and the report has the medians and ratio line.
 add_test(NAME PerfSystem.BenchAbComparesTwoSidesRunByRun
   COMMAND ${PROJECT_SOURCE_DIR}/tools/bench_ab.py
           --a ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --b ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+          --b-args "--stall-timeout 60"
           --pairs 1 --seconds 0.5 --domain 160 --work ${CMAKE_CURRENT_BINARY_DIR}/bench_ab)
 set_tests_properties(PerfSystem.BenchAbComparesTwoSidesRunByRun PROPERTIES TIMEOUT 120
   RESOURCE_LOCK uvms_cpu LABELS "system;perf"
   PASS_REGULAR_EXPRESSION "step_p50_us +[0-9.]+ +[0-9.]+ +[0-9.]+"
   FAIL_REGULAR_EXPRESSION "run failed")
+# A side's options that do not parse are a usage error before anything runs.
+add_test(NAME PerfSystem.BenchAbRefusesUnparsableSideArgs
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/bench_ab.py
+          --a ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --b ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+          --b-args "--rt-priority 'unclosed" --pairs 1 --seconds 0.5 --domain 160
+          --work ${CMAKE_CURRENT_BINARY_DIR}/bench_ab_bad)
+set_tests_properties(PerfSystem.BenchAbRefusesUnparsableSideArgs PROPERTIES TIMEOUT 30
+  LABELS "system;perf" PASS_REGULAR_EXPRESSION "bench_ab: --b-args: .*allowed"
+  FAIL_REGULAR_EXPRESSION "b 0:|run failed")
