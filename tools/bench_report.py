@@ -182,6 +182,7 @@ def main():
     rt_distributed = None
     latency = {"p50": None, "p99": None, "max": None}
     deadline_misses = None
+    fifo = None  # the realtime run with --rt-priority 20
     loop_source = None
     if os.path.exists(os.path.join(a.raw, "uvms-launch-help.txt")) and \
             not os.path.exists(os.path.join(a.raw, "no-distributed")):
@@ -208,6 +209,23 @@ def main():
         else:
             notes.append("realtime: no latency_state_to_command in the plant stats "
                          "(see build dir bench-raw/realtime-rmpf.log)")
+        st = plant_stats(a.raw, "realtime-rmpf-fifo20")
+        lat = (st or {}).get("latency_state_to_command") or {}
+        if st and lat.get("p50_us") is not None:
+            try:
+                with open(os.path.join(a.raw, "realtime-rmpf-fifo20", "logs", "plant.log")) as f:
+                    applied = "scheduling: SCHED_FIFO 20" in f.read()
+            except OSError:
+                applied = None
+            fifo = {"latency_us": {"p50": lat["p50_us"], "p99": lat["p99_us"], "max": lat["max_us"]},
+                    "deadline_misses": st.get("deadline_misses"),
+                    "sched_fifo_applied": applied}
+            if applied is False:
+                notes.append("realtime --rt-priority 20: SCHED_FIFO was not permitted, the run "
+                             "used the default scheduler")
+        else:
+            notes.append("realtime --rt-priority 20: no latency_state_to_command in the plant "
+                         "stats (see build dir bench-raw/realtime-rmpf-fifo20.log)")
     else:
         notes.append("distributed loop not measured: uvms-launch and the six services were "
                      "not all in the build's bin/")
@@ -269,7 +287,8 @@ def main():
                  "lockstep_step_us": lockstep,
                  "realtime_latency_us": latency,
                  "realtime_rate_hz": 1000 if latency["p50"] is not None else None,
-                 "deadline_misses": deadline_misses},
+                 "deadline_misses": deadline_misses,
+                 "realtime_fifo20": fifo},
         "rt_factor": {"inprocess": rt_inprocess, "inprocess_per_cpu_second": rt_inprocess_cpu,
                       "distributed": rt_distributed},
         "scale": scale,
@@ -283,6 +302,8 @@ def main():
             "inprocess_rt_vs_aim": ratio(rt_inprocess, AIM_INPROCESS_RT),
             "lockstep_rmpf_vs_shm_rtt": ratio(lockstep["rmpf"], shm_p50),
             "realtime_p50_vs_shm_rtt": ratio(latency["p50"], shm_p50),
+            "realtime_fifo20_p50_vs_shm_rtt": ratio(fifo["latency_us"]["p50"] if fifo else None,
+                                                    shm_p50),
             "scale_cost_max_vs_n1": scale_spread(scale),
         },
         "notes": notes,
@@ -344,6 +365,20 @@ def update_doc(path, r):
          (f" ({fmt(rq['realtime_p50_vs_shm_rtt'])}x)" if rq["realtime_p50_vs_shm_rtt"] else "")),
         ("deadline misses in the realtime run", fmt(loop["deadline_misses"]), "0",
          verdict(None if loop["deadline_misses"] is None else loop["deadline_misses"] == 0)),
+    ]
+    fifo = loop.get("realtime_fifo20")
+    flat = (fifo or {}).get("latency_us") or {"p50": None, "p99": None, "max": None}
+    fifo_label = "" if not fifo or fifo.get("sched_fifo_applied") is not False else \
+        " (SCHED_FIFO not permitted: default scheduler)"
+    fifo_misses = (fifo or {}).get("deadline_misses")
+    rows += [
+        ("same with --rt-priority 20, latency (p50 / p99 / max)" + fifo_label,
+         f"{fmt(flat['p50'])} / {fmt(flat['p99'])} / {fmt(flat['max'])}" + (" us" if flat["p50"] is not None else ""),
+         f"p50 <= {AIM_REALTIME_P50_VS_RTT:g}x SHM RTT p50",
+         verdict(le(rq.get("realtime_fifo20_p50_vs_shm_rtt"), AIM_REALTIME_P50_VS_RTT)) +
+         (f" ({fmt(rq['realtime_fifo20_p50_vs_shm_rtt'])}x)" if rq.get("realtime_fifo20_p50_vs_shm_rtt") else "")),
+        ("same with --rt-priority 20, deadline misses" + fifo_label, fmt(fifo_misses), "0",
+         verdict(None if fifo_misses is None else fifo_misses == 0)),
         ("distributed real-time factor (lockstep RMPF)",
          fmt(r["rt_factor"]["distributed"], "x"), "-", "-"),
     ]
