@@ -215,13 +215,13 @@ EOF
   #    the one tested (docs/security.md, known issues).
   start_capture "$secure_domain" "$run/secure.pcap"
   # --retries: Fast DDS 2.9.1 sometimes never connects one pair of secured participants
-  # (docs/security.md, "Known issues"); a lockstep attempt that stalls 30 s is stopped and
+  # (docs/security.md, "Known issues"); a lockstep attempt that stalls 20 s is stopped and
   # the whole run started again, which gives the same result. The attempts are reported.
   "${launch[@]}" --security "$CREDS" --out "$run/secure" --domain "$secure_domain" --late plant:12 \
-    --stall-timeout 30 --retries 2 >"$run/secure.log" 2>&1 &
+    --stall-timeout 20 --retries 5 >"$run/secure.log" 2>&1 &
   local launch_pid=$!
   local i
-  for i in $(seq 1 600); do
+  for i in $(seq 1 2400); do  # 240 s: several attempts may fail first
     [ -e "$run/secure/stats/recorder.ready.matched" ] && break
     kill -0 "$launch_pid" 2>/dev/null || break
     sleep 0.1
