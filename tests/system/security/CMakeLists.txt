@@ -28,12 +28,12 @@ set_tests_properties(security.fail_closed PROPERTIES ENVIRONMENT "${_uvms_securi
 # lockstep writers now wait for acknowledgements first, docs/qos.md "the last steps".)
 add_test(NAME security.secured_run COMMAND ${_uvms_security_test} secured_run)
 set_tests_properties(security.secured_run PROPERTIES ENVIRONMENT "${_uvms_security_env}"
-  FIXTURES_REQUIRED uvms_security_creds RESOURCE_LOCK uvms_cpu TIMEOUT 600
+  FIXTURES_REQUIRED uvms_security_creds RESOURCE_LOCK uvms_cpu TIMEOUT 700
   SKIP_RETURN_CODE 77 LABELS "system;security")
 add_dependencies(uvms_security_intruder uvms-launch uvms-recorder uvms-plant uvms-reference
   uvms-disturbance uvms-mpc uvms-fuzzy uvms-supervisor uvmsctl)
 # History: disabled in sessions 2, 4 and 5 for stalls; session 7 found each stall is one
 # pair of secured participants that Fast DDS 2.9.1 never connects (7 of 27 runs), not the
 # control loop (docs/security.md, "Known issues"). Since session 9 the secured launch runs
-# with --stall-timeout 20 --retries 5: a stalled attempt is stopped and the whole lockstep
+# with --stall-timeout 20 --retries 7: a stalled attempt is stopped and the whole lockstep
 # run started again (same result); the test prints how many attempts it took.

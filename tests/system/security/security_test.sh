@@ -218,10 +218,10 @@ EOF
   # (docs/security.md, "Known issues"); a lockstep attempt that stalls 20 s is stopped and
   # the whole run started again, which gives the same result. The attempts are reported.
   "${launch[@]}" --security "$CREDS" --out "$run/secure" --domain "$secure_domain" --late plant:12 \
-    --stall-timeout 20 --retries 5 >"$run/secure.log" 2>&1 &
+    --stall-timeout 20 --retries 7 >"$run/secure.log" 2>&1 &
   local launch_pid=$!
   local i
-  for i in $(seq 1 2400); do  # 240 s: several attempts may fail first
+  for i in $(seq 1 3000); do  # 300 s: several attempts may fail first
     [ -e "$run/secure/stats/recorder.ready.matched" ] && break
     kill -0 "$launch_pid" 2>/dev/null || break
     sleep 0.1
