@@ -41,7 +41,7 @@ Progress::Progress(std::string label, std::string csv_path, double total_s, bool
 
 void Progress::readNew() {
   // The recorder writes <csv>.tmp and renames it when complete (same bytes, so the offset
-  // carries over); it flushes at least twice a second.
+  // carries over); it flushes every 0.1 s while rows come in.
   std::ifstream in(path_ + ".tmp", std::ios::binary);
   if (!in) in.open(path_, std::ios::binary);
   if (!in) return;  // not created yet

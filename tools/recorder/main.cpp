@@ -36,8 +36,10 @@ struct Options {
 };
 
 /// Hands the CSV's rows to the temp file at most `every` apart, so a follower of the file
-/// (uvms-launch's status line and its --stall-timeout) sees the run go on; without it the
-/// 1 MiB buffer held about 4 s of a 1 kHz run. Rows still reach run.csv only at commit.
+/// (uvms-launch's status line and its --stall-timeout, a test opening a window of steps)
+/// sees the run go on in small steps: at 0.1 s, about 200 rows of a fast lockstep run;
+/// without it the 1 MiB buffer held about 4 s of a 1 kHz run. Rows still reach run.csv
+/// only at commit.
 class FlushingSink final : public uvms::sim::SampleSink {
  public:
   FlushingSink(uvms::io::CsvWriter& csv, std::chrono::milliseconds every) : csv_(csv), every_(every) {}
@@ -167,7 +169,7 @@ int main(int argc, char** argv) {
     int code = 0;
     {
       uvms::io::CsvWriter csv(o.csv);
-      FlushingSink sink(csv, std::chrono::milliseconds(500));
+      FlushingSink sink(csv, std::chrono::milliseconds(100));
       uvms::recording::Recorder recorder(*participant, waker, ropts, sink);
       if (!o.ready_file.empty()) uvms::io::writeFileAtomic(o.ready_file, "ready\n");
       spdlog::info("recording vehicle {} on domain {} ({}, {} steps) into {}", o.vehicle_id,

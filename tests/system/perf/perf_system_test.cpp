@@ -195,7 +195,7 @@ TEST(PerfSystem, ServiceLoopsAllocateNothingOnceRunning) {
              "0:mpc,2:rmpf", "--domain", "140", "--run-id", run_id, "--timeout", "150"},
             (dir / "launch.log").string(),
             {"LD_PRELOAD=" + kCounter, "UVMS_ALLOC_REPORT_DIR=" + reports.string()});
-  // Rows 1000..3000 of 4000: past start-up and discovery, before the final state; the
+  // Rows 1000..3000+ of 4000: past start-up and discovery, before the final state; the
   // mode switch at 2 s (step 2000, blend included) lies inside.
   const fs::path csv_tmp = out / "run.csv.tmp";
   long armed_at = -1, disarmed_at = -1;
@@ -213,7 +213,9 @@ TEST(PerfSystem, ServiceLoopsAllocateNothingOnceRunning) {
       procs = processesOfRun(run_id);
       for (const auto& [pid, comm] : procs) kill(pid, SIGUSR1);
       armed_at = rows;
-    } else if (armed_at >= 0 && disarmed_at < 0 && rows >= 3000) {
+    } else if (armed_at >= 0 && disarmed_at < 0 && rows >= std::max(3000L, armed_at + 1500)) {
+      // (The recorder hands rows over every 0.1 s, ~200 rows here; the first count seen
+      // past 1000 can be well past it: ci, 2026-12-15, armed at 1720 with 0.5 s.)
       for (const auto& [pid, comm] : procs) kill(pid, SIGUSR2);
       disarmed_at = countLines(csv_tmp) - 1;
     }
