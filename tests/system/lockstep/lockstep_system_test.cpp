@@ -441,7 +441,8 @@ TEST(LockstepSystem, FrozenRecorderSlowsTheRunButLosesNoStep) {
 
 // (6) --stall-timeout and --retries: a service that stops answering mid-run (SIGSTOP of
 // mpc, standing in for the secured pairs Fast DDS 2.9.1 sometimes never connects,
-// docs/security.md) stalls the loop; the launcher sees no new recorded step for 3 s, stops
+// docs/security.md) stalls the loop; the launcher sees no new recorded step for 10 s (3 s
+// was too short for a CI start-up: both attempts stalled before the first row), stops
 // the attempt (exit 6 in its report), keeps its files in attempt-1/ and starts the whole
 // run again. The second attempt completes and still equals the in-process run, which a
 // lockstep run must, however many attempts it took.
@@ -452,7 +453,7 @@ TEST(LockstepSystem, StalledRunIsStoppedKeptAndStartedAgain) {
   const std::string run_id = "lockstep-test-stalled-" + std::to_string(getpid());
   const pid_t launcher = start({kLaunch, "run", "--scenario", scenario, "--out", out.string(),
                                 "--mode-plan", "0:mpc,1:rmpf", "--domain", "179", "--run-id",
-                                run_id, "--stall-timeout", "3", "--retries", "1", "--timeout",
+                                run_id, "--stall-timeout", "10", "--retries", "1", "--timeout",
                                 "120"},
                                (dir / "launch.log").string());
   // Stop mpc once some rows are on disk (the recorder hands them over twice a second), so
@@ -469,12 +470,12 @@ TEST(LockstepSystem, StalledRunIsStoppedKeptAndStartedAgain) {
   ASSERT_EQ(kill(mpc, SIGSTOP), 0);
   const auto stopped_at = std::chrono::steady_clock::now();
   ASSERT_EQ(waitExit(launcher, 200s), 0) << slurp(dir / "launch.log") << failureContext(out);
-  EXPECT_GT(std::chrono::steady_clock::now() - stopped_at, 3s);
+  EXPECT_GT(std::chrono::steady_clock::now() - stopped_at, 10s);
 
   const json first = readJson(out / "attempt-1" / "launch.json");
   EXPECT_EQ(first.value("exit_code", -1), 6) << first.dump(2);
   EXPECT_TRUE(first.value("stalled", false));
-  EXPECT_NE(first.value("failure", std::string()).find("no new step recorded for 3 s"),
+  EXPECT_NE(first.value("failure", std::string()).find("no new step recorded for 10 s"),
             std::string::npos);
   EXPECT_TRUE(fs::exists(out / "attempt-1" / "logs" / "mpc.log"));
   const json report = readJson(out / "launch.json");
