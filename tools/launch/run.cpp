@@ -39,6 +39,14 @@ json readJson(const std::string& path) {
   return j;
 }
 
+// --clock, else the scenario's "clock", else lockstep (not yet validated).
+std::string runClock(const RunConfig& cfg, const json& scenario) {
+  if (!cfg.clock.empty()) return cfg.clock;
+  if (scenario.contains("clock") && scenario["clock"].is_string())
+    return scenario["clock"].get<std::string>();
+  return "lockstep";
+}
+
 // --security DIR: every file a launched process will read (docs/security.md), so a bad
 // folder is one usage error before anything starts. Returns "" or the error; abs = DIR made absolute.
 std::string checkSecurityDir(const std::string& dir, const std::vector<std::string>& identities,
@@ -144,10 +152,7 @@ int runOnce(const RunConfig& cfg, json* report_out) {
       return kUsage;
     }
   }
-  std::string clock = cfg.clock;
-  if (clock.empty() && scenario_json.contains("clock") && scenario_json["clock"].is_string())
-    clock = scenario_json["clock"].get<std::string>();
-  if (clock.empty()) clock = "lockstep";
+  const std::string clock = runClock(cfg, scenario_json);
   if (clock != "lockstep" && clock != "realtime") {
     spdlog::error("clock: must be lockstep or realtime (got '{}')", clock);
     return kUsage;
@@ -517,16 +522,13 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
   if (cfg.retries <= 0) return runOnce(cfg, report_out);
   // A realtime run depends on timing: a second attempt is another experiment, not the same
   // run, so only lockstep runs are retried.
-  std::string clock = cfg.clock;
-  if (clock.empty()) {
-    try {
-      const json s = readJson(cfg.scenario);
-      if (s.contains("clock") && s["clock"].is_string()) clock = s["clock"].get<std::string>();
-    } catch (const std::exception&) {
-      // runOnce reports the unreadable scenario
-    }
+  json scenario_json = json::object();
+  try {
+    scenario_json = readJson(cfg.scenario);
+  } catch (const std::exception&) {
+    // runOnce reports the unreadable scenario
   }
-  if (clock == "realtime") {
+  if (runClock(cfg, scenario_json) == "realtime") {
     spdlog::error("--retries: only for lockstep runs (a realtime attempt is a different run); "
                   "got clock realtime");
     return kUsage;
@@ -563,8 +565,10 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
     std::error_code ec;
     fs::remove_all(keep, ec);
     fs::create_directories(keep, ec);
-    for (const char* name : {"logs", "stats", "launch.json", "run.csv", "run.csv.tmp"})
+    for (const char* name : {"logs", "stats", "launch.json", "run.csv", "run.csv.tmp"}) {
+      if (ec) break;  // each call clears ec on success: stop at the first failure
       if (fs::exists(fs::path(cfg.out) / name)) fs::rename(fs::path(cfg.out) / name, keep / name, ec);
+    }
     if (ec) {
       spdlog::error("cannot keep attempt {} in {}: {}", attempt, keep.string(), ec.message());
       if (report_out != nullptr) *report_out = report;
