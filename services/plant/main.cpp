@@ -1,4 +1,6 @@
 // uvms-plant: the true plant of the distributed loop (see docs/architecture.md).
+#include <cstdio>
+
 #include <uvms/dds/lifecycle.hpp>
 
 #include "plant_service.hpp"
@@ -20,8 +22,16 @@ int main(int argc, char** argv) {
                        "Extra wait after the peers matched [ms]")
             ->check(CLI::Range(0, 10000))
             ->capture_default_str();
+        app.add_option("--pace", plant_options.pace,
+                       "Lockstep: at most R simulated seconds per wall second (0 = unpaced)")
+            ->check(CLI::Range(0.0, 1e6));
       });
   if (parsed >= 0) return parsed;
+  if (plant_options.pace > 0.0 && options.clock_mode == uvms::services::ClockMode::kRealtime) {
+    std::fprintf(stderr, "uvms-plant: --pace applies to --clock lockstep only (realtime runs "
+                         "at --rate-hz)\n");
+    return uvms::services::kExitUsage;
+  }
   const int code = uvms::services::runWithParticipant(
       "plant", options, [&](uvms::dds::Participant& participant) {
         uvms::services::PlantService service(options, plant_options, scenario, participant,

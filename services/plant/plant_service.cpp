@@ -47,7 +47,9 @@ int PlantService::run() {
                scenario_.dt, clockName(options_.clock_mode),
                options_.clock_mode == ClockMode::kRealtime
                    ? " at " + std::to_string(options_.rate_hz) + " Hz"
-                   : std::string());
+                   : plant_options_.pace > 0.0
+                         ? ", paced at " + std::to_string(plant_options_.pace) + " x real time"
+                         : std::string());
   telemetry_.poll(monoNs(), 0, counters_, nullptr, nullptr);
   if (!waitForPeers()) {
     if (waker_.stop_requested()) {
@@ -206,6 +208,8 @@ int PlantService::runLockstep() {
   const double dt = scenario_.dt;
   publishState(0);
   loop_start_unix_s_ = unixSeconds();
+  const std::int64_t t0 = publish_ns_[0];
+  const double pace_period_ns = plant_options_.pace > 0.0 ? dt * 1e9 / plant_options_.pace : 0.0;
   for (std::uint64_t k = 0; k < n_steps_; ++k) {
     have_cmd_ = future_cmd_.take(k, cmd_msg_);
     have_dist_ = future_dist_.take(k, dist_msg_);
@@ -234,6 +238,12 @@ int PlantService::runLockstep() {
       return kExitRuntime;
     }
     plant_.step(x_, static_cast<double>(k) * dt, dt, tau_, dist_);
+    // Paced: state k + 1 no earlier than (k + 1) dt / pace after state 0. Only the publish
+    // waits, so the recording is the unpaced one.
+    if (pace_period_ns > 0.0 &&
+        !sleepUntil(t0 + static_cast<std::int64_t>(static_cast<double>(k + 1) * pace_period_ns),
+                    waker_))
+      return kExitOk;
     publishState(k + 1);
     counters_.steps = k + 1;
     step_time_.add(us(publish_ns_[(k + 1) % kPublishRing] - publish_ns_[k % kPublishRing]));
@@ -392,6 +402,7 @@ void PlantService::writeStats(bool completed) {
   j["loop_start_unix_s"] = loop_start_unix_s_;
   j["loop_end_unix_s"] = loop_end_unix_s_;
   if (realtime) j["rate_hz"] = options_.rate_hz;
+  if (!realtime) j["pace"] = plant_options_.pace;
   j["final_state"] = {{"q", {x_.q[0], x_.q[1], x_.q[2], x_.q[3]}},
                       {"qd", {x_.qd[0], x_.qd[1], x_.qd[2], x_.qd[3]}}};
   writeStatsFile(options_, "plant", std::move(j));

@@ -19,6 +19,9 @@ struct PlantServiceOptions {
   int settle_ms = 250;
   /// Bounded wait for the last state to be acknowledged before exiting [ms].
   int ack_timeout_ms = 2000;
+  /// Lockstep only: at most this many simulated seconds per wall second (0 = as fast as the
+  /// services answer). Lets an operator act on a deterministic run at a human pace.
+  double pace = 0.0;
 };
 
 class PlantService {

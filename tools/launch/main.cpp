@@ -70,6 +70,10 @@ int main(int argc, char** argv) {
   run->add_option("--clock", rc.clock, "lockstep|realtime (default: scenario, else lockstep)")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
   run->add_option("--rate-hz", rc.rate_hz, "Realtime loop rate")->check(CLI::Range(1.0, 100000.0));
+  run->add_option("--pace", rc.pace,
+                  "Lockstep: at most R simulated seconds per wall second, e.g. 1 = no faster "
+                  "than real time, so an operator can act during the run (0 = unpaced)")
+      ->check(CLI::Range(0.0, 1e6));
   run->add_option("--mode-plan", rc.mode_plan, "TIME:MODE,... e.g. 0:mpc,10:rmpf (default: scenario's)");
   run->add_option("--record-duration", rc.recorder_duration_s,
                   "Realtime: the recorder stops after S wall seconds (default: at the final state)");

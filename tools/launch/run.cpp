@@ -265,6 +265,10 @@ int runOnce(const RunConfig& cfg, json* report_out) {
       // (dds::ParticipantOptions::stream_vehicle), so other vehicles' readers never match.
       c.argv.push_back("--min-state-readers");
       c.argv.push_back("6");
+      if (cfg.pace > 0.0) {  // the plant publishes the states, so it sets the pace
+        c.argv.push_back("--pace");
+        c.argv.push_back(std::to_string(cfg.pace));
+      }
       if (cfg.fleet_size > 1) {  // let this vehicle's other endpoint pairs match too
         c.argv.push_back("--settle-ms");
         c.argv.push_back("1000");
@@ -459,6 +463,7 @@ int runOnce(const RunConfig& cfg, json* report_out) {
   report["run_id"] = run_id;
   report["domain"] = domain;
   report["clock"] = clock;
+  report["pace"] = cfg.pace;
   report["scenario"] = cfg.scenario;
   report["mode_plan"] = scenario_json.value("mode_plan", json::array());
   report["out"] = cfg.out;
@@ -519,20 +524,26 @@ int runOnce(const RunConfig& cfg, json* report_out) {
 }  // namespace
 
 int runDistributed(const RunConfig& cfg, json* report_out) {
+  if (cfg.retries > 0 || cfg.pace > 0.0) {
+    json scenario_json = json::object();
+    try {
+      scenario_json = readJson(cfg.scenario);
+    } catch (const std::exception&) {
+      // runOnce reports the unreadable scenario
+    }
+    if (runClock(cfg, scenario_json) == "realtime") {
+      // A realtime run depends on timing: a second attempt is another experiment, not the
+      // same run, so only lockstep runs are retried. A realtime run is paced by --rate-hz.
+      if (cfg.retries > 0)
+        spdlog::error("--retries: only for lockstep runs (a realtime attempt is a different "
+                      "run); got clock realtime");
+      else
+        spdlog::error("--pace: only for lockstep runs (a realtime run keeps --rate-hz); got "
+                      "clock realtime");
+      return kUsage;
+    }
+  }
   if (cfg.retries <= 0) return runOnce(cfg, report_out);
-  // A realtime run depends on timing: a second attempt is another experiment, not the same
-  // run, so only lockstep runs are retried.
-  json scenario_json = json::object();
-  try {
-    scenario_json = readJson(cfg.scenario);
-  } catch (const std::exception&) {
-    // runOnce reports the unreadable scenario
-  }
-  if (runClock(cfg, scenario_json) == "realtime") {
-    spdlog::error("--retries: only for lockstep runs (a realtime attempt is a different run); "
-                  "got clock realtime");
-    return kUsage;
-  }
   json attempts = json::array();
   for (int attempt = 1;; ++attempt) {
     json report = json::object();  // stays empty when the attempt ends before it starts

@@ -49,6 +49,7 @@ struct RunConfig {
   std::string progress = "auto";  ///< --progress: status line on stderr (auto: on a terminal)
   double stall_s = 0.0;        ///< --stall-timeout: no new recorded step for S s = stalled (0 = off)
   int retries = 0;             ///< --retries: lockstep: start the whole run again after a stall or a failed process
+  double pace = 0.0;           ///< --pace: lockstep: at most R simulated s per wall s (0 = unpaced)
 };
 
 /// The six services in start order (the plant last: it starts the loop).

@@ -62,6 +62,7 @@ std::vector<std::string> vehicleArgs(const RunConfig& cfg, const std::string& se
   if (cfg.timeout_s > 0.0) opt("--timeout", num(cfg.timeout_s));
   if (cfg.stall_s > 0.0) opt("--stall-timeout", num(cfg.stall_s));
   if (cfg.retries > 0) opt("--retries", std::to_string(cfg.retries));
+  if (cfg.pace > 0.0) opt("--pace", num(cfg.pace));
   if (cfg.recorder_duration_s > 0.0) opt("--record-duration", num(cfg.recorder_duration_s));
   for (const auto& l : cfg.late) opt("--late", l.service + ":" + num(l.seconds));
   return a;

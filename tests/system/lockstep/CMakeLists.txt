@@ -5,6 +5,7 @@ target_link_libraries(uvms_lockstep_system_test PRIVATE uvms::sim uvms::config u
   nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(uvms_lockstep_system_test PRIVATE
   UVMS_LAUNCH="$<TARGET_FILE:uvms-launch>"
+  UVMS_PLANT="$<TARGET_FILE:uvms-plant>"
   UVMS_PAPER_JSON="${PROJECT_SOURCE_DIR}/config/paper.json"
   UVMS_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work")
 set(_uvms_lockstep_deps uvms-launch uvms-recorder uvms-plant uvms-reference uvms-disturbance

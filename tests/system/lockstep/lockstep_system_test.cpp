@@ -494,8 +494,8 @@ TEST(LockstepSystem, StalledRunIsStoppedKeptAndStartedAgain) {
 }
 
 // A realtime attempt is a new experiment, not the same run: --retries refuses it before
-// anything starts.
-TEST(LockstepSystem, RetriesAreRefusedForRealtime) {
+// anything starts. --pace too: a realtime run keeps --rate-hz.
+TEST(LockstepSystem, RetriesAndPaceAreRefusedForRealtime) {
   const fs::path dir = freshDir("retries_rt");
   const std::string scenario = shortScenario(dir, 1.0);
   const std::string log = (dir / "launch.log").string();
@@ -505,4 +505,50 @@ TEST(LockstepSystem, RetriesAreRefusedForRealtime) {
             2);
   EXPECT_NE(slurp(log).find("--retries: only for lockstep runs"), std::string::npos) << slurp(log);
   EXPECT_FALSE(fs::exists(dir / "run" / "logs"));
+  const std::string pace_log = (dir / "pace.log").string();
+  EXPECT_EQ(run({kLaunch, "run", "--scenario", scenario, "--out", (dir / "paced").string(),
+                 "--clock", "realtime", "--pace", "1", "--domain", "179"},
+                pace_log, 30s),
+            2);
+  EXPECT_NE(slurp(pace_log).find("--pace: only for lockstep runs"), std::string::npos)
+      << slurp(pace_log);
+  EXPECT_FALSE(fs::exists(dir / "paced" / "logs"));
+  // The plant on its own refuses it as well, before it joins the domain.
+  const std::string plant_log = (dir / "plant.log").string();
+  EXPECT_EQ(run({UVMS_PLANT, "--scenario", scenario, "--clock",
+                 "realtime", "--pace", "1", "--out", (dir / "plant").string()},
+                plant_log, 30s),
+            2);
+  EXPECT_NE(slurp(plant_log).find("--pace applies to --clock lockstep only"), std::string::npos)
+      << slurp(plant_log);
+}
+
+// (7) --pace: a lockstep run no faster than R x real time, so an operator can act during
+// it (the topology tests' uvmsctl calls need it). The loop takes at least its simulated
+// time / R, and the recording is still the in-process run: only the publishing waits.
+TEST(LockstepSystem, PacedRunLastsItsSimulatedTimeAndEqualsInProcess) {
+  const fs::path dir = freshDir("paced");
+  const std::string scenario = shortScenario(dir, 2.0);
+  const fs::path out = dir / "run";
+  ASSERT_EQ(run({kLaunch, "run", "--scenario", scenario, "--out", out.string(), "--mode-plan",
+                 "0:mpc,1:rmpf", "--pace", "0.5", "--domain", "179", "--stall-timeout", "20",
+                 "--timeout", "120"},
+                (dir / "launch.log").string(), 200s),
+            0)
+      << slurp(dir / "launch.log") << failureContext(out);
+  const json plant = readJson(out / "stats" / "plant.stats.json");
+  EXPECT_EQ(plant.value("pace", 0.0), 0.5);
+  // 2000 steps of 1 ms at half real time: state 2000 no earlier than 4 s after state 0
+  // (unpaced, a quiet machine runs them in about 1.5 s). The plant paces on the monotonic
+  // clock and stamps these in Unix time, read just after a publish: 0.05 s for the two.
+  EXPECT_GE(plant.value("loop_end_unix_s", 0.0) - plant.value("loop_start_unix_s", 0.0), 3.95)
+      << plant.dump(2);
+  EXPECT_EQ(readJson(out / "launch.json").value("pace", 0.0), 0.5);
+  EXPECT_NE(slurp(out / "logs" / "plant.log").find("paced at 0.5"), std::string::npos);
+  EXPECT_EQ(uvms::io::readCsv((out / "run.csv").string()).size(), 2000u);
+  EXPECT_EQ(run({kLaunch, "compare", "--scenario", (out / "scenario.json").string(), "--csv",
+                 (out / "run.csv").string(), "--out", (dir / "compare.json").string()},
+                (dir / "compare.log").string(), 60s),
+            0)
+      << slurp(dir / "compare.log");
 }

@@ -2,10 +2,11 @@
 # namespace on one bridge, started by docker/entrypoint.sh with the image's UDP-only QoS; a
 # short paper scenario in lockstep must equal the in-process run. Needs root and
 # `ip netns` (skipped with exit 77 otherwise); domains 80-99. Both runs carry the operator's
-# uvmsctl inject + status + mode from a seventh namespace. 12 s scenario: each uvmsctl call
-# needs a second or more of discovery, and a quiet machine runs about 1000 steps a second,
-# so a short run could end before the last request (an 8 s run did once, ci21; inject at
-# 6 s, switch at 9 s).
+# uvmsctl inject + status + mode from a seventh namespace. Each uvmsctl call needs a second
+# or more of discovery (up to 3.5 s in CI), so those runs are paced at real time (plant
+# --pace 1) and last 16 s: inject at 8 s, switch at 12 s. Unpaced, a quiet machine runs
+# about 1300 steps a second, and the mode request of a 12 s run once came 2.5 s before the
+# end and got no answer (CI, session 9); an 8 s run did the same to the status (ci21).
 find_program(UVMS_BASH bash REQUIRED)
 set(_deps uvms-launch uvms-recorder uvms-plant uvms-reference uvms-disturbance uvms-mpc
   uvms-fuzzy uvms-supervisor uvmsctl)
@@ -25,8 +26,8 @@ function(uvms_topology_test name discovery domain)
     SKIP_RETURN_CODE 77 RESOURCE_LOCK uvms_cpu)
 endfunction()
 
-uvms_topology_test(uvms_topology_multicast_uvmsctl multicast 82 ctl 12)
-uvms_topology_test(uvms_topology_discovery_server_uvmsctl server 83 ctl 12)
+uvms_topology_test(uvms_topology_multicast_uvmsctl multicast 82 ctl 16)
+uvms_topology_test(uvms_topology_discovery_server_uvmsctl server 83 ctl 16)
 
 # Packet loss (issue #6): 5 % and 20 % of every participant's unicast datagrams dropped by
 # nftables inside the test's namespaces; lockstep must still equal the in-process run.

@@ -232,7 +232,12 @@ wait_file "$ready.matched" 60 "${pid_of[recorder]}" ||
 # reaches the recorder (seen once at 20 %: the first 35 compensations). Let it settle.
 if [ "${UVMS_TEST_LOSS:-0}" -gt 0 ]; then sleep $((1 + UVMS_TEST_LOSS / 4)); fi
 note "discovery done in $((SECONDS - t0)) s; starting the plant"
-start plant sh "$entrypoint" plant --min-state-readers 6
+# With the operator's calls the lockstep run is paced at real time: each call is a new
+# participant that needs seconds of discovery, and an unpaced run on a quiet machine can end
+# before the third call is answered (CI, session 9: the mode request 2.5 s before the end).
+pace=()
+[ -n "$ctl" ] && [ "${UVMS_TEST_CLOCK:-lockstep}" = lockstep ] && pace=(--pace 1)
+start plant sh "$entrypoint" plant --min-state-readers 6 "${pace[@]}"
 
 # No participant maps a Fast DDS shared-memory segment (checked while the loop runs).
 sleep 0.5
@@ -250,14 +255,20 @@ if [ -n "$ctl" ]; then
   # a late request (it is scheduled later) and a status asked last could find the
   # supervisor gone (ci21: the status call began 1.7 s before an 8 s run ended).
   inject_at=$(awk -v d="$duration" 'BEGIN { printf "%.3f", d * 0.5 }')
+  t_call=$SECONDS
   in_ns ctl sh "$entrypoint" uvmsctl inject --axis x --shape step --amplitude 20 \
     --start "$inject_at" --duration 0.25 --timeout 20 >"$work/logs/ctl-inject.log" 2>&1 ||
     fail "uvmsctl inject (exit $?): $(head -c 300 "$work/logs/ctl-inject.log")"
+  note "uvmsctl inject answered in $((SECONDS - t_call)) s"
+  t_call=$SECONDS
   in_ns ctl sh "$entrypoint" uvmsctl status --timeout 20 >"$work/logs/ctl-status.log" 2>&1 ||
     fail "uvmsctl status (exit $?): $(head -c 300 "$work/logs/ctl-status.log")"
+  note "uvmsctl status answered in $((SECONDS - t_call)) s"
   switch_at=$(awk -v d="$duration" 'BEGIN { printf "%.3f", d * 0.75 }')
+  t_call=$SECONDS
   in_ns ctl sh "$entrypoint" uvmsctl mode rmpf --at "$switch_at" --timeout 20 >"$work/logs/ctl-mode.log" 2>&1 ||
     fail "uvmsctl mode rmpf (exit $?): $(head -c 300 "$work/logs/ctl-mode.log")"
+  note "uvmsctl mode answered in $((SECONDS - t_call)) s"
   note "uvmsctl inject: $(cat "$work/logs/ctl-inject.log")"
   note "uvmsctl mode: $(cat "$work/logs/ctl-mode.log")"
   note "uvmsctl status: $(tr '\n' ' ' <"$work/logs/ctl-status.log" | head -c 300)"
