@@ -252,12 +252,51 @@ int PlantService::runLockstep() {
   return kExitOk;
 }
 
+bool PlantService::waitForLoopClosed() {
+  // A matched writer is one side of a pair: under packet loss a peer can learn of the plant's
+  // endpoints seconds later than the plant learnt of its (SEDP repairs run once a second).
+  // Realtime cannot replay what such a peer missed, so the clock starts once the loop is
+  // closed both ways: an acknowledgement of state 0 comes only from a reader that matched
+  // this writer, and a command (disturbance) only through a writer that matched our reader.
+  const std::int64_t start = monoNs();
+  const auto bound = static_cast<std::int64_t>(options_.ready_timeout_s * 1e9);
+  // When each condition was first met [ns after state 0]; -1 = not yet.
+  std::int64_t acked = -1, cmd = -1, dist = -1;
+  auto ms = [](std::int64_t ns) { return static_cast<double>(ns) * 1e-6; };
+  while (!waker_.stop_requested()) {
+    if (acked < 0 && state_writer_.native()->wait_for_acknowledgments(
+                         eprosima::fastrtps::Duration_t(0, 20000000u)) ==
+                         eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+      acked = monoNs() - start;
+    if (cmd < 0 && cmd_reader_.queued() > 0) cmd = monoNs() - start;
+    if (dist < 0 && dist_reader_.queued() > 0) dist = monoNs() - start;
+    if (acked >= 0 && cmd >= 0 && dist >= 0) {
+      spdlog::info("loop closed after state 0: acknowledged by all {} state readers at {:.1f} "
+                   "ms, first command at {:.1f} ms, first disturbance at {:.1f} ms; the clock "
+                   "starts",
+                   state_writer_.matched(), ms(acked), ms(cmd), ms(dist));
+      return true;
+    }
+    if (monoNs() - start > bound) {
+      spdlog::warn("loop not closed {} s after state 0 ({}{}{}): the clock starts anyway, the "
+                   "fail-safe hold drives until commands come",
+                   options_.ready_timeout_s, acked >= 0 ? "" : "state 0 unacknowledged; ",
+                   cmd >= 0 ? "" : "no command; ", dist >= 0 ? "" : "no disturbance");
+      return true;
+    }
+    if (acked >= 0)
+      waker_.wait_for(kWait, [&] { return cmd_reader_.queued() > 0 && dist_reader_.queued() > 0; });
+  }
+  return false;
+}
+
 int PlantService::runRealtime() {
   const double dt = scenario_.dt;
   const auto period = static_cast<std::int64_t>(std::llround(1e9 / options_.rate_hz));
   publishState(0);
+  if (!waitForLoopClosed()) return kExitOk;
   loop_start_unix_s_ = unixSeconds();
-  const std::int64_t t0 = publish_ns_[0];
+  const std::int64_t t0 = monoNs();
   std::int64_t previous_wake = t0;
   last_fresh_ns_ = t0;  // no command within the timeout of state 0 holds too
   std::int64_t arrival = 0;

@@ -35,6 +35,9 @@ class PlantService {
   int runLockstep();
   int runRealtime();
   bool waitForPeers();
+  /// Realtime, after state 0: until every matched state reader acknowledged it and a command
+  /// and a disturbance came back, or the ready timeout (then a warning). False = stop.
+  bool waitForLoopClosed();
   void publishState(std::uint64_t step);
   /// Sorts the queued commands/disturbances: current one taken, future ones buffered,
   /// stale ones counted. `current` is the step the loop needs.

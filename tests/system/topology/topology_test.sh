@@ -352,12 +352,24 @@ fi
 if [ "$clock" = realtime ]; then
   # --- Real time: stable, finite, and what the loss cost (reported, bounded loosely).
   plant_stats=$(find "$work" -name plant.stats.json | head -n 1)
-  if ! python3 - "$work/run.csv" "$plant_stats" "$loss" "$steps" >"$work/logs/realtime.txt" 2>&1 <<'EOF'
-import csv, json, math, sys
+  if ! python3 - "$work/run.csv" "$plant_stats" "$loss" "$steps" "$work/logs/plant.log" \
+    "$work/stats/recorder.stats.json" >"$work/logs/realtime.txt" 2>&1 <<'EOF'
+import csv, json, math, re, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 st = json.load(open(sys.argv[2]))
 loss, steps = sys.argv[3], int(sys.argv[4])
 bad = []
+# The plant starts its clock once the loop is closed both ways (docs/reliability.md,
+# "Real-time start"); a clock started on the ready timeout would hide a peer that learnt
+# of the plant too late, which once left the recorder 309 rows of 3000 (CI, session 9).
+closed = re.search(r"loop closed after state 0: .*", open(sys.argv[5]).read())
+if closed:
+    print("REPORT " + closed.group(0))
+else:
+    bad.append("the plant started its clock without the loop closed (see plant.log)")
+joined = json.load(open(sys.argv[6])).get("joined_at_step")
+if joined != 0:  # every state reader acknowledged state 0, the recorder's included
+    bad.append(f"the recorder joined at step {joined}, not 0")
 vals = [float(v) for r in rows for k, v in r.items() if k not in ("step", "mode")]
 if not all(math.isfinite(v) for v in vals):
     bad.append("a non-finite value in the recording")
@@ -385,7 +397,7 @@ EOF
   then
     fail "realtime run: $(grep FAIL "$work/logs/realtime.txt" | tr '\n' ' ')"
   fi
-  note "$(grep REPORT "$work/logs/realtime.txt")"
+  grep REPORT "$work/logs/realtime.txt" | while read -r line; do note "$line"; done
 else
 # --- Equal to the in-process run (uvms-launch compare: the same compareRuns as paper).
 cmp_args=(--scenario "$expected" --csv "$work/run.csv" --out "$work/compare.json")
