@@ -108,17 +108,20 @@
     </data_reader>
 
     <!-- Real-time runs write the same streams with this profile (readers keep uvms.lockstep;
-         history is not a matched policy): KEEP_LAST 64 drops the oldest unacknowledged
+         history is not a matched policy): KEEP_LAST drops the oldest unacknowledged
          sample instead of blocking, so a dead or slow reader never stalls a real-time loop
-         until its lease ends (docs/qos.md). Everything else as uvms.lockstep. -->
+         until its lease ends; depth 4 (4 ms at 1 kHz), because a reliable reader delivers
+         in order and waits for a lost sample while the writer still holds it: at 20 %
+         loss depth 64 left the plant in its fail-safe hold for most of a run (docs/qos.md).
+         Everything else as uvms.lockstep. -->
     <data_writer profile_name="uvms.realtime">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>512</max_samples>
+          <max_samples>32</max_samples>
           <max_instances>8</max_instances>
-          <max_samples_per_instance>64</max_samples_per_instance>
-          <allocated_samples>64</allocated_samples>
+          <max_samples_per_instance>4</max_samples_per_instance>
+          <allocated_samples>4</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
@@ -141,12 +144,12 @@
     </data_writer>
     <data_reader profile_name="uvms.realtime">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>512</max_samples>
+          <max_samples>32</max_samples>
           <max_instances>8</max_instances>
-          <max_samples_per_instance>64</max_samples_per_instance>
-          <allocated_samples>64</allocated_samples>
+          <max_samples_per_instance>4</max_samples_per_instance>
+          <allocated_samples>4</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>

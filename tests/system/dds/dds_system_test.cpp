@@ -241,8 +241,8 @@ TEST(UvmsDdsQos, EndpointProfilesIdenticalInBothFilesAndAsIntended) {
     EXPECT_NE(lock.find("limits=2048/8/256/64 memory=PREALLOCATED "), std::string::npos) << lock;
     // Real-time writers of the same streams never block on a slow or dead reader.
     const auto rt = line_of(a, e + " uvms.realtime");
-    EXPECT_NE(rt.find("reliability=RELIABLE history=KEEP_LAST:64 durability=TRANSIENT_LOCAL"), std::string::npos) << rt;
-    EXPECT_NE(rt.find("limits=512/8/64/64 memory=PREALLOCATED "), std::string::npos) << rt;
+    EXPECT_NE(rt.find("reliability=RELIABLE history=KEEP_LAST:4 durability=TRANSIENT_LOCAL"), std::string::npos) << rt;
+    EXPECT_NE(rt.find("limits=32/8/4/4 memory=PREALLOCATED "), std::string::npos) << rt;
     const auto status = line_of(a, e + " uvms.status");
     EXPECT_NE(status.find("reliability=RELIABLE history=KEEP_LAST:1 durability=TRANSIENT_LOCAL"), std::string::npos) << status;
     const auto req = line_of(a, e + " uvms.request");
