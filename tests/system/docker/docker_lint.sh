@@ -164,6 +164,9 @@ case $check in
     base=(libc6 libgcc-s1 libstdc++6)
     command -v dpkg >/dev/null || fail "dpkg not found (this check needs a Debian host)"
     checked=0
+    # dpkg -S reads the whole package database each call (about 0.3 s here), and the
+    # executables share most of their libraries: each path is looked up once.
+    declare -A pkg_of=()
     for name in "${targets[@]}"; do
       exe=$bin_dir/$name
       if [ ! -x "$exe" ]; then
@@ -177,10 +180,14 @@ case $check in
           fail "$name: $lib not found"
           continue
         fi
-        pkg=
-        for candidate in "$path" "${path#/usr}" "/usr$path" "$(readlink -f "$path")"; do
-          pkg=$(dpkg -S "$candidate" 2>/dev/null | head -n1 | cut -d: -f1) && [ -n "$pkg" ] && break
-        done
+        if [ -z "${pkg_of[$path]+set}" ]; then
+          pkg=
+          for candidate in "$path" "${path#/usr}" "/usr$path" "$(readlink -f "$path")"; do
+            pkg=$(dpkg -S "$candidate" 2>/dev/null | head -n1 | cut -d: -f1) && [ -n "$pkg" ] && break
+          done
+          pkg_of[$path]=$pkg
+        fi
+        pkg=${pkg_of[$path]}
         if [ -z "$pkg" ]; then
           fail "$name: $path belongs to no Debian package"
           continue
