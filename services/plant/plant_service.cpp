@@ -48,7 +48,7 @@ int PlantService::run() {
                options_.clock_mode == ClockMode::kRealtime
                    ? " at " + std::to_string(options_.rate_hz) + " Hz"
                    : plant_options_.pace > 0.0
-                         ? ", paced at " + std::to_string(plant_options_.pace) + " x real time"
+                         ? fmt::format(", paced at {} x real time", plant_options_.pace)
                          : std::string());
   telemetry_.poll(monoNs(), 0, counters_, nullptr, nullptr);
   if (!waitForPeers()) {
@@ -298,7 +298,7 @@ int PlantService::runRealtime() {
   loop_start_unix_s_ = unixSeconds();
   const std::int64_t t0 = monoNs();
   std::int64_t previous_wake = t0;
-  last_fresh_ns_ = t0;  // no command within the timeout of state 0 holds too
+  last_fresh_ns_ = t0;  // no command within the timeout of the clock's start holds too
   std::int64_t arrival = 0;
   ::uvms::ActuatorCommand cmd;
   ::uvms::DisturbanceApplied d;
