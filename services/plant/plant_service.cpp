@@ -268,6 +268,9 @@ bool PlantService::waitForLoopClosed() {
                          eprosima::fastrtps::Duration_t(0, 20000000u)) ==
                          eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
       acked = monoNs() - start;
+    // Nothing pops here, so the readers' missed-notification poll is asked for directly.
+    cmd_reader_.pollMissed();
+    dist_reader_.pollMissed();
     if (cmd < 0 && cmd_reader_.queued() > 0) cmd = monoNs() - start;
     if (dist < 0 && dist_reader_.queued() > 0) dist = monoNs() - start;
     if (acked >= 0 && cmd >= 0 && dist >= 0) {

@@ -325,23 +325,23 @@ class Reader {
       refill();
       return true;
     }
-    if (options_.fifo_capacity == 0 || !poll_.due()) return false;
-    std::uint64_t before = 0;
+    if (!pollIfDue()) return false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      before = counters_.received;
-      pending_ = true;
-    }
-    refill();
-    std::uint64_t polled = 0;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (counters_.received > before) polled = ++polled_;
       got = fifo_.pop(out);
     }
-    if (polled > 0) detail::note_polled(topic_, polled);
     if (got) refill();
     return got;
+  }
+  /// FIFO mode, FIFO empty: takes what the DDS reader holds that no listener call stored
+  /// (at most every 50 ms, MissedNotificationPoll). pop() does this itself; a loop that
+  /// waits on queued() without popping calls it.
+  void pollMissed() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!fifo_.empty()) return;
+    }
+    (void)pollIfDue();
   }
   std::size_t queued() const {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -478,10 +478,29 @@ class Reader {
     if (stored && options_.waker != nullptr) options_.waker->notify();
   }
 
+  // The poll of pop()/pollMissed(); false when not due (nothing looked at).
+  bool pollIfDue() {
+    if (options_.fifo_capacity == 0 || !poll_.due()) return false;
+    std::uint64_t before = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      before = counters_.received;
+      pending_ = true;
+    }
+    refill();
+    std::uint64_t polled = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (counters_.received > before) polled = ++polled_;
+    }
+    if (polled > 0) detail::note_polled(topic_, polled);
+    return true;
+  }
+
   Participant& participant_;
   const char* topic_;
   ReaderOptions options_;
-  detail::MissedNotificationPoll poll_;  // service thread only (pop)
+  detail::MissedNotificationPoll poll_;  // service thread only (pop, pollMissed)
   std::uint64_t polled_ = 0;     // polls that found samples (under mutex_)
   mutable std::mutex mutex_;
   LatestBox<T> latest_;

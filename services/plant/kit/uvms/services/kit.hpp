@@ -180,23 +180,19 @@ class StampedReader {
       return true;
     }
     // Empty: look into DDS ourselves now and then (dds::detail::MissedNotificationPoll).
-    if (!poll_.due()) return false;
-    std::uint64_t before = 0;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      before = received_;
-      pending_ = true;
-    }
-    refill();
-    std::uint64_t polled = 0;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (received_ > before) polled = ++polled_;
-    }
-    if (polled > 0) dds::detail::note_polled(topic_, polled);
+    if (!pollIfDue()) return false;
     if (!popLocked(out, arrival_ns)) return false;
     refill();
     return true;
+  }
+  /// FIFO empty: takes what the DDS reader holds that no listener call stored (at most
+  /// every 50 ms). pop() does this itself; a loop that waits on queued() calls it.
+  void pollMissed() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!fifo_.empty()) return;
+    }
+    (void)pollIfDue();
   }
   std::size_t queued() const {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -235,6 +231,25 @@ class StampedReader {
    private:
     StampedReader& owner_;
   };
+
+  // The poll of pop()/pollMissed(); false when not due (nothing looked at).
+  bool pollIfDue() {
+    if (!poll_.due()) return false;
+    std::uint64_t before = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      before = received_;
+      pending_ = true;
+    }
+    refill();
+    std::uint64_t polled = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (received_ > before) polled = ++polled_;
+    }
+    if (polled > 0) dds::detail::note_polled(topic_, polled);
+    return true;
+  }
 
   bool popLocked(T& out, std::int64_t& arrival_ns) {
     std::lock_guard<std::mutex> lock(mutex_);
