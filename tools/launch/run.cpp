@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -115,6 +116,12 @@ LateStart parseLate(const std::string& text) {
                               "disturbance, fuzzy, mpc, plant; 0 <= SECONDS <= 3600");
 }
 
+std::string exactNumber(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.17g", v);
+  return buf;
+}
+
 std::string selfDir() {
   char buf[4096];
   const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
@@ -206,7 +213,7 @@ int runOnce(const RunConfig& cfg, json* report_out) {
     std::vector<std::string> a = {bin + "/" + exe,  "--scenario", scenario_copy,
                                   "--vehicle-id",   std::to_string(cfg.vehicle_id),
                                   "--clock",        clock,
-                                  "--rate-hz",      std::to_string(cfg.rate_hz),
+                                  "--rate-hz",      exactNumber(cfg.rate_hz),
                                   "--out",          cfg.out + "/stats",
                                   "--run-id",       run_id};
     if (!cfg.log_level.empty()) {
@@ -238,7 +245,7 @@ int runOnce(const RunConfig& cfg, json* report_out) {
     rec.argv.push_back(ready_file);
     if (cfg.recorder_duration_s > 0.0) {
       rec.argv.push_back("--duration");
-      rec.argv.push_back(std::to_string(cfg.recorder_duration_s));
+      rec.argv.push_back(exactNumber(cfg.recorder_duration_s));
     }
     children.push_back(rec);
   }
@@ -267,7 +274,7 @@ int runOnce(const RunConfig& cfg, json* report_out) {
       c.argv.push_back("6");
       if (cfg.pace > 0.0) {  // the plant publishes the states, so it sets the pace
         c.argv.push_back("--pace");
-        c.argv.push_back(std::to_string(cfg.pace));
+        c.argv.push_back(exactNumber(cfg.pace));
       }
       if (cfg.fleet_size > 1) {  // let this vehicle's other endpoint pairs match too
         c.argv.push_back("--settle-ms");

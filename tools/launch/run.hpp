@@ -70,4 +70,8 @@ int runDistributed(const RunConfig& config, nlohmann::json* report = nullptr);
 /// Directory of the running executable.
 std::string selfDir();
 
+/// v as a command-line argument that parses back to the same double (std::to_string
+/// keeps 6 decimals: a --pace of 1e-7 would reach the plant as 0, unpaced).
+std::string exactNumber(double v);
+
 }  // namespace uvms::launch

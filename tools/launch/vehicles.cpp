@@ -27,12 +27,6 @@ double secondsBetween(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 
-std::string num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);
-  return buf;
-}
-
 // The argv of one vehicle's `uvms-launch run`: everything of config, for one vehicle id.
 std::vector<std::string> vehicleArgs(const RunConfig& cfg, const std::string& self,
                                      std::uint32_t id, const std::string& out, int domain,
@@ -44,8 +38,8 @@ std::vector<std::string> vehicleArgs(const RunConfig& cfg, const std::string& se
                                 "--domain",    std::to_string(domain),
                                 "--fleet-size", std::to_string(cfg.vehicles),
                                 "--run-id",    run_id,
-                                "--grace",     num(cfg.grace_s),
-                                "--rate-hz",   num(cfg.rate_hz)};
+                                "--grace",     exactNumber(cfg.grace_s),
+                                "--rate-hz",   exactNumber(cfg.rate_hz)};
   auto opt = [&](const char* name, const std::string& v) {
     if (!v.empty()) {
       a.push_back(name);
@@ -59,12 +53,12 @@ std::vector<std::string> vehicleArgs(const RunConfig& cfg, const std::string& se
   opt("--bin-dir", cfg.bin_dir);
   opt("--cpu-affinity", cfg.cpu_affinity);
   if (cfg.rt_priority > 0) opt("--rt-priority", std::to_string(cfg.rt_priority));
-  if (cfg.timeout_s > 0.0) opt("--timeout", num(cfg.timeout_s));
-  if (cfg.stall_s > 0.0) opt("--stall-timeout", num(cfg.stall_s));
+  if (cfg.timeout_s > 0.0) opt("--timeout", exactNumber(cfg.timeout_s));
+  if (cfg.stall_s > 0.0) opt("--stall-timeout", exactNumber(cfg.stall_s));
   if (cfg.retries > 0) opt("--retries", std::to_string(cfg.retries));
-  if (cfg.pace > 0.0) opt("--pace", num(cfg.pace));
-  if (cfg.recorder_duration_s > 0.0) opt("--record-duration", num(cfg.recorder_duration_s));
-  for (const auto& l : cfg.late) opt("--late", l.service + ":" + num(l.seconds));
+  if (cfg.pace > 0.0) opt("--pace", exactNumber(cfg.pace));
+  if (cfg.recorder_duration_s > 0.0) opt("--record-duration", exactNumber(cfg.recorder_duration_s));
+  for (const auto& l : cfg.late) opt("--late", l.service + ":" + exactNumber(l.seconds));
   return a;
 }
 

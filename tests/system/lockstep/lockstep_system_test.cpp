@@ -456,7 +456,7 @@ TEST(LockstepSystem, StalledRunIsStoppedKeptAndStartedAgain) {
                                 run_id, "--stall-timeout", "10", "--retries", "1", "--timeout",
                                 "120"},
                                (dir / "launch.log").string());
-  // Stop mpc once some rows are on disk (the recorder hands them over twice a second), so
+  // Stop mpc once some rows are on disk (the recorder hands them over every 0.1 s), so
   // the stall is mid-run, not at start-up.
   const auto deadline = std::chrono::steady_clock::now() + 60s;
   int mpc = 0;
@@ -551,4 +551,20 @@ TEST(LockstepSystem, PacedRunLastsItsSimulatedTimeAndEqualsInProcess) {
                 (dir / "compare.log").string(), 60s),
             0)
       << slurp(dir / "compare.log");
+}
+
+// The launcher hands --pace on as it parsed it: std::to_string would have turned 1e-7 into
+// "0.000000", an unpaced run. At 1e-7 a step takes 10^4 s, so the run ends on --timeout.
+TEST(LockstepSystem, PaceReachesThePlantUnrounded) {
+  const fs::path dir = freshDir("pace_exact");
+  const std::string scenario = shortScenario(dir, 1.0);
+  const fs::path out = dir / "run";
+  EXPECT_EQ(run({kLaunch, "run", "--scenario", scenario, "--out", out.string(), "--pace",
+                 "1e-7", "--domain", "179", "--timeout", "10"},
+                (dir / "launch.log").string(), 120s),
+            4)
+      << slurp(dir / "launch.log");
+  EXPECT_NE(slurp(out / "logs" / "plant.log").find("paced at 1e-07 x real time"),
+            std::string::npos)
+      << slurp(out / "logs" / "plant.log");
 }
