@@ -2,11 +2,11 @@
 # namespace on one bridge, started by docker/entrypoint.sh with the image's UDP-only QoS; a
 # short paper scenario in lockstep must equal the in-process run. Needs root and
 # `ip netns` (skipped with exit 77 otherwise); domains 80-99. Both runs carry the operator's
-# uvmsctl inject + status + mode from a seventh namespace. Each uvmsctl call needs a second
-# or more of discovery (up to 3.5 s in CI), so those runs are paced at real time (plant
-# --pace 1) and last 16 s: inject at 8 s, switch at 12 s. Unpaced, a quiet machine runs
-# about 1300 steps a second, and the mode request of a 12 s run once came 2.5 s before the
-# end and got no answer (CI, session 9); an 8 s run did the same to the status (ci21).
+# uvmsctl inject + status + mode from a seventh namespace. Each uvmsctl call needs seconds
+# of discovery (inject about 3 s, status 2.5 s in a CI log), so those runs are paced at real
+# time (plant --pace 1) and last 16 s: inject at 8 s, switch at 12 s. Unpaced, that CI run
+# did its 12000 steps in 9.1 s, and the mode request came 2.5 s before the end and got no
+# answer (CI, session 9); an 8 s run did the same to the status (ci21).
 find_program(UVMS_BASH bash REQUIRED)
 set(_deps uvms-launch uvms-recorder uvms-plant uvms-reference uvms-disturbance uvms-mpc
   uvms-fuzzy uvms-supervisor uvmsctl)
