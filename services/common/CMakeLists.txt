@@ -14,7 +14,8 @@ add_library(uvms_dds
   src/conversions.cpp
   src/security.cpp
   src/run_end.cpp
-  src/participant_slot.cpp)
+  src/participant_slot.cpp
+  src/vehicle_host.cpp)
 add_library(uvms::dds ALIAS uvms_dds)
 target_include_directories(uvms_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(uvms_dds

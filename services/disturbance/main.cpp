@@ -26,9 +26,11 @@ int main(int argc, char** argv) {
       });
   if (parsed >= 0) return parsed;
   const int code = uvms::services::runWithParticipant(
-      "disturbance", options, [&](uvms::dds::Participant& participant) {
-        uvms::services::DisturbanceService service(options, dist_options, scenario, participant,
-                                                   waker);
+      "disturbance", options, waker,
+      [&](const uvms::services::Options& vehicle, uvms::dds::Participant& participant,
+          uvms::dds::Waker& vehicle_waker) {
+        uvms::services::DisturbanceService service(vehicle, dist_options, scenario, participant,
+                                                   vehicle_waker);
         return service.run();
       });
   if (signals.signal_received() != 0)

@@ -33,9 +33,11 @@ int main(int argc, char** argv) {
     return uvms::services::kExitUsage;
   }
   const int code = uvms::services::runWithParticipant(
-      "plant", options, [&](uvms::dds::Participant& participant) {
-        uvms::services::PlantService service(options, plant_options, scenario, participant,
-                                             waker);
+      "plant", options, waker,
+      [&](const uvms::services::Options& vehicle, uvms::dds::Participant& participant,
+          uvms::dds::Waker& vehicle_waker) {
+        uvms::services::PlantService service(vehicle, plant_options, scenario, participant,
+                                             vehicle_waker);
         return service.run();
       });
   if (signals.signal_received() != 0)

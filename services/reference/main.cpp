@@ -21,9 +21,11 @@ int main(int argc, char** argv) {
       });
   if (parsed >= 0) return parsed;
   const int code = uvms::services::runWithParticipant(
-      "reference", options, [&](uvms::dds::Participant& participant) {
-        uvms::services::ReferenceService service(options, lookahead, settle_ms, scenario,
-                                                 participant, waker);
+      "reference", options, waker,
+      [&](const uvms::services::Options& vehicle, uvms::dds::Participant& participant,
+          uvms::dds::Waker& vehicle_waker) {
+        uvms::services::ReferenceService service(vehicle, lookahead, settle_ms, scenario,
+                                                 participant, vehicle_waker);
         return service.run();
       });
   if (signals.signal_received() != 0)

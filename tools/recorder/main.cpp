@@ -1,11 +1,15 @@
-// uvms-recorder: records one vehicle of a distributed run (state, reference, command,
+// uvms-recorder: records one vehicle (or, with --vehicles N, N) of a distributed run (state, reference, command,
 // compensation, disturbance, status) into the in-process CSV format, streaming, atomically.
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -16,6 +20,7 @@
 #include <uvms/dds/conversions.hpp>
 #include <uvms/dds/lifecycle.hpp>
 #include <uvms/dds/participant.hpp>
+#include <uvms/dds/vehicle_host.hpp>
 #include <uvms/recording/recorder.hpp>
 
 namespace {
@@ -23,6 +28,7 @@ namespace {
 struct Options {
   std::string scenario;
   std::uint32_t vehicle_id = 0;
+  int vehicles = 1;
   std::string clock;
   double rate_hz = 1000.0;
   std::string log_level;
@@ -94,6 +100,62 @@ nlohmann::json statsJson(const Options& o, const uvms::recording::RecordResult& 
           {"wall_seconds", r.wall_seconds}};
 }
 
+// Files of one vehicle's run that several vehicles share: the ready file once every
+// vehicle's readers exist, FILE.matched once every vehicle's writers (but the plants')
+// matched. With one vehicle, exactly the single recorder's behaviour.
+class ReadyFiles {
+ public:
+  ReadyFiles(std::string ready_file, int vehicles) : file_(std::move(ready_file)), left_ready_(vehicles), left_matched_(vehicles) {}
+  void readersExist() {
+    if (!file_.empty() && --left_ready_ == 0) uvms::io::writeFileAtomic(file_, "ready\n");
+  }
+  void writersMatched() {
+    if (file_.empty() || --left_matched_ != 0) return;
+    spdlog::info("every writer but the plant's matched");
+    uvms::io::writeFileAtomic(file_ + ".matched", "matched\n");
+  }
+  bool wanted() const { return !file_.empty(); }
+
+ private:
+  std::string file_;
+  std::atomic<int> left_ready_;
+  std::atomic<int> left_matched_;
+};
+
+// Records one vehicle (o.vehicle_id, o.csv, o.out its own) until its final state, the
+// duration or a stop. Returns the exit code: 1 when the recording is incomplete.
+int recordVehicle(const Options& o, const uvms::sim::Scenario& scenario,
+                  uvms::dds::Participant& participant, uvms::dds::Waker& waker,
+                  ReadyFiles& ready) {
+  uvms::recording::RecorderOptions ropts;
+  ropts.vehicle_id = o.vehicle_id;
+  ropts.join.clock = o.clock == "realtime" ? uvms::recording::Clock::kRealtime
+                                           : uvms::recording::Clock::kLockstep;
+  ropts.join.final_step = scenario.steps();
+  ropts.duration = std::chrono::milliseconds(static_cast<long>(o.duration * 1000.0));
+  if (ready.wanted()) ropts.on_writers_matched = [&ready] { ready.writersMatched(); };
+  int code = 0;
+  uvms::io::CsvWriter csv(o.csv);
+  FlushingSink sink(csv, std::chrono::milliseconds(100));
+  uvms::recording::Recorder recorder(participant, waker, ropts, sink);
+  ready.readersExist();
+  spdlog::info("recording vehicle {} on domain {} ({}, {} steps) into {}", o.vehicle_id, o.domain,
+               o.clock, scenario.steps(), o.csv);
+  const uvms::recording::RecordResult r = recorder.run();
+  csv.commit();
+  const auto& c = r.join;
+  spdlog::info("{} rows ({} incomplete, {} without compensation, {} skipped) in {:.2f} s{}",
+               csv.rows(), c.incomplete_rows, c.missing_compensation, c.skipped_rows,
+               r.wall_seconds, r.stopped ? " (stopped by signal)" : "");
+  if (!r.complete && !r.stopped) code = 1;
+  if (!o.out.empty()) {
+    std::filesystem::create_directories(o.out);
+    uvms::io::writeFileAtomic(o.out + "/recorder.stats.json",
+                              statsJson(o, r, csv.rows()).dump(2) + "\n");
+  }
+  return code;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -103,7 +165,10 @@ int main(int argc, char** argv) {
   Options o;
   CLI::App app{"uvms-recorder: record a distributed run into the in-process CSV format"};
   app.add_option("--scenario", o.scenario, "Scenario JSON (dt, duration)")->required();
-  app.add_option("--vehicle-id", o.vehicle_id, "Vehicle to record");
+  app.add_option("--vehicle-id", o.vehicle_id, "Vehicle to record (the first with --vehicles)");
+  app.add_option("--vehicles", o.vehicles,
+                 "Record N vehicles (ids --vehicle-id..+N-1) in this one process, a thread each; "
+                 "--csv and --out must then hold {id}");
   app.add_option("--clock", o.clock, "lockstep|realtime (default: scenario, else lockstep)")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--rate-hz", o.rate_hz, "Realtime loop rate (unused: the recorder follows the plant)");
@@ -133,6 +198,10 @@ int main(int argc, char** argv) {
     if (o.clock != "lockstep" && o.clock != "realtime")
       throw uvms::config::ConfigError(o.scenario + ": clock: must be lockstep or realtime (got " + o.clock + ")");
     if (o.csv.empty()) o.csv = o.out + "/recording.csv";
+    for (const auto& [option, value] : {std::pair<std::string, std::string>{"--csv", o.csv},
+                                        {"--out", o.out}})
+      if (std::string err = uvms::dds::check_hosted(option, value, o.vehicles); !err.empty())
+        throw uvms::config::ConfigError(err);
     if (o.domain < 0) {
       const char* env = std::getenv("UVMS_DDS_DOMAIN");
       o.domain = (env != nullptr && *env != '\0') ? std::strtol(env, nullptr, 10) : 0;
@@ -149,43 +218,32 @@ int main(int argc, char** argv) {
     popts.domain_id = static_cast<std::uint32_t>(o.domain);
     popts.name = "uvms_recorder";
     popts.qos_file = o.qos;
-    popts.stream_vehicle = o.vehicle_id;  // it records one vehicle
-    auto participant = std::make_unique<uvms::dds::Participant>(popts);
-
-    uvms::recording::RecorderOptions ropts;
-    ropts.vehicle_id = o.vehicle_id;
-    ropts.join.clock = o.clock == "realtime" ? uvms::recording::Clock::kRealtime
-                                             : uvms::recording::Clock::kLockstep;
-    ropts.join.final_step = scenario.steps();
-    ropts.duration = std::chrono::milliseconds(static_cast<long>(o.duration * 1000.0));
-    if (!o.ready_file.empty()) {
-      const std::string matched_file = o.ready_file + ".matched";
-      ropts.on_writers_matched = [matched_file] {
-        spdlog::info("every writer but the plant's matched");
-        uvms::io::writeFileAtomic(matched_file, "matched\n");
-      };
+    ReadyFiles ready(o.ready_file, o.vehicles);
+    if (o.vehicles == 1) {
+      popts.stream_vehicle = o.vehicle_id;  // it records one vehicle
+      auto participant = std::make_unique<uvms::dds::Participant>(popts);
+      const int code = recordVehicle(o, scenario, *participant, waker, ready);
+      participant.reset();
+      return code;
     }
-
-    int code = 0;
-    {
-      uvms::io::CsvWriter csv(o.csv);
-      FlushingSink sink(csv, std::chrono::milliseconds(100));
-      uvms::recording::Recorder recorder(*participant, waker, ropts, sink);
-      if (!o.ready_file.empty()) uvms::io::writeFileAtomic(o.ready_file, "ready\n");
-      spdlog::info("recording vehicle {} on domain {} ({}, {} steps) into {}", o.vehicle_id,
-                   o.domain, o.clock, scenario.steps(), o.csv);
-      const uvms::recording::RecordResult r = recorder.run();
-      csv.commit();
-      const auto& c = r.join;
-      spdlog::info("{} rows ({} incomplete, {} without compensation, {} skipped) in {:.2f} s{}",
-                   csv.rows(), c.incomplete_rows, c.missing_compensation, c.skipped_rows,
-                   r.wall_seconds, r.stopped ? " (stopped by signal)" : "");
-      if (!r.complete && !r.stopped) code = 1;
-      if (!o.out.empty())
-        uvms::io::writeFileAtomic(o.out + "/recorder.stats.json",
-                                  statsJson(o, r, csv.rows()).dump(2) + "\n");
+    // --vehicles N: one participant, a view and a recorder thread per vehicle.
+    auto host = std::make_unique<uvms::dds::Participant>(popts);
+    const auto n = static_cast<std::size_t>(o.vehicles);
+    std::vector<std::unique_ptr<uvms::dds::Participant>> views;
+    std::vector<Options> per(n, o);
+    for (std::size_t i = 0; i < n; ++i) {
+      per[i].vehicle_id = o.vehicle_id + static_cast<std::uint32_t>(i);
+      per[i].csv = uvms::dds::for_vehicle(o.csv, per[i].vehicle_id);
+      per[i].out = uvms::dds::for_vehicle(o.out, per[i].vehicle_id);
+      views.push_back(std::make_unique<uvms::dds::Participant>(*host, per[i].vehicle_id));
     }
-    participant.reset();
+    const auto wakers = uvms::dds::make_wakers(n);
+    const int code = uvms::dds::run_vehicle_threads(
+        waker, wakers, o.vehicle_id, [&](std::size_t i, uvms::dds::Waker& w) {
+          return recordVehicle(per[i], scenario, *views[i], w, ready);
+        });
+    views.clear();
+    host.reset();
     return code;
   } catch (const uvms::dds::DdsError& e) {
     std::fprintf(stderr, "uvms-recorder: dds: %s\n", e.what());

@@ -10,10 +10,33 @@
 #include <fstream>
 
 #include <CLI/CLI.hpp>
+#include <spdlog/pattern_formatter.h>
+
+#include "log_tag.hpp"
 
 namespace uvms::dds {
 
+namespace detail {
+std::string& log_vehicle_tag() {
+  thread_local std::string tag;
+  return tag;
+}
+}  // namespace detail
+
 namespace {
+
+// %* of the pattern: the thread's vehicle tag (vehicle_host.hpp), empty in a process that
+// serves one vehicle, so its lines read as before.
+class VehicleTagFlag final : public spdlog::custom_flag_formatter {
+ public:
+  void format(const spdlog::details::log_msg&, const std::tm&, spdlog::memory_buf_t& dest) override {
+    const std::string& tag = detail::log_vehicle_tag();
+    dest.append(tag.data(), tag.data() + tag.size());
+  }
+  std::unique_ptr<custom_flag_formatter> clone() const override {
+    return std::make_unique<VehicleTagFlag>();
+  }
+};
 
 sigset_t stop_signals() {
   sigset_t set;
@@ -36,7 +59,10 @@ void setup_logging(const std::string& service, const std::string& level) {
   if (parsed == spdlog::level::off && name != "off")
     throw ConfigError("unknown log level '" + name + "'");
   spdlog::set_level(parsed);
-  spdlog::set_pattern("[%H:%M:%S.%e] [" + service + "] [%^%l%$] %v");
+  auto formatter = std::make_unique<spdlog::pattern_formatter>();
+  formatter->add_flag<VehicleTagFlag>('*').set_pattern("[%H:%M:%S.%e] [" + service +
+                                                       "%*] [%^%l%$] %v");
+  spdlog::set_formatter(std::move(formatter));
 }
 
 SignalWatcher::SignalWatcher(Waker& waker) : waker_(waker) {

@@ -230,16 +230,7 @@ Participant::Participant(const ParticipantOptions& options)
   }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-  if (stream_vehicle_) {
-    const std::string partition = "vehicle_" + std::to_string(*stream_vehicle_);
-    fdds::PublisherQos pq = fdds::PUBLISHER_QOS_DEFAULT;
-    pq.partition().push_back("");  // the default partition too: tools see every vehicle
-    pq.partition().push_back(partition.c_str());
-    stream_publisher_ = participant_->create_publisher(pq);
-    fdds::SubscriberQos sq = fdds::SUBSCRIBER_QOS_DEFAULT;
-    sq.partition().push_back(partition.c_str());
-    stream_subscriber_ = participant_->create_subscriber(sq);
-  }
+  if (stream_vehicle_) createStreamPair();
   if (publisher_ == nullptr || subscriber_ == nullptr ||
       (stream_vehicle_ && (stream_publisher_ == nullptr || stream_subscriber_ == nullptr))) {
     participant_->delete_contained_entities();
@@ -253,8 +244,44 @@ Participant::Participant(const ParticipantOptions& options)
                 chosen_id_ >= 0 ? std::to_string(chosen_id_) : std::string("automatic"));
 }
 
+void Participant::createStreamPair() {
+  const std::string partition = "vehicle_" + std::to_string(*stream_vehicle_);
+  fdds::PublisherQos pq = fdds::PUBLISHER_QOS_DEFAULT;
+  pq.partition().push_back("");  // the default partition too: tools see every vehicle
+  pq.partition().push_back(partition.c_str());
+  stream_publisher_ = participant_->create_publisher(pq);
+  fdds::SubscriberQos sq = fdds::SUBSCRIBER_QOS_DEFAULT;
+  sq.partition().push_back(partition.c_str());
+  stream_subscriber_ = participant_->create_subscriber(sq);
+}
+
+Participant::Participant(Participant& host, std::uint32_t vehicle)
+    : host_(&host),
+      domain_id_(host.domain_id_),
+      lossless_retry_(host.lossless_retry_),
+      realtime_streams_(host.realtime_streams_),
+      stream_vehicle_(vehicle),
+      qos_source_(host.qos_source_),
+      participant_(host.participant_),
+      publisher_(host.publisher_),
+      subscriber_(host.subscriber_) {
+  if (host.host_ != nullptr || host.stream_vehicle_)
+    throw DdsError("a vehicle view needs a host participant without a vehicle of its own");
+  createStreamPair();
+  if (stream_publisher_ == nullptr || stream_subscriber_ == nullptr) {
+    if (stream_publisher_ != nullptr) participant_->delete_publisher(stream_publisher_);
+    if (stream_subscriber_ != nullptr) participant_->delete_subscriber(stream_subscriber_);
+    throw DdsError("cannot create the publisher/subscriber of vehicle " + std::to_string(vehicle));
+  }
+}
+
 Participant::~Participant() {
   if (participant_ == nullptr) return;
+  if (host_ != nullptr) {  // a view: only its own pair (its endpoints are already gone)
+    participant_->delete_publisher(stream_publisher_);
+    participant_->delete_subscriber(stream_subscriber_);
+    return;
+  }
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   release_participant_id(chosen_id_);
@@ -262,6 +289,7 @@ Participant::~Participant() {
 
 fdds::Topic* Participant::topic_impl(const TopicSpec& spec, const char* type_name,
                                      fdds::TypeSupport (*make)()) {
+  if (host_ != nullptr) return host_->topic_impl(spec, type_name, make);
   std::lock_guard<std::mutex> lock(mutex_);
   auto found = topics_.find(spec.name);
   if (found != topics_.end()) return found->second;

@@ -15,6 +15,7 @@
 #include <uvms/app/config.hpp>
 #include <uvms/app/io.hpp>
 #include <uvms/dds/lifecycle.hpp>
+#include <uvms/dds/vehicle_host.hpp>
 
 namespace uvms::services {
 
@@ -41,6 +42,10 @@ int parseCommandLine(int argc, char** argv, const std::string& service, Options&
   app.add_option("--scenario", o.scenario_file, "Scenario JSON file (every parameter)")
       ->required();
   app.add_option("--vehicle-id", o.vehicle_id, "Vehicle id (sample key)")->capture_default_str();
+  app.add_option("--vehicles", o.vehicles,
+                 "Serve N vehicles (ids --vehicle-id..+N-1) in this one process, a thread each; "
+                 "--out must then hold {id}")
+      ->capture_default_str();
   app.add_option("--clock", o.clock, "lockstep|realtime (default: lockstep)")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--rate-hz", o.rate_hz, "Realtime loop rate [Hz]")
@@ -77,6 +82,10 @@ int parseCommandLine(int argc, char** argv, const std::string& service, Options&
     usage(service, std::string(e.what()) + " (see --help)");
     return kExitUsage;
   }
+  if (std::string err = dds::check_hosted("--out", o.out_dir, o.vehicles); !err.empty()) {
+    usage(service, err);
+    return kExitUsage;
+  }
   try {
     dds::setup_logging(service, o.log_level);
   } catch (const dds::ConfigError& e) {
@@ -103,8 +112,60 @@ int parseCommandLine(int argc, char** argv, const std::string& service, Options&
   return -1;
 }
 
-int runWithParticipant(const std::string& service, const Options& o,
-                       const std::function<int(dds::Participant&)>& body) {
+namespace {
+
+// One body per vehicle in its own thread (uvms/dds/vehicle_host.hpp).
+int runHosted(const std::string& service, const Options& o, dds::Waker& waker,
+              const VehicleBody& body) {
+  const auto n = static_cast<std::size_t>(o.vehicles);
+  const auto wakers = dds::make_wakers(n);
+  std::vector<Options> per(n, o);
+  std::unique_ptr<dds::Participant> host;
+  std::vector<std::unique_ptr<dds::Participant>> views;
+  try {
+    dds::ParticipantOptions popts;
+    popts.domain_id = o.domain_id;
+    popts.name = "uvms_" + service;
+    popts.qos_file = o.qos_file;
+    popts.lossless_retry = o.clock_mode == ClockMode::kLockstep;
+    popts.realtime_streams = o.clock_mode == ClockMode::kRealtime;
+    host = std::make_unique<dds::Participant>(popts);
+    for (std::size_t i = 0; i < n; ++i) {
+      per[i].vehicle_id = o.vehicle_id + static_cast<std::uint32_t>(i);
+      per[i].out_dir = dds::for_vehicle(o.out_dir, per[i].vehicle_id);
+      views.push_back(std::make_unique<dds::Participant>(*host, per[i].vehicle_id));
+    }
+  } catch (const std::exception& e) {
+    spdlog::error("cannot start DDS: {}", e.what());
+    views.clear();
+    host.reset();
+    return kExitRuntime;
+  }
+  spdlog::info("domain {} vehicles {}..{} ({} in this process) clock {} qos '{}' transports {}{}",
+               o.domain_id, o.vehicle_id, o.vehicle_id + static_cast<std::uint32_t>(n) - 1, n,
+               clockName(o.clock_mode), host->qos_source().file, host->transport_summary(),
+               o.run_id.empty() ? "" : " run " + o.run_id);
+  const int code = dds::run_vehicle_threads(waker, wakers, o.vehicle_id,
+                                            [&](std::size_t i, dds::Waker& w) {
+    try {
+      return body(per[i], *views[i], w);
+    } catch (const dds::DdsError& e) {
+      spdlog::error("cannot start DDS: {}", e.what());
+    } catch (const std::exception& e) {
+      spdlog::error("error: {}", e.what());
+    }
+    return kExitRuntime;
+  });
+  views.clear();  // every body's endpoints are gone: the views' pairs, then the participant
+  host.reset();
+  return code;
+}
+
+}  // namespace
+
+int runWithParticipant(const std::string& service, const Options& o, dds::Waker& waker,
+                       const VehicleBody& body) {
+  if (o.vehicles > 1) return runHosted(service, o, waker, body);
   std::unique_ptr<dds::Participant> participant;
   try {
     dds::ParticipantOptions popts;
@@ -124,7 +185,7 @@ int runWithParticipant(const std::string& service, const Options& o,
                participant->transport_summary(), o.run_id.empty() ? "" : " run " + o.run_id);
   int code = kExitOk;
   try {
-    code = body(*participant);
+    code = body(o, *participant, waker);
   } catch (const dds::DdsError& e) {
     spdlog::error("cannot start DDS: {}", e.what());
     code = kExitRuntime;

@@ -3,11 +3,13 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 
 #include <spdlog/spdlog.h>
 
 #include <uvms/app/config.hpp>
 #include <uvms/app/io.hpp>
+#include <uvms/dds/vehicle_host.hpp>
 
 namespace uvms::svc {
 
@@ -19,6 +21,9 @@ void addCommonOptions(CLI::App& app, Options& o) {
   app.add_option("--scenario", o.scenario_file, "scenario JSON (the source of every parameter)")
       ->required();
   app.add_option("--vehicle-id", o.vehicle_id, "vehicle id (sample key), default 0");
+  app.add_option("--vehicles", o.vehicles,
+                 "serve N vehicles (ids --vehicle-id..+N-1) in this one process, a thread "
+                 "each; --out must then hold {id}. Default 1");
   app.add_option("--clock", o.clock, "lockstep|realtime (default: lockstep)");
   app.add_option("--rate-hz", o.rate_hz, "realtime loop rate [Hz], default 1000");
   app.add_option("--log-level", o.log_level,
@@ -72,6 +77,8 @@ void validateCommon(Options& o, Context& ctx) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
+  if (std::string err = dds::check_hosted("--out", o.out, o.vehicles); !err.empty())
+    throw UsageError(err);
   try {
     ctx.scenario = config::loadScenarioFile(o.scenario_file);
   } catch (const config::ConfigError& e) {
@@ -79,6 +86,78 @@ void validateCommon(Options& o, Context& ctx) {
   } catch (const std::exception& e) {
     throw UsageError("--scenario: " + o.scenario_file + ": " + e.what());
   }
+}
+
+// --vehicles N: one participant, a view and a service per vehicle, each loop in its own
+// thread (uvms/dds/vehicle_host.hpp). Every vehicle is configured before DDS starts, so a
+// bad option is still one line and exit 2 with nothing created.
+int runHosted(const Context& base, std::uint32_t domain,
+              const std::function<std::unique_ptr<Service>()>& make, dds::Waker& process) {
+  const auto n = static_cast<std::size_t>(base.options.vehicles);
+  const auto wakers = dds::make_wakers(n);
+  std::vector<Context> ctxs(n, base);
+  std::vector<std::unique_ptr<Service>> services;
+  for (std::size_t i = 0; i < n; ++i) {
+    Context& c = ctxs[i];
+    c.options.vehicle_id = base.options.vehicle_id + static_cast<std::uint32_t>(i);
+    c.options.out = dds::for_vehicle(base.options.out, c.options.vehicle_id);
+    c.waker = wakers[i].get();
+    services.push_back(make());
+    services.back()->configure(c);  // UsageError: to the caller, exit 2
+  }
+  dds::log_realtime(dds::apply_realtime(base.options.realtime));
+  std::unique_ptr<dds::Participant> host;
+  std::vector<std::unique_ptr<dds::Participant>> views;
+  auto release = [&] {
+    services.clear();  // endpoints, then the views' pairs, then the participant
+    views.clear();
+    host.reset();
+  };
+  try {
+    dds::ParticipantOptions popts;
+    popts.domain_id = domain;
+    popts.name = "uvms_" + base.name;
+    popts.qos_file = base.options.qos_file;
+    popts.lossless_retry = base.clock == Clock::kLockstep;
+    popts.realtime_streams = base.clock == Clock::kRealtime;
+    host = std::make_unique<dds::Participant>(popts);
+    for (std::size_t i = 0; i < n; ++i) {
+      std::error_code ec;
+      std::filesystem::create_directories(ctxs[i].options.out, ec);
+      views.push_back(std::make_unique<dds::Participant>(*host, ctxs[i].options.vehicle_id));
+      ctxs[i].participant = views.back().get();
+      services[i]->open(ctxs[i]);
+    }
+  } catch (const std::exception& e) {
+    spdlog::error("cannot start DDS: {}", e.what());
+    release();
+    return kExitRuntime;
+  }
+  spdlog::info("running: clock {} vehicles {}..{} ({} in this process) domain {} run '{}' "
+               "scenario '{}' ({} steps of {} s), qos '{}' transports {}",
+               clockName(base.clock), base.options.vehicle_id,
+               base.options.vehicle_id + static_cast<std::uint32_t>(n) - 1, n, domain,
+               base.options.run_id, base.scenario.name, base.scenario.steps(), base.scenario.dt,
+               host->qos_source().file, host->transport_summary());
+  const int code = dds::run_vehicle_threads(process, wakers, base.options.vehicle_id,
+                                            [&](std::size_t i, dds::Waker&) {
+    int c = kExitOk;
+    try {
+      c = services[i]->run(ctxs[i]);
+    } catch (const std::exception& e) {
+      spdlog::error("runtime error: {}", e.what());
+      c = kExitRuntime;
+    }
+    try {
+      services[i]->finish(ctxs[i]);
+    } catch (const std::exception& e) {
+      spdlog::error("writing outputs failed: {}", e.what());
+      if (c == kExitOk) c = kExitRuntime;
+    }
+    return c;
+  });
+  release();
+  return code;
 }
 
 }  // namespace
@@ -110,6 +189,7 @@ int runService(int argc, char** argv, const std::string& name, const std::string
   try {
     validateCommon(options, ctx);
     domain = resolveDomain(options.domain);
+    if (options.vehicles > 1) return runHosted(ctx, domain, make, waker);
     service = make();
     service->configure(ctx);
   } catch (const UsageError& e) {

@@ -89,6 +89,11 @@ QosSource load_qos_profiles(const std::string& qos_file);
 class Participant {
  public:
   explicit Participant(const ParticipantOptions& options = ParticipantOptions());
+  /// A view of host for one more vehicle of a process that serves several (vehicle_host.hpp):
+  /// the same DomainParticipant, default Publisher/Subscriber and topics, plus its own
+  /// vehicle-partition pair for `vehicle`. host must have no stream_vehicle of its own and
+  /// outlive the view; the view's endpoints must go before it. Throws DdsError.
+  Participant(Participant& host, std::uint32_t vehicle);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -128,6 +133,9 @@ class Participant {
   eprosima::fastdds::dds::Topic* topic_impl(const TopicSpec& spec, const char* type_name,
                                             eprosima::fastdds::dds::TypeSupport (*make)());
 
+  void createStreamPair();
+
+  Participant* host_ = nullptr;  // set for a vehicle view: owns participant_ and the topics
   std::uint32_t domain_id_ = 0;
   bool lossless_retry_ = false;
   bool realtime_streams_ = false;

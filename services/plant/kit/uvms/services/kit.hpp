@@ -39,6 +39,7 @@ const char* clockName(ClockMode mode);
 struct Options {
   std::string scenario_file;      ///< --scenario: the JSON scenario (required)
   std::uint32_t vehicle_id = 0;   ///< --vehicle-id: key of every sample written/read
+  int vehicles = 1;               ///< --vehicles: serve ids vehicle_id..+N-1 (vehicle_host.hpp)
   std::string clock;              ///< --clock as given ("" = scenario default = lockstep)
   ClockMode clock_mode = ClockMode::kLockstep;
   double rate_hz = 1000.0;        ///< --rate-hz: realtime loop rate [Hz]
@@ -59,11 +60,18 @@ int parseCommandLine(int argc, char** argv, const std::string& service, Options&
                      sim::Scenario& scenario,
                      const std::function<void(CLI::App&)>& extra = nullptr);
 
-/// Creates the participant and runs body(participant); returns body's exit code. A DDS
-/// set-up failure or an exception is one logged line and exit 1. Everything body created
-/// is gone before the participant (delete_contained_entities + delete_participant).
-int runWithParticipant(const std::string& service, const Options& options,
-                       const std::function<int(dds::Participant&)>& body);
+/// The service of one vehicle: its options (vehicle_id and out_dir its own), participant
+/// (a vehicle view with --vehicles) and waker.
+using VehicleBody = std::function<int(const Options&, dds::Participant&, dds::Waker&)>;
+
+/// Creates the participant and runs body(options, participant, waker); returns body's exit
+/// code. With --vehicles N: one participant, a view of it per vehicle and body once per
+/// vehicle, each in its own thread with its own waker (a stop of `waker` reaches them all;
+/// uvms/dds/vehicle_host.hpp). A DDS set-up failure or an exception is one logged line and
+/// exit 1. Everything body created is gone before the participant
+/// (delete_contained_entities + delete_participant).
+int runWithParticipant(const std::string& service, const Options& options, dds::Waker& waker,
+                       const VehicleBody& body);
 
 /// CLOCK_MONOTONIC now [ns].
 std::int64_t monoNs();

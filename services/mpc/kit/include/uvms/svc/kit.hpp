@@ -47,7 +47,8 @@ const char* clockName(Clock clock);
 /// The common CLI of every service (docs: the phase-2 brief / docs/launch.md).
 struct Options {
   std::string scenario_file;       ///< --scenario (required)
-  std::uint32_t vehicle_id = 0;    ///< --vehicle-id
+  std::uint32_t vehicle_id = 0;    ///< --vehicle-id (the first one with --vehicles)
+  int vehicles = 1;                ///< --vehicles: serve ids vehicle_id..+N-1 (vehicle_host.hpp)
   std::string clock;               ///< --clock lockstep|realtime ("" = scenario, else lockstep)
   double rate_hz = 1000.0;         ///< --rate-hz (realtime)
   std::string log_level;           ///< --log-level (else $UVMS_LOG_LEVEL, else info)
