@@ -67,10 +67,14 @@ inline constexpr TopicSpec kHealthStatusTopic{"uvms/health/status", "uvms::Healt
 /// One ack topic for every responder (RequestAck.service tells who answered).
 inline constexpr TopicSpec kRequestAckTopic{"uvms/request/ack", "uvms::RequestAck",
                                             profile::kRequest};
+/// Telemetry and heartbeats are per-vehicle traffic too: the supervisor watches only its own
+/// vehicle's six services. In the default partition each supervisor matched the writers of
+/// every vehicle, 6 N of them, and past 64 (N > 10) its reliable LoopStats reader refused
+/// instances (max_instances 64), which the writers kept repairing (docs/performance.md).
 inline constexpr TopicSpec kLoopStatsTopic{"uvms/stats/loop", "uvms::LoopStats",
-                                           profile::kTelemetry};
+                                           profile::kTelemetry, true};
 inline constexpr TopicSpec kHeartbeatTopic{"uvms/health/heartbeat", "uvms::Heartbeat",
-                                           profile::kHeartbeat};
+                                           profile::kHeartbeat, true};
 /// Transport-floor bench (bench/transport): ping carries a PlantState, pong an
 /// ActuatorCommand, so the bench moves the product's message sizes.
 inline constexpr TopicSpec kBenchPingTopic{"uvms/bench/ping", "uvms::PlantState",
