@@ -81,6 +81,17 @@ int main(int argc, char** argv) {
                   "N vehicles in the domain (ids --vehicle-id ..+N-1), one set of services each; "
                   "their runs in DIR/vehicle-<id>/")
       ->check(CLI::Range(1, 256));
+  run->add_option("--hosting", rc.hosting,
+                  "With --vehicles: per-vehicle = seven processes per vehicle, each vehicle a "
+                  "run in DIR/vehicle-<id>/; shared = seven processes in all, each serving "
+                  "every vehicle (a thread per vehicle), their files in DIR/vehicle-<id>/, "
+                  "logs in DIR/logs/")
+      ->check(CLI::IsMember({"per-vehicle", "shared"}))
+      ->capture_default_str();
+  run->add_option("--vehicles-per-process", rc.vehicles_per_process,
+                  "With --hosting shared: at most K vehicles per process, seven processes per "
+                  "group of K, each group a run in DIR/vehicles-<first>-<last>/ (0 = all in one)")
+      ->check(CLI::Range(0, 256));
   run->add_option("--fleet-size", rc.fleet_size,
                   "This run is one vehicle of a fleet of N in the domain (set by --vehicles)")
       ->check(CLI::Range(1, 256));
@@ -132,7 +143,14 @@ int main(int argc, char** argv) {
   if (!level.empty()) spdlog::set_level(spdlog::level::from_str(level));
   try {
     if (*compare) return uvms::launch::runCompare(cc);
-    if (*run && rc.vehicles > 1) return uvms::launch::runVehicles(rc);
+    if (*run && rc.vehicles_per_process > 0 && rc.hosting != "shared") {
+      std::fprintf(stderr, "uvms-launch: --vehicles-per-process: only with --hosting shared\n");
+      return uvms::launch::kUsage;
+    }
+    const bool grouped = rc.hosting == "shared" && rc.vehicles_per_process > 0 &&
+                         rc.vehicles_per_process < rc.vehicles;
+    if (*run && rc.vehicles > 1 && (rc.hosting == "per-vehicle" || grouped))
+      return uvms::launch::runVehicles(rc);
     if (*run) return uvms::launch::runDistributed(rc);
     return uvms::launch::runPaper(pc);
   } catch (const std::exception& e) {

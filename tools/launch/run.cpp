@@ -182,9 +182,17 @@ int runOnce(const RunConfig& cfg, json* report_out) {
       return kUsage;
     }
   }
+  // --vehicles N --hosting shared: every process serves all N (--vehicles N), each vehicle's
+  // files in <out>/vehicle-<id>/ (the layout of per-vehicle hosting), the logs in <out>/logs/.
+  const bool shared = cfg.vehicles > 1;
+  const std::uint32_t last_id = cfg.vehicle_id + static_cast<std::uint32_t>(cfg.vehicles) - 1;
+  const std::string vehicle_dir = cfg.out + "/vehicle-{id}";
+  const std::string stats_dir = shared ? vehicle_dir + "/stats" : cfg.out + "/stats";
   std::error_code ec;
   fs::create_directories(cfg.out + "/logs", ec);
   fs::create_directories(cfg.out + "/stats", ec);
+  for (std::uint32_t id = cfg.vehicle_id; shared && !ec && id <= last_id; ++id)
+    fs::create_directories(cfg.out + "/vehicle-" + std::to_string(id) + "/stats", ec);
   if (ec) {
     spdlog::error("cannot create {}: {}", cfg.out, ec.message());
     return kCannotStart;
@@ -214,8 +222,12 @@ int runOnce(const RunConfig& cfg, json* report_out) {
                                   "--vehicle-id",   std::to_string(cfg.vehicle_id),
                                   "--clock",        clock,
                                   "--rate-hz",      exactNumber(cfg.rate_hz),
-                                  "--out",          cfg.out + "/stats",
+                                  "--out",          stats_dir,
                                   "--run-id",       run_id};
+    if (shared) {
+      a.push_back("--vehicles");
+      a.push_back(std::to_string(cfg.vehicles));
+    }
     if (!cfg.log_level.empty()) {
       a.push_back("--log-level");
       a.push_back(cfg.log_level);
@@ -240,7 +252,7 @@ int runOnce(const RunConfig& cfg, json* report_out) {
     rec.name = "recorder";
     rec.argv = common_args("uvms-recorder");
     for (const char* a : {"--csv"}) rec.argv.push_back(a);
-    rec.argv.push_back(cfg.out + "/run.csv");
+    rec.argv.push_back(shared ? vehicle_dir + "/run.csv" : cfg.out + "/run.csv");
     rec.argv.push_back("--ready-file");
     rec.argv.push_back(ready_file);
     if (cfg.recorder_duration_s > 0.0) {
@@ -255,7 +267,9 @@ int runOnce(const RunConfig& cfg, json* report_out) {
   // (plant, reference, disturbance) grow with it. Secured: every pair of participants runs
   // a PKI-DH handshake (signatures, DH) before any endpoint matches; on a loaded 2-core
   // machine that took over 30 s for 8 participants (security.secured_run, session 5).
-  int ready_s = cfg.fleet_size > 1 ? 30 + 5 * cfg.fleet_size : 30;
+  // Shared hosting has 7 participants, but N times the endpoints to match: same bound.
+  const int fleet = std::max(cfg.fleet_size, cfg.vehicles);
+  int ready_s = fleet > 1 ? 30 + 5 * fleet : 30;
   if (!security_dir.empty()) ready_s = std::max(ready_s, 90);
   for (const auto& s : serviceNames()) {
     Child c;
@@ -276,7 +290,7 @@ int runOnce(const RunConfig& cfg, json* report_out) {
         c.argv.push_back("--pace");
         c.argv.push_back(exactNumber(cfg.pace));
       }
-      if (cfg.fleet_size > 1) {  // let this vehicle's other endpoint pairs match too
+      if (fleet > 1) {  // let this vehicle's other endpoint pairs match too
         c.argv.push_back("--settle-ms");
         c.argv.push_back("1000");
       }
@@ -345,7 +359,11 @@ int runOnce(const RunConfig& cfg, json* report_out) {
 
   // --- watch.
   const double total_s = scenario_json.value("duration", 0.0);
-  Progress progress("run '" + run_id + "'", cfg.out + "/run.csv", total_s,
+  // Shared hosting: the first vehicle's recording stands for the run's progress.
+  const std::string progress_csv =
+      shared ? cfg.out + "/vehicle-" + std::to_string(cfg.vehicle_id) + "/run.csv"
+             : cfg.out + "/run.csv";
+  Progress progress("run '" + run_id + "'", progress_csv, total_s,
                     cfg.fleet_size == 1 && progressWanted(cfg.progress), cfg.stall_s > 0.0);
   // --stall-timeout: the run has progressed when a process starts, the recorder has matched
   // every writer, or a new row is recorded; a start delayed on purpose (--late) is waiting,
@@ -471,6 +489,9 @@ int runOnce(const RunConfig& cfg, json* report_out) {
   report["domain"] = domain;
   report["clock"] = clock;
   report["pace"] = cfg.pace;
+  report["vehicles"] = cfg.vehicles;
+  report["first_vehicle_id"] = cfg.vehicle_id;
+  report["hosting"] = shared ? "shared" : "per-vehicle";
   report["scenario"] = cfg.scenario;
   report["mode_plan"] = scenario_json.value("mode_plan", json::array());
   report["out"] = cfg.out;
@@ -583,7 +604,10 @@ int runDistributed(const RunConfig& cfg, json* report_out) {
     std::error_code ec;
     fs::remove_all(keep, ec);
     fs::create_directories(keep, ec);
-    for (const char* name : {"logs", "stats", "launch.json", "run.csv", "run.csv.tmp"}) {
+    std::vector<std::string> names = {"logs", "stats", "launch.json", "run.csv", "run.csv.tmp"};
+    for (int i = 0; cfg.vehicles > 1 && i < cfg.vehicles; ++i)  // shared hosting
+      names.push_back("vehicle-" + std::to_string(cfg.vehicle_id + static_cast<std::uint32_t>(i)));
+    for (const auto& name : names) {
       if (ec) break;  // each call clears ec on success: stop at the first failure
       if (fs::exists(fs::path(cfg.out) / name)) fs::rename(fs::path(cfg.out) / name, keep / name, ec);
     }

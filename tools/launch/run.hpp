@@ -41,7 +41,17 @@ struct RunConfig {
   std::string log_level;
   std::string bin_dir;         ///< where uvms-* live ("" = next to uvms-launch)
   double recorder_duration_s = 0.0;  ///< realtime: recorder --duration (0 = until final state)
-  int vehicles = 1;            ///< --vehicles: vehicles in the domain, one set of services each
+  int vehicles = 1;            ///< --vehicles: vehicles in the domain (see hosting)
+  /// --hosting: "per-vehicle" = one set of seven processes per vehicle (runVehicles), or
+  /// "shared" = seven processes in all, each serving every vehicle (a thread per vehicle;
+  /// runDistributed with vehicles > 1). docs/performance.md, "Several vehicles".
+  std::string hosting = "per-vehicle";
+  /// --vehicles-per-process K (shared hosting): groups of at most K vehicles, seven
+  /// processes per group (0 = all N in one group). Why: Fast DDS 2.9 hands every received
+  /// DATA and HEARTBEAT to each reader of the receiving participant in turn
+  /// (StatefulReader::acceptMsgFrom under that reader's lock), so a message costs O(readers
+  /// of the participant) = O(K); docs/performance.md, "Several vehicles".
+  int vehicles_per_process = 0;
   int fleet_size = 1;          ///< --fleet-size: this run is one of that many vehicles in the domain
   int rt_priority = 0;         ///< --rt-priority for every service (0 = default scheduler)
   std::string cpu_affinity;    ///< --cpu-affinity for every service ("" = all CPUs)

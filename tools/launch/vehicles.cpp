@@ -27,10 +27,11 @@ double secondsBetween(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 
-// The argv of one vehicle's `uvms-launch run`: everything of config, for one vehicle id.
+// The argv of one group's `uvms-launch run`: everything of config, for `count` vehicles
+// from id (one: an ordinary run; more: a shared-hosting run of them).
 std::vector<std::string> vehicleArgs(const RunConfig& cfg, const std::string& self,
-                                     std::uint32_t id, const std::string& out, int domain,
-                                     const std::string& run_id) {
+                                     std::uint32_t id, int count, const std::string& out,
+                                     int domain, const std::string& run_id) {
   std::vector<std::string> a = {self,          "run",
                                 "--scenario",  cfg.scenario,
                                 "--out",       out,
@@ -46,6 +47,10 @@ std::vector<std::string> vehicleArgs(const RunConfig& cfg, const std::string& se
       a.push_back(v);
     }
   };
+  if (count > 1) {
+    opt("--vehicles", std::to_string(count));
+    opt("--hosting", "shared");
+  }
   opt("--clock", cfg.clock);
   opt("--mode-plan", cfg.mode_plan);
   opt("--profile", cfg.profile);
@@ -85,18 +90,30 @@ int runVehicles(const RunConfig& cfg) {
   const std::string run_id = cfg.run_id.empty()
                                  ? fs::path(cfg.out).filename().string() + "-" + std::to_string(getpid())
                                  : cfg.run_id;
-  std::vector<Child> runs(static_cast<std::size_t>(cfg.vehicles));
-  for (int i = 0; i < cfg.vehicles; ++i) {
+  // Per-vehicle hosting: groups of one; shared with --vehicles-per-process K: groups of K.
+  const int group = cfg.hosting == "shared" && cfg.vehicles_per_process > 0
+                        ? std::min(cfg.vehicles_per_process, cfg.vehicles)
+                        : 1;
+  std::vector<Child> runs;
+  std::vector<int> counts;
+  for (int i = 0; i < cfg.vehicles; i += group) {
     const std::uint32_t id = cfg.vehicle_id + static_cast<std::uint32_t>(i);
-    Child& c = runs[static_cast<std::size_t>(i)];
-    c.name = "vehicle-" + std::to_string(id);
+    const int count = std::min(group, cfg.vehicles - i);
+    Child c;
+    c.name = count == 1 ? "vehicle-" + std::to_string(id)
+                        : "vehicles-" + std::to_string(id) + "-" +
+                              std::to_string(id + static_cast<std::uint32_t>(count) - 1);
     const std::string out = cfg.out + "/" + c.name;
-    c.argv = vehicleArgs(cfg, self, id, out, domain, run_id + "-v" + std::to_string(id));
+    c.argv = vehicleArgs(cfg, self, id, count, out, domain, run_id + "-v" + std::to_string(id));
     c.log = cfg.out + "/" + c.name + ".log";
+    runs.push_back(c);
+    counts.push_back(count);
   }
-  spdlog::info("run '{}': {} vehicles (ids {}..{}) on domain {}, output {}", run_id, cfg.vehicles,
-               cfg.vehicle_id, cfg.vehicle_id + static_cast<std::uint32_t>(cfg.vehicles) - 1,
-               domain, cfg.out);
+  spdlog::info("run '{}': {} vehicles (ids {}..{}) on domain {}, {} per set of processes, "
+               "output {}",
+               run_id, cfg.vehicles, cfg.vehicle_id,
+               cfg.vehicle_id + static_cast<std::uint32_t>(cfg.vehicles) - 1, domain, group,
+               cfg.out);
 
   const std::vector<std::string> shm_before = shmSegments();
   bool interrupted = false, stopping = false;
@@ -149,7 +166,8 @@ int runVehicles(const RunConfig& cfg) {
     const Child& c = runs[i];
     int vc = c.pid <= 0 ? kCannotStart : (c.exited && c.term_signal == 0 ? c.exit_code : kServiceFailed);
     if (code == kOk && vc != kOk) code = vc;
-    json v = {{"vehicle_id", cfg.vehicle_id + static_cast<std::uint32_t>(i)},
+    json v = {{"vehicle_id", cfg.vehicle_id + static_cast<std::uint32_t>(i) * static_cast<std::uint32_t>(group)},
+              {"vehicles", counts[i]},
               {"out", cfg.out + "/" + c.name},
               {"log", c.log},
               {"result", describe(c)},
@@ -169,6 +187,8 @@ int runVehicles(const RunConfig& cfg) {
                  {"domain", domain},
                  {"vehicles", cfg.vehicles},
                  {"first_vehicle_id", cfg.vehicle_id},
+                 {"hosting", cfg.hosting},
+                 {"vehicles_per_process", group},
                  {"interrupted", interrupted},
                  {"exit_code", code},
                  {"wall_seconds", secondsBetween(t0, Clock::now())},
