@@ -30,7 +30,8 @@
     </participant>
 
     <!-- ==== Endpoint profiles. Identical in profiles.xml and udp.xml (checked by the
-         test UvmsDdsQos.EndpointProfilesIdenticalInBothFiles); each writer profile has a
+         test UvmsDdsQos.EndpointProfilesIdenticalInBothFiles; fleet.xml differs in the
+         lockstep writers' heartbeat only); each writer profile has a
          reader profile of the same name (uvms.lockstep.watched is reader only). Reasons: docs/qos.md. ==== -->
 
     <!-- Lockstep streams (plant state, reference, disturbance applied, compensation,

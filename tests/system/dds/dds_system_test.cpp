@@ -222,6 +222,18 @@ TEST(UvmsDdsQos, EndpointProfilesIdenticalInBothFilesAndAsIntended) {
   const auto b = endpoint_lines(udp.output());
   EXPECT_EQ(a.size(), 15u);  // 7 profiles x (writer, reader) + uvms.lockstep.watched (reader)
   EXPECT_EQ(a, b);
+  // fleet.xml: profiles.xml but the lockstep writers' heartbeat, 50 ms (docs/qos.md).
+  Child fleet(UVMS_QOS_DUMP, {"--qos", std::string(UVMS_QOS_DIR) + "/fleet.xml"}, {});
+  ASSERT_EQ(fleet.wait_exit(std::chrono::seconds(10)), 0) << fleet.output();
+  EXPECT_NE(fleet.output().find("participant transports=SHM+UDPv4"), std::string::npos);
+  auto f = endpoint_lines(fleet.output());
+  ASSERT_EQ(f.size(), a.size());
+  const std::string lock_writer = line_of(f, "writer uvms.lockstep");
+  const auto at = lock_writer.find("heartbeat=0.050000000");
+  ASSERT_NE(at, std::string::npos) << lock_writer;
+  for (auto& l : f)
+    if (l == lock_writer) l.replace(at, std::string("heartbeat=0.050000000").size(), "heartbeat=0.005000000");
+  EXPECT_EQ(f, a);
   // Only the supervisor's watched reader asks for a liveliness lease (docs/qos.md): a
   // leased reader wakes Fast DDS's event thread on every sample.
   for (const char* name : {"uvms.lockstep", "uvms.realtime", "uvms.status", "uvms.bench"})
