@@ -315,3 +315,88 @@ TEST(PerfSystem, TwoVehiclesInOneDomainEachEqualTheirInProcessRun) {
     EXPECT_LE(maxAbsDiff(rows, inproc.rows), 1e-9);
   }
 }
+
+// Shared hosting (docs/performance.md, "Several vehicles in one domain"): three vehicles,
+// at most two per process, so one group is a shared run (seven processes serving vehicles
+// 3 and 4, a thread per vehicle) and one an ordinary run (vehicle 5). Every vehicle's
+// recording equals its in-process run, and each shared process served both its vehicles.
+TEST(PerfSystem, SharedHostingEachVehicleEqualsItsInProcessRun) {
+  const fs::path dir = freshDir("shared3");
+  const std::string scenario = shortScenario(dir, 2.0);
+  const fs::path out = dir / "run";
+  const pid_t launcher = start({kLaunch, "run", "--scenario", scenario, "--out", out.string(),
+                                "--vehicles", "3", "--vehicle-id", "3", "--hosting", "shared",
+                                "--vehicles-per-process", "2", "--mode-plan", "0:rmpf",
+                                "--domain", "142", "--timeout", "150"},
+                               (dir / "launch.log").string());
+  const int code = waitExit(launcher, 200s);
+  ASSERT_EQ(code, 0) << slurp(dir / "launch.log");
+  const json report = readJson(out / "launch.json");
+  EXPECT_EQ(report.at("hosting").get<std::string>(), "shared");
+  EXPECT_EQ(report.at("vehicles_per_process").get<int>(), 2);
+  ASSERT_EQ(report.at("runs").size(), 2u);
+
+  const fs::path group = out / "vehicles-3-4";
+  const json shared = readJson(group / "launch.json");
+  EXPECT_EQ(shared.at("hosting").get<std::string>(), "shared");
+  EXPECT_EQ(shared.at("vehicles").get<int>(), 2);
+  EXPECT_EQ(shared.at("processes").size(), 7u);  // one set for both vehicles
+  for (const auto& s : kServices) {
+    // Each line of a vehicle's thread carries its tag after the service name.
+    const std::string log = slurp(group / "logs" / (s + ".log"));
+    for (const char* tag : {" v3] ", " v4] "})
+      EXPECT_NE(log.find("[" + s + tag), std::string::npos) << s << " lacks" << tag << "\n" << log;
+  }
+
+  uvms::sim::Scenario sc = uvms::config::loadScenarioFile(scenario);
+  VectorSink inproc;
+  uvms::sim::runInProcess(sc, uvms::sim::ModePlan::constant(uvms::sim::Mode::kRmpf), inproc);
+  for (const std::uint32_t id : {3u, 4u, 5u}) {
+    SCOPED_TRACE("vehicle " + std::to_string(id));
+    const fs::path v = id == 5 ? out / "vehicle-5" : group / ("vehicle-" + std::to_string(id));
+    const json plant = readJson(v / "stats" / "plant.stats.json");
+    EXPECT_EQ(plant.at("vehicle_id").get<std::uint32_t>(), id);
+    EXPECT_EQ(plant.at("foreign_vehicle").get<std::uint64_t>(), 0u);
+    const json rec = readJson(v / "stats" / "recorder.stats.json");
+    EXPECT_EQ(rec.at("vehicle_id").get<std::uint32_t>(), id);
+    const auto rows = uvms::io::readCsv((v / "run.csv").string());
+    ASSERT_EQ(rows.size(), 2000u);
+    EXPECT_LE(maxAbsDiff(rows, inproc.rows), 1e-9);
+  }
+}
+
+// --vehicles N > 1 needs a per-vehicle --out (and the recorder's --csv); the launcher's
+// --vehicles-per-process needs --hosting shared. Exit 2, one line naming the option.
+TEST(PerfSystem, SharedHostingBadArgumentsExitTwoNamingTheOption) {
+  const fs::path dir = freshDir("shared_bad");
+  const std::string scenario = shortScenario(dir, 0.1);
+  const std::string bin = fs::path(kLaunch).parent_path().string();
+  struct Case {
+    std::vector<std::string> args;
+    std::string says;
+  };
+  const std::vector<Case> cases = {
+      {{bin + "/uvms-mpc", "--scenario", scenario, "--vehicles", "2", "--out", dir.string()},
+       "--out: must contain {id}"},
+      {{bin + "/uvms-plant", "--scenario", scenario, "--vehicles", "0"}, "--vehicles: must be 1..256"},
+      {{bin + "/uvms-supervisor", "--scenario", scenario, "--vehicles", "300", "--out", "x-{id}"},
+       "--vehicles: must be 1..256"},
+      {{bin + "/uvms-recorder", "--scenario", scenario, "--vehicles", "2", "--out", "s-{id}",
+        "--csv", (dir / "run.csv").string()},
+       "--csv: must contain {id}"},
+      {{kLaunch, "run", "--scenario", scenario, "--out", (dir / "r").string(), "--vehicles", "2",
+        "--vehicles-per-process", "1"},
+       "--vehicles-per-process: only with --hosting shared"},
+      {{kLaunch, "run", "--scenario", scenario, "--out", (dir / "r").string(), "--hosting", "all"},
+       "--hosting"}};
+  int i = 0;
+  for (const auto& c : cases) {
+    const std::string log = (dir / ("bad" + std::to_string(i++) + ".log")).string();
+    const int code = waitExit(start(c.args, log), 20s);
+    const std::string text = slurp(log);
+    EXPECT_EQ(code, 2) << c.args[0] << "\n" << text;
+    EXPECT_NE(text.find(c.says), std::string::npos) << c.args[0] << "\n" << text;
+    EXPECT_LE(std::count(text.begin(), text.end(), '\n'), 1) << text;
+  }
+  EXPECT_FALSE(fs::exists(dir / "r" / "launch.json"));  // nothing ran
+}
