@@ -241,6 +241,8 @@ def main():
         # says where it stops.
         scale = [{"vehicles": r["vehicles"], "us_per_vehicle_step": r.get("us_per_vehicle_step"),
                   "cpu_us_per_vehicle_step": r.get("cpu_us_per_vehicle_step"),
+                  "hosting": r.get("hosting"), "vehicles_per_process": r.get("vehicles_per_process"),
+                  "processes": r.get("processes"), "profile": r.get("profile"),
                   "note": r.get("reason")}
                  for r in scale_raw.get("lockstep", [])]
         for r in scale_raw.get("lockstep", []):
@@ -386,7 +388,15 @@ def update_doc(path, r):
     for s_ in r["scale"] or []:
         v = s_["us_per_vehicle_step"]
         rel = ratio(v, base)
-        rows.append((f"lockstep, {s_['vehicles']} vehicle(s): wall / CPU per vehicle-step",
+        how = ""
+        if s_.get("hosting") == "shared":
+            how = (f" (shared hosting, {s_.get('vehicles_per_process')} per process, "
+                   f"{s_.get('processes')} processes, {s_.get('profile')})")
+        elif s_.get("hosting") == "per-vehicle":
+            how = f" (per-vehicle hosting, {s_.get('processes')} processes, {s_.get('profile')})"
+        elif s_.get("profile"):
+            how = f" ({s_.get('profile')})"
+        rows.append((f"lockstep, {s_['vehicles']} vehicle(s){how}: wall / CPU per vehicle-step",
                      f"{fmt(v)} / {fmt(s_['cpu_us_per_vehicle_step'])} us" if v is not None
                      else "not measured (see notes)",
                      "flat within 2x of N = 1" if s_["vehicles"] != 1 else "-",
@@ -409,7 +419,9 @@ def update_doc(path, r):
              f"{m['load_average_start']} at the start, {m['load_average_end']} at the end "
              "(shared machine: a high load at the start means other work ran beside this "
              "run; the scale ladder's own runs raise the load at the end).",
-             "Compute rows: CPU-time medians. Full data: `bench-results.json`.",
+             "Compute rows: CPU-time medians. Full data: `bench-results.json`."
+             + (f" The scale rows were measured by `tools/bench_scale.py` at "
+                f"{r['scale_detail']['measured_at']}." if (r.get("scale_detail") or {}).get("measured_at") else ""),
              "",
              "| measurement | median | aim | verdict |",
              "| --- | --- | --- | --- |"]

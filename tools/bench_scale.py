@@ -6,8 +6,9 @@ Writes <raw>/scale.json and <raw>/length.json; tools/bench_report.py reads them.
                        [--rt-vehicles 1,2,4,8,16] [--lengths 20,200,2000] [--skip-scale]
                        [--skip-length]
 
-- scale (lockstep, default N = 1, 4, 16): `uvms-launch run --vehicles N` of the paper scenario cut to --steps
-  steps, RMPF; per N the wall time of the loop and the CPU time of every process of the run
+- scale (lockstep, default N = 1, 4, 16; 64 on request): `uvms-launch run --vehicles N --hosting shared
+  --vehicles-per-process 8 --profile config/qos/fleet.xml` (the defaults of --hosting,
+  --vehicles-per-process, --lockstep-profile) of the paper scenario cut to --steps steps, RMPF; per N the wall time of the loop and the CPU time of every process of the run
   (rusage of the launcher's children). Each vehicle's plant starts once its own peers
   matched, so the vehicles' loops need not start together: us_per_vehicle_step = the
   span from the first plant's state 0 to the last plant's end (loop_start/end_unix_s of
@@ -80,10 +81,26 @@ def run_child(argv, log, timeout):
     return code, wall, ru.ru_utime + ru.ru_stime, ru.ru_maxrss
 
 
-def vehicle_dirs(out, n, first=1):
+def vehicle_dirs(out, n):
+    """The folders holding one vehicle's stats/ (N = 1: out itself; per-vehicle hosting:
+    out/vehicle-<id>; shared: out/vehicle-<id> or, in groups, out/vehicles-<a>-<b>/vehicle-<id>)."""
     if n == 1:
         return [out]
-    return [os.path.join(out, f"vehicle-{first + i}") for i in range(n)]
+    found = []
+    for root, dirs, _ in os.walk(out):
+        for d in dirs:
+            if d.startswith("vehicle-") and os.path.isdir(os.path.join(root, d, "stats")):
+                found.append(os.path.join(root, d))
+    return sorted(found)
+
+
+def run_dirs(out):
+    """Every folder with a launch.json of a single run (one with processes)."""
+    found = []
+    for root, _, files in os.walk(out):
+        if "launch.json" in files and (load(os.path.join(root, "launch.json")) or {}).get("processes"):
+            found.append(root)
+    return found
 
 
 def processes_rss(out):
@@ -99,9 +116,10 @@ def scale(args, scn, clock):
         if stop_reason:
             rows.append({"vehicles": n, "run": False, "reason": stop_reason})
             continue
-        # Start-up alone grows with N (7 N participants discover each other; 16 vehicles
-        # took about 2 min here before the first state), so the bound does too.
-        timeout = max(args.timeout, 120 + 15 * n)
+        # Start-up alone grows with N (56 participants of shared hosting took 4 min here
+        # before the first state) and so does the run (64 vehicles: 15-19 min), so the bound
+        # does too.
+        timeout = max(args.timeout, 120 + 30 * n)
         out = os.path.join(args.raw, f"scale-{clock}-{n}")
         shutil.rmtree(out, ignore_errors=True)
         argv = [os.path.join(args.bin, "uvms-launch"), "run", "--scenario", scn, "--out", out,
@@ -110,15 +128,25 @@ def scale(args, scn, clock):
         if clock == "realtime":
             argv += ["--rate-hz", "100"]
         if n > 1:
-            argv += ["--vehicles", str(n)]
+            # A process serving 8 vehicles tore down in more than the default 2 s at load ~90
+            # (64 vehicles: two of 56 processes were SIGKILLed after every step was done).
+            argv += ["--vehicles", str(n), "--hosting", args.hosting, "--grace", "20"]
+            if args.hosting == "shared" and args.vehicles_per_process:
+                argv += ["--vehicles-per-process", str(args.vehicles_per_process)]
+        if clock == "lockstep" and args.lockstep_profile:
+            argv += ["--profile", args.lockstep_profile]
         print(f"[bench] scale {clock} N={n}", file=sys.stderr, flush=True)
         code, wall, cpu, _ = run_child(argv, out + ".log", timeout + 120)
         stats = [load(os.path.join(d, "stats", "plant.stats.json")) for d in vehicle_dirs(out, n)]
         done = [s for s in stats if s and s.get("completed")]
+        runs = run_dirs(out)
         row = {"vehicles": n, "run": True, "exit_code": code, "wall_s": round(wall, 3),
-               "cpu_s": round(cpu, 3), "processes": 7 * n, "completed_vehicles": len(done)}
+               "cpu_s": round(cpu, 3), "processes": 7 * len(runs), "completed_vehicles": len(done),
+               "hosting": args.hosting if n > 1 else "single",
+               "vehicles_per_process": (args.vehicles_per_process or n) if args.hosting == "shared" else 1,
+               "profile": os.path.basename(args.lockstep_profile) if clock == "lockstep" and args.lockstep_profile else "profiles.xml"}
         rss = []
-        for d in vehicle_dirs(out, n):
+        for d in runs:
             rss += [v for v in processes_rss(d).values() if v]
         row["max_rss_kb_per_process"] = max(rss) if rss else None
         row["sum_rss_kb"] = sum(rss) if rss else None
@@ -213,10 +241,17 @@ def main():
     ap.add_argument("--skip-scale", action="store_true")
     ap.add_argument("--skip-length", action="store_true")
     ap.add_argument("--skip-lockstep", action="store_true", help="keep scale.json's lockstep part")
+    ap.add_argument("--hosting", default="shared", choices=["shared", "per-vehicle"],
+                    help="uvms-launch --hosting of the N > 1 runs (default shared)")
+    ap.add_argument("--vehicles-per-process", type=int, default=8,
+                    help="shared hosting: uvms-launch --vehicles-per-process (0 = all in one)")
+    ap.add_argument("--lockstep-profile",
+                    default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "config", "qos", "fleet.xml"),
+                    help="QoS file of the lockstep ladder (default config/qos/fleet.xml; '' = the default profiles)")
     a = ap.parse_args()
     ints = lambda s: [int(x) for x in s.split(",")]
-    # 64 vehicles = 448 processes: not by default on the 2-core / 24 GiB machine this is
-    # benchmarked on (docs/performance.md, "Scale"); --vehicles 1,4,16,64 asks for it.
+    # 64 vehicles take about 20 min here (shared hosting, 8 per process: 56 processes, 4 min
+    # of discovery): not by default (docs/performance.md); --vehicles 1,4,16,64 asks for it.
     a.vehicles = ints(a.vehicles or ("1,4" if a.quick else "1,4,16"))
     a.rt_vehicles = ints(a.rt_vehicles or ("1,4" if a.quick else "1,2,4,8,16"))
     a.lengths = [float(x) for x in (a.lengths or ("2,20" if a.quick else "20,200,2000")).split(",")]
@@ -227,6 +262,7 @@ def main():
         rt = scenario(a.scenario, os.path.join(a.raw, "scale-realtime.json"), 0.5 if a.quick else 1.0)
         old = load(os.path.join(a.raw, "scale.json")) or {}
         res = {"steps": a.steps,
+               "measured_at": time.strftime("%Y-%m-%dT%H:%M:%S+00:00", time.gmtime()),
                "lockstep": old.get("lockstep", []) if a.skip_lockstep else scale(a, lock, "lockstep"),
                "realtime_100hz": scale(a, rt, "realtime")}
         with open(os.path.join(a.raw, "scale.json"), "w") as f:
