@@ -143,7 +143,7 @@ def scale(args, scn, clock):
         row = {"vehicles": n, "run": True, "exit_code": code, "wall_s": round(wall, 3),
                "cpu_s": round(cpu, 3), "processes": 7 * len(runs), "completed_vehicles": len(done),
                "hosting": args.hosting if n > 1 else "single",
-               "vehicles_per_process": (args.vehicles_per_process or n) if args.hosting == "shared" else 1,
+               "vehicles_per_process": min(args.vehicles_per_process or n, n) if args.hosting == "shared" else 1,
                "profile": os.path.basename(args.lockstep_profile) if clock == "lockstep" and args.lockstep_profile else "profiles.xml"}
         rss = []
         for d in runs:
