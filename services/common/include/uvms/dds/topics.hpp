@@ -69,8 +69,8 @@ inline constexpr TopicSpec kRequestAckTopic{"uvms/request/ack", "uvms::RequestAc
                                             profile::kRequest};
 /// Telemetry and heartbeats are per-vehicle traffic too: the supervisor watches only its own
 /// vehicle's six services. In the default partition each supervisor matched the writers of
-/// every vehicle, 6 N of them, and past 64 (N > 10) its reliable LoopStats reader refused
-/// instances (max_instances 64), which the writers kept repairing (docs/performance.md).
+/// every vehicle, 6 N of them, and past 64 (N > 10) its reliable LoopStats reader had more
+/// instances than its max_instances 64 allows (docs/performance.md).
 inline constexpr TopicSpec kLoopStatsTopic{"uvms/stats/loop", "uvms::LoopStats",
                                            profile::kTelemetry, true};
 inline constexpr TopicSpec kHeartbeatTopic{"uvms/health/heartbeat", "uvms::Heartbeat",
