@@ -114,6 +114,17 @@ int parseCommandLine(int argc, char** argv, const std::string& service, Options&
 
 namespace {
 
+// The participant of a service process, without a vehicle (a host) until one is set.
+dds::ParticipantOptions participantOptions(const std::string& service, const Options& o) {
+  dds::ParticipantOptions popts;
+  popts.domain_id = o.domain_id;
+  popts.name = "uvms_" + service;
+  popts.qos_file = o.qos_file;
+  popts.lossless_retry = o.clock_mode == ClockMode::kLockstep;
+  popts.realtime_streams = o.clock_mode == ClockMode::kRealtime;
+  return popts;
+}
+
 // One body per vehicle in its own thread (uvms/dds/vehicle_host.hpp).
 int runHosted(const std::string& service, const Options& o, dds::Waker& waker,
               const VehicleBody& body) {
@@ -123,13 +134,7 @@ int runHosted(const std::string& service, const Options& o, dds::Waker& waker,
   std::unique_ptr<dds::Participant> host;
   std::vector<std::unique_ptr<dds::Participant>> views;
   try {
-    dds::ParticipantOptions popts;
-    popts.domain_id = o.domain_id;
-    popts.name = "uvms_" + service;
-    popts.qos_file = o.qos_file;
-    popts.lossless_retry = o.clock_mode == ClockMode::kLockstep;
-    popts.realtime_streams = o.clock_mode == ClockMode::kRealtime;
-    host = std::make_unique<dds::Participant>(popts);
+    host = std::make_unique<dds::Participant>(participantOptions(service, o));
     for (std::size_t i = 0; i < n; ++i) {
       per[i].vehicle_id = o.vehicle_id + static_cast<std::uint32_t>(i);
       per[i].out_dir = dds::for_vehicle(o.out_dir, per[i].vehicle_id);
@@ -168,12 +173,7 @@ int runWithParticipant(const std::string& service, const Options& o, dds::Waker&
   if (o.vehicles > 1) return runHosted(service, o, waker, body);
   std::unique_ptr<dds::Participant> participant;
   try {
-    dds::ParticipantOptions popts;
-    popts.domain_id = o.domain_id;
-    popts.name = "uvms_" + service;
-    popts.qos_file = o.qos_file;
-    popts.lossless_retry = o.clock_mode == ClockMode::kLockstep;
-    popts.realtime_streams = o.clock_mode == ClockMode::kRealtime;
+    dds::ParticipantOptions popts = participantOptions(service, o);
     popts.stream_vehicle = o.vehicle_id;  // only this vehicle's streams reach us
     participant = std::make_unique<dds::Participant>(popts);
   } catch (const std::exception& e) {

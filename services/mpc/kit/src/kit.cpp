@@ -88,6 +88,17 @@ void validateCommon(Options& o, Context& ctx) {
   }
 }
 
+// The participant of a service process, without a vehicle (a host) until one is set.
+dds::ParticipantOptions participantOptions(const Context& ctx, std::uint32_t domain) {
+  dds::ParticipantOptions popts;
+  popts.domain_id = domain;
+  popts.name = "uvms_" + ctx.name;
+  popts.qos_file = ctx.options.qos_file;
+  popts.lossless_retry = ctx.clock == Clock::kLockstep;
+  popts.realtime_streams = ctx.clock == Clock::kRealtime;
+  return popts;
+}
+
 // --vehicles N: one participant, a view and a service per vehicle, each loop in its own
 // thread (uvms/dds/vehicle_host.hpp). Every vehicle is configured before DDS starts, so a
 // bad option is still one line and exit 2 with nothing created.
@@ -114,13 +125,7 @@ int runHosted(const Context& base, std::uint32_t domain,
     host.reset();
   };
   try {
-    dds::ParticipantOptions popts;
-    popts.domain_id = domain;
-    popts.name = "uvms_" + base.name;
-    popts.qos_file = base.options.qos_file;
-    popts.lossless_retry = base.clock == Clock::kLockstep;
-    popts.realtime_streams = base.clock == Clock::kRealtime;
-    host = std::make_unique<dds::Participant>(popts);
+    host = std::make_unique<dds::Participant>(participantOptions(base, domain));
     for (std::size_t i = 0; i < n; ++i) {
       std::error_code ec;
       std::filesystem::create_directories(ctxs[i].options.out, ec);
@@ -202,12 +207,7 @@ int runService(int argc, char** argv, const std::string& name, const std::string
   std::unique_ptr<dds::Participant> participant;
   int code = kExitOk;
   try {
-    dds::ParticipantOptions popts;
-    popts.domain_id = domain;
-    popts.name = "uvms_" + name;
-    popts.qos_file = options.qos_file;
-    popts.lossless_retry = ctx.clock == Clock::kLockstep;
-    popts.realtime_streams = ctx.clock == Clock::kRealtime;
+    dds::ParticipantOptions popts = participantOptions(ctx, domain);
     popts.stream_vehicle = ctx.options.vehicle_id;  // only this vehicle's streams reach us
     participant = std::make_unique<dds::Participant>(popts);
     ctx.participant = participant.get();
