@@ -110,6 +110,7 @@ bool PlantService::waitForPeers() {
 void PlantService::publishState(std::uint64_t step) {
   dds::to_idl(x_, dds::Stamp{options_.vehicle_id, step, static_cast<double>(step) * scenario_.dt},
               state_msg_);
+  dds::to_idl(actuation_, state_msg_);
   const std::int64_t now = monoNs();
   publish_ns_[step % kPublishRing] = now;
   // A reliable KEEP_ALL writer refuses after 100 ms when a reader is 64 samples behind;
@@ -230,7 +231,8 @@ int PlantService::runLockstep() {
       telemetry_.poll(monoNs(), k, counters_, nullptr, &latency_);
     }
     // Saturated to the limits (finite: rejected samples never got here).
-    (void)guardInput(dds::command_tau(cmd_msg_), scenario_.safety.actuator_limit, tau_);
+    tau_raw_ = dds::command_tau(cmd_msg_);
+    (void)guardInput(tau_raw_, scenario_.safety.actuator_limit, tau_);
     (void)guardInput(dds::disturbance_force(dist_msg_), scenario_.safety.disturbance_limit, dist_);
     if (!tau_.allFinite() || !dist_.allFinite()) {
       spdlog::error("step {}: non-finite {}; stopping", k,
@@ -238,6 +240,7 @@ int PlantService::runLockstep() {
       return kExitRuntime;
     }
     plant_.step(x_, static_cast<double>(k) * dt, dt, tau_, dist_);
+    actuation_ = control::Actuation{tau_, tau_raw_ - tau_, false};
     // Paced: state k + 1 no earlier than (k + 1) dt / pace after state 0. Only the publish
     // waits, so the recording is the unpaced one.
     if (pace_period_ns > 0.0 &&
@@ -333,6 +336,7 @@ int PlantService::runRealtime() {
         if (in_hold_ && c + kRejoinSteps < s) continue;
         if (!(any_cmd_ && c == held_cmd_step_)) last_fresh_ns_ = arrival;
         tau_ = checked;
+        tau_raw_ = dds::command_tau(cmd);
         held_cmd_step_ = c;
         any_cmd_ = true;
       }
@@ -361,7 +365,11 @@ int PlantService::runRealtime() {
       return kExitRuntime;
     }
     updateFailsafe(now, s);
-    plant_.step(x_, static_cast<double>(s) * dt, dt, in_hold_ ? hold_.command(x_) : tau_, dist_);
+    const plant::Vec4 applied = in_hold_ ? hold_.command(x_) : tau_;
+    plant_.step(x_, static_cast<double>(s) * dt, dt, applied, dist_);
+    actuation_ = control::Actuation{applied,
+                                    in_hold_ ? plant::Vec4::Zero().eval() : (tau_raw_ - tau_).eval(),
+                                    in_hold_};
     publishState(k);
     counters_.steps = k;
     telemetry_.poll(now, k, counters_, &jitter_, &latency_);

@@ -81,6 +81,8 @@ class PlantService {
   bool have_cmd_ = false;
   bool have_dist_ = false;
   plant::Vec4 tau_ = plant::Vec4::Zero();   ///< command applied [N, N, N m, N m]
+  plant::Vec4 tau_raw_ = plant::Vec4::Zero();  ///< the same command before saturation
+  control::Actuation actuation_;  ///< what acted over the last step, sent with the next state
   plant::Vec4 dist_ = plant::Vec4::Zero();  ///< disturbance applied [N, N, N m, N m]
   std::uint64_t held_cmd_step_ = 0;
   bool any_cmd_ = false;

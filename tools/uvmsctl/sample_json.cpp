@@ -72,7 +72,8 @@ EchoTopic entry(const dds::TopicSpec& spec) {
 
 json toJson(const ::uvms::PlantState& s) {
   return {{"vehicle_id", s.vehicle_id()}, {"step", s.step()}, {"t", s.t()},
-          {"q", arr(s.q())}, {"qd", arr(s.qd())}};
+          {"q", arr(s.q())}, {"qd", arr(s.qd())}, {"tau_applied", arr(s.tau_applied())},
+          {"tau_withheld", arr(s.tau_withheld())}, {"held", s.held()}};
 }
 json toJson(const ::uvms::Reference& s) {
   return {{"vehicle_id", s.vehicle_id()}, {"step", s.step()}, {"t", s.t()},

@@ -24,6 +24,18 @@ void from_idl(const ::uvms::PlantState& in, plant::State& out) {
   out.qd = to_vec4(in.qd());
 }
 
+void to_idl(const control::Actuation& a, ::uvms::PlantState& out) {
+  to_array(a.applied, out.tau_applied());
+  to_array(a.withheld, out.tau_withheld());
+  out.held(a.held);
+}
+
+void from_idl(const ::uvms::PlantState& in, control::Actuation& out) {
+  out.applied = to_vec4(in.tau_applied());
+  out.withheld = to_vec4(in.tau_withheld());
+  out.held = in.held();
+}
+
 void to_idl(const control::Reference& r, const Stamp& stamp, ::uvms::Reference& out) {
   set_stamp(stamp, out);
   to_array(r.q, out.q());

@@ -15,6 +15,14 @@ struct Reference {
   Vec4 qdd = Vec4::Zero();
 };
 
+/// What the plant did with the previous step's command: the feedback an estimator needs so
+/// that it never integrates a difference the controller did not cause (saturation, hold).
+struct Actuation {
+  Vec4 applied = Vec4::Zero();   ///< generalised force the actuators applied [N, N, N m, N m]
+  Vec4 withheld = Vec4::Zero();  ///< command minus applied (actuator limits); zero when held
+  bool held = false;             ///< the plant's own hold law drove the step, not the command
+};
+
 /// What the controller believes about the plant: a parameter set (possibly wrong) and
 /// which terms it models. The nominal link mass is constant (params.link_mass); the
 /// amplitude/frequency of the true variation are ignored.

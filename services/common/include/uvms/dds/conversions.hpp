@@ -38,6 +38,9 @@ Stamp stamp_of(const Sample& s) {
 /// plant::State (q [m, m, rad, rad], qd) <-> PlantState.
 void to_idl(const plant::State& x, const Stamp& stamp, ::uvms::PlantState& out);
 void from_idl(const ::uvms::PlantState& in, plant::State& out);
+/// control::Actuation (what acted over the step that ended in the state) <-> PlantState.
+void to_idl(const control::Actuation& a, ::uvms::PlantState& out);
+void from_idl(const ::uvms::PlantState& in, control::Actuation& out);
 
 /// control::Reference (q, qd, qdd) <-> Reference.
 void to_idl(const control::Reference& r, const Stamp& stamp, ::uvms::Reference& out);
