@@ -43,7 +43,6 @@ RUN groupadd --system uvms \
 
 COPY --from=build /stage/bin/ /usr/local/bin/
 COPY config/ /usr/local/share/uvms/config/
-COPY docker/qos/discovery_client.xml /usr/local/share/uvms/config/qos/discovery_client.xml
 COPY docker/entrypoint.sh /usr/local/bin/uvms-entrypoint
 RUN chmod 0755 /usr/local/bin/uvms-entrypoint
 

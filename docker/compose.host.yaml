@@ -4,8 +4,8 @@
 #   docker compose -f docker/compose.yaml -f docker/compose.host.yaml up plant mpc ...
 # Shared memory stays off (UVMS_QOS=udp): host networking does not share /dev/shm.
 # With a discovery server, the name `discovery` does not resolve on the host network:
-# mount a copy of docker/qos/discovery_client.xml that names the server's IP and point
-# FASTRTPS_DEFAULT_PROFILES_FILE at it (docs/deploy.md).
+# mount a copy of config/qos/discovery_client.xml that names the server's IP and point
+# UVMS_QOS_FILES at it (docs/deploy.md).
 services:
   plant:
     network_mode: host

@@ -92,7 +92,7 @@ services:
       disable: true
 
   # Fast DDS discovery server (Debian fastdds-tools). The services use it when started with
-  # UVMS_QOS=discovery (docker/qos/discovery_client.xml names this host, `discovery`).
+  # UVMS_QOS=discovery (config/qos/discovery_client.xml names this host, `discovery`).
   discovery:
     <<: *uvms-service
     profiles: ["discovery"]

@@ -12,11 +12,12 @@
 # Environment (defaults in brackets):
 #   UVMS_BIN_DIR     [/usr/local/bin]              where the product's executables are
 #   UVMS_CONFIG_DIR  [/usr/local/share/uvms/config] scenario files and qos/
-#   UVMS_QOS         [udp]  udp: qos/udp.xml (UDP only; shared memory does not cross
-#                    container IPC namespaces); default: qos/profiles.xml (SHM+UDP);
-#                    discovery: qos/discovery_client.xml (UDP, Fast DDS discovery server;
-#                    the server itself, SERVICE discovery, gets qos/udp.xml).
-#                    An explicit FASTRTPS_DEFAULT_PROFILES_FILE wins over UVMS_QOS.
+#   UVMS_QOS         [udp]  the transport choice loaded with qos/endpoints.xml, exported as
+#                    UVMS_QOS_FILES (what the services read): udp: qos/udp.xml (UDP only;
+#                    shared memory does not cross container IPC namespaces); default:
+#                    qos/shm_udp.xml (SHM+UDP); discovery: qos/discovery_client.xml (UDP,
+#                    Fast DDS discovery server; the server itself, SERVICE discovery, gets
+#                    qos/udp.xml). An explicit UVMS_QOS_FILES wins over UVMS_QOS.
 #   UVMS_DOMAIN_ID   [0]    DDS domain id 0..232, exported as UVMS_DDS_DOMAIN (what the
 #                    services read); an explicit UVMS_DDS_DOMAIN wins.
 #   UVMS_SCENARIO    [$UVMS_CONFIG_DIR/paper.json]  -> --scenario, DDS services and sim
@@ -109,7 +110,7 @@ export UVMS_DDS_DOMAIN="${UVMS_DDS_DOMAIN:-$domain}"
 qos=${UVMS_QOS:-udp}
 case $qos in
   udp) qos_file=$UVMS_CONFIG_DIR/qos/udp.xml ;;
-  default) qos_file=$UVMS_CONFIG_DIR/qos/profiles.xml ;;
+  default) qos_file=$UVMS_CONFIG_DIR/qos/shm_udp.xml ;;
   discovery)
     # The server is not a client of itself: discovery_client.xml's default participant
     # names `discovery` (this very server, same GUID prefix) as its remote server. It
@@ -122,7 +123,9 @@ case $qos in
     ;;
   *) die 2 "UVMS_QOS '$qos' is not one of: udp default discovery" ;;
 esac
-export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$qos_file}"
+export UVMS_QOS_FILES="${UVMS_QOS_FILES:-$UVMS_CONFIG_DIR/qos/endpoints.xml,$qos_file}"
+# The discovery server is Fast DDS's own tool: it reads its participant from this one.
+[ "$service" != discovery ] || export FASTRTPS_DEFAULT_PROFILES_FILE="$qos_file"
 
 scenario=${UVMS_SCENARIO:-$UVMS_CONFIG_DIR/paper.json}
 out=${UVMS_OUT:-/var/lib/uvms/out}
@@ -154,7 +157,7 @@ case $exe in
 esac
 
 if [ "${UVMS_ENTRYPOINT_DRY_RUN:-0}" = 1 ]; then
-  printf 'env FASTRTPS_DEFAULT_PROFILES_FILE=%s\n' "$FASTRTPS_DEFAULT_PROFILES_FILE"
+  printf 'env UVMS_QOS_FILES=%s\n' "$UVMS_QOS_FILES"
   printf 'env UVMS_DDS_DOMAIN=%s\n' "$UVMS_DDS_DOMAIN"
   printf 'exec %s\n' "$(quote "${path:-$exe}" "$@")"
   exit 0
@@ -163,8 +166,12 @@ fi
 if [ -z "$path" ] || [ ! -x "$path" ]; then
   die 127 "$exe not found (UVMS_BIN_DIR=$UVMS_BIN_DIR)"
 fi
-[ -f "$FASTRTPS_DEFAULT_PROFILES_FILE" ] ||
-  die 2 "QoS profiles file not found: $FASTRTPS_DEFAULT_PROFILES_FILE"
+old_ifs=$IFS
+IFS=,
+for f in $UVMS_QOS_FILES; do
+  [ -f "$f" ] || die 2 "QoS file not found: $f (UVMS_QOS_FILES)"
+done
+IFS=$old_ifs
 
 if [ "$qos" = discovery ] && [ "$service" != discovery ]; then
   host=${UVMS_DISCOVERY_HOST:-discovery}

@@ -40,3 +40,4 @@ target_link_libraries(uvms_idl PUBLIC fastrtps fastcdr)
 # Generated code: not ours to fix, so no uvms_set_warnings and warnings silenced.
 target_compile_options(uvms_idl PRIVATE -w)
 set_target_properties(uvms_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_subdirectory(conversions)

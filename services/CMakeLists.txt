@@ -1,9 +1,10 @@
-# DDS services. common/ is the adapter library they all link (uvms::dds); each service
-# executable (plant, reference, disturbance, mpc, fuzzy, supervisor) gets its own folder.
-add_subdirectory(common)
-add_subdirectory(plant)  # also uvms::service_kit, used by reference and disturbance
+# The DDS services. runtime/ is the one runtime they all build on (uvms::runtime, also used
+# by the recorder and uvmsctl); each service (plant, reference, disturbance, mpc, fuzzy,
+# supervisor) has its own folder: main.cpp, a pure step function and the service's vehicle.
+add_subdirectory(runtime)
+add_subdirectory(plant)
 add_subdirectory(reference)
 add_subdirectory(disturbance)
-add_subdirectory(mpc)  # also uvms::svc_kit, used by fuzzy, supervisor and tools/uvmsctl
+add_subdirectory(mpc)
 add_subdirectory(fuzzy)
 add_subdirectory(supervisor)

@@ -44,6 +44,14 @@ def side(text, name):
     return {"name": name, "bin": bin_dir, "qos": qos, "args": []}
 
 
+def qos_option(bin_dir):
+    """The launcher's QoS option: --qos (a comma-separated list of XML files), or --profile
+    in builds from before the QoS split (one file), so an old build can be side A."""
+    out = subprocess.run([os.path.join(bin_dir, "uvms-launch"), "run", "--help"],
+                         capture_output=True, text=True).stdout
+    return "--qos" if "--qos" in out else "--profile"
+
+
 def perf_works():
     if shutil.which("perf") is None:
         return False
@@ -59,7 +67,7 @@ def one_run(s, args, scn, out, domain, use_perf):
     if args.clock == "realtime":
         argv += ["--rate-hz", str(args.rate_hz)]
     if s["qos"]:
-        argv += ["--profile", s["qos"]]
+        argv += [qos_option(s["bin"]), s["qos"]]
     argv += s["args"]
     perf_out = out + ".perf"
     if use_perf:

@@ -6,9 +6,9 @@ Writes <raw>/scale.json and <raw>/length.json; tools/bench_report.py reads them.
                        [--rt-vehicles 1,2,4,8,16] [--lengths 20,200,2000] [--skip-scale]
                        [--skip-length]
 
-- scale (lockstep, default N = 1, 4, 16; 64 on request): `uvms-launch run --vehicles N --hosting shared
-  --vehicles-per-process 8 --profile config/qos/fleet.xml` (the defaults of --hosting,
-  --vehicles-per-process, --lockstep-profile) of the paper scenario cut to --steps steps, RMPF; per N the wall time of the loop and the CPU time of every process of the run
+- scale (lockstep, default N = 1, 4, 16, 64): `uvms-launch run --vehicles N` (seven processes,
+  each serving all N vehicles with one event loop) of the paper scenario cut to --steps
+  steps, RMPF; per N the wall time of the loop and the CPU time of every process of the run
   (rusage of the launcher's children). Each vehicle's plant starts once its own peers
   matched, so the vehicles' loops need not start together: us_per_vehicle_step = the
   span from the first plant's state 0 to the last plant's end (loop_start/end_unix_s of
@@ -17,7 +17,8 @@ Writes <raw>/scale.json and <raw>/length.json; tools/bench_report.py reads them.
   median over vehicles of the plant's step p50) is kept beside it. cpu_us_per_vehicle_step
   = CPU seconds of the whole run, start-up included / (N x steps). A run that fails or times out ends the ladder (the
   larger N are recorded as not run, with the reason).
-- scale_realtime (100 Hz): the same with --clock realtime --rate-hz 100; N holds 100 Hz
+- scale_realtime (100 Hz, default N = 1, 4, 16, 64): the same with --clock realtime
+  --rate-hz 100; N holds 100 Hz
   when every vehicle's plant had no deadline miss and at most 1 % of its steps with a late
   or missing command.
 - length: `uvms-sim paper --no-robustness` (MPC and RMPF, both recordings streamed to disk)
@@ -128,13 +129,13 @@ def scale(args, scn, clock):
         if clock == "realtime":
             argv += ["--rate-hz", "100"]
         if n > 1:
-            # A process serving 8 vehicles tore down in more than the default 2 s at load ~90
-            # (64 vehicles: two of 56 processes were SIGKILLed after every step was done).
+            # A process serving many vehicles flushes every vehicle's last samples at the end:
+            # give it longer than the default 2 s before SIGKILL.
             argv += ["--vehicles", str(n), "--hosting", args.hosting, "--grace", "20"]
             if args.hosting == "shared" and args.vehicles_per_process:
                 argv += ["--vehicles-per-process", str(args.vehicles_per_process)]
-        if clock == "lockstep" and args.lockstep_profile:
-            argv += ["--profile", args.lockstep_profile]
+        if args.qos:
+            argv += ["--qos", args.qos]
         print(f"[bench] scale {clock} N={n}", file=sys.stderr, flush=True)
         code, wall, cpu, _ = run_child(argv, out + ".log", timeout + 120)
         stats = [load(os.path.join(d, "stats", "plant.stats.json")) for d in vehicle_dirs(out, n)]
@@ -144,7 +145,7 @@ def scale(args, scn, clock):
                "cpu_s": round(cpu, 3), "processes": 7 * len(runs), "completed_vehicles": len(done),
                "hosting": args.hosting if n > 1 else "single",
                "vehicles_per_process": min(args.vehicles_per_process or n, n) if args.hosting == "shared" else 1,
-               "profile": os.path.basename(args.lockstep_profile) if clock == "lockstep" and args.lockstep_profile else "profiles.xml"}
+               "qos": args.qos or "default"}
         rss = []
         for d in runs:
             rss += [v for v in processes_rss(d).values() if v]
@@ -243,17 +244,13 @@ def main():
     ap.add_argument("--skip-lockstep", action="store_true", help="keep scale.json's lockstep part")
     ap.add_argument("--hosting", default="shared", choices=["shared", "per-vehicle"],
                     help="uvms-launch --hosting of the N > 1 runs (default shared)")
-    ap.add_argument("--vehicles-per-process", type=int, default=8,
-                    help="shared hosting: uvms-launch --vehicles-per-process (0 = all in one)")
-    ap.add_argument("--lockstep-profile",
-                    default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "config", "qos", "fleet.xml"),
-                    help="QoS file of the lockstep ladder (default config/qos/fleet.xml; '' = the default profiles)")
+    ap.add_argument("--vehicles-per-process", type=int, default=0,
+                    help="shared hosting: uvms-launch --vehicles-per-process (0 = all in one, the default)")
+    ap.add_argument("--qos", default="", help="uvms-launch --qos of every run ('' = the default QoS)")
     a = ap.parse_args()
     ints = lambda s: [int(x) for x in s.split(",")]
-    # 64 vehicles take about 20 min here (shared hosting, 8 per process: 56 processes, 4 min
-    # of discovery): not by default (docs/performance.md); --vehicles 1,4,16,64 asks for it.
-    a.vehicles = ints(a.vehicles or ("1,4" if a.quick else "1,4,16"))
-    a.rt_vehicles = ints(a.rt_vehicles or ("1,4" if a.quick else "1,2,4,8,16"))
+    a.vehicles = ints(a.vehicles or ("1,4" if a.quick else "1,4,16,64"))
+    a.rt_vehicles = ints(a.rt_vehicles or ("1,4" if a.quick else "1,4,16,64"))
     a.lengths = [float(x) for x in (a.lengths or ("2,20" if a.quick else "20,200,2000")).split(",")]
     a.steps = a.steps or (500 if a.quick else 2000)
     os.makedirs(a.raw, exist_ok=True)

@@ -130,26 +130,6 @@ std::vector<sim::Sample> readCsv(const std::string& path) {
   return out;
 }
 
-void writeFileAtomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(tmp + ": cannot create: " + errnoText());
-    out << text;
-    out.flush();
-    if (!out) {
-      out.close();
-      std::remove(tmp.c_str());
-      throw std::runtime_error(path + ": write failed");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string err = errnoText();
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot rename the temp file: " + err);
-  }
-}
-
 OutputDir::OutputDir(std::string path) : path_(std::move(path)) {
   while (path_.size() > 1 && path_.back() == '/') path_.pop_back();
   tmp_ = path_ + ".tmp-" + std::to_string(::getpid());

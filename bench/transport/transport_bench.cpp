@@ -1,9 +1,9 @@
-// Transport floor: bare Fast DDS ping-pong between two processes through uvms::dds, with
-// the product's message types (ping = PlantState, pong = ActuatorCommand) and the
-// "uvms.bench" profile (RELIABLE, KEEP_LAST 1). The ponger echoes from its service loop
-// (listener stores + wakes, loop writes), exactly the pattern every service uses, so the
-// figure is the floor of one hop of the distributed loop. Run once per transport: the
-// default profiles.xml (SHM + UDPv4: SHM carries local traffic) and udp.xml (UDP only).
+// Transport floor: bare Fast DDS ping-pong between two processes with the product's message
+// types (ping = PlantState, pong = ActuatorCommand) and the "uvms.bench" profile (RELIABLE,
+// KEEP_LAST 1). The ponger echoes from a thread of its own (the listener stores and wakes it,
+// it writes): two thread wake-ups per hop, the classic pattern, so the figure is the floor
+// the distributed loop is judged against. Run once per transport: the
+// default shm_udp.xml (SHM + UDPv4: SHM carries local traffic) and udp.xml (UDP only).
 //
 //   uvms_bench_transport [--transport shm|udp|both] [--samples N] [--warmup N] [--json-only]
 // Prints p50/p90/p99/max round trip [us] and one JSON line per transport on stdout.
@@ -20,16 +20,16 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include <uvms/dds/lifecycle.hpp>
-#include <uvms/dds/participant.hpp>
-#include <uvms/dds/topics.hpp>
+#include <uvms/runtime/signals.hpp>
+#include <uvms/runtime/endpoints.hpp>
+#include <uvms/runtime/topics.hpp>
 
 extern char** environ;
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-using namespace uvms::dds;
+using namespace uvms::runtime;
 
 constexpr std::uint32_t kVehicle = 1;
 
@@ -44,6 +44,14 @@ struct Options {
   std::string qos_dir = UVMS_QOS_DIR;
 };
 
+ParticipantOptions benchParticipant(const Options& o, const char* name) {
+  ParticipantOptions p;
+  p.domain_id = o.domain;
+  p.name = name;
+  p.qos = {o.qos_file};
+  return p;
+}
+
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -53,8 +61,8 @@ double percentile(std::vector<double> v, double p) {
 
 int run_pong(const Options& o) {
   Waker waker;
-  SignalWatcher signals(waker);
-  Participant participant({o.domain, "uvms_bench_pong", o.qos_file});
+  SignalWatcher signals([&waker] { waker.requestStop(); });
+  Participant participant(benchParticipant(o, "uvms_bench_pong"));
   Reader<uvms::PlantState> ping(participant, kBenchPingTopic, {0, &waker, 1});
   Writer<uvms::ActuatorCommand> pong(participant, kBenchPongTopic);
   uvms::PlantState in;
@@ -62,9 +70,9 @@ int run_pong(const Options& o) {
   out.vehicle_id(kVehicle);
   out.source("bench_pong");
   std::uint64_t seen = 0;
-  while (!waker.stop_requested()) {
-    waker.wait_for(std::chrono::milliseconds(200), [&] { return ping.latest_updates() != seen; });
-    const std::uint64_t updates = ping.latest_updates();
+  while (!waker.stopRequested()) {
+    waker.waitFor(std::chrono::milliseconds(200), [&] { return ping.latestUpdates() != seen; });
+    const std::uint64_t updates = ping.latestUpdates();
     if (updates == seen || !ping.latest(kVehicle, in)) continue;
     seen = updates;
     out.step(in.step());
@@ -78,12 +86,12 @@ int run_pong(const Options& o) {
 
 int run_ping(const Options& o, const std::string& label) {
   Waker waker;
-  SignalWatcher signals(waker);
-  Participant participant({o.domain, "uvms_bench_ping", o.qos_file});
+  SignalWatcher signals([&waker] { waker.requestStop(); });
+  Participant participant(benchParticipant(o, "uvms_bench_ping"));
   Writer<uvms::PlantState> ping(participant, kBenchPingTopic);
   Reader<uvms::ActuatorCommand> pong(participant, kBenchPongTopic, {0, &waker, 1});
-  if (!ping.wait_for_matched(1, std::chrono::seconds(15), &waker) ||
-      !pong.wait_for_matched(1, std::chrono::seconds(15), &waker)) {
+  if (!ping.waitForMatched(1, std::chrono::seconds(15), &waker) ||
+      !pong.waitForMatched(1, std::chrono::seconds(15), &waker)) {
     std::fprintf(stderr, "bench: ponger not discovered within 15 s\n");
     return 1;
   }
@@ -95,14 +103,14 @@ int run_ping(const Options& o, const std::string& label) {
   rtt_us.reserve(static_cast<std::size_t>(o.samples));
   int timeouts = 0;
   const int total = o.warmup + o.samples;
-  for (int i = 0; i < total && !waker.stop_requested(); ++i) {
+  for (int i = 0; i < total && !waker.stopRequested(); ++i) {
     const auto step = static_cast<std::uint64_t>(i);
     out.step(step);
     out.t(0.01 * i);
     out.q({0.1 * i, 0.2, 0.3, 0.4});
     const auto t0 = Clock::now();
     ping.write(out);
-    const bool got = waker.wait_for(std::chrono::seconds(1), [&] {
+    const bool got = waker.waitFor(std::chrono::seconds(1), [&] {
       return pong.latest(kVehicle, in) && in.step() == step;
     });
     const auto t1 = Clock::now();
@@ -121,12 +129,12 @@ int run_ping(const Options& o, const std::string& label) {
   if (!o.json_only)
     std::printf("transport %-4s (%s): %zu round trips, %d timeouts, ping %zu B, pong %zu B: "
                 "min %.0f  p50 %.0f  p90 %.0f  p99 %.0f  max %.0f us\n",
-                label.c_str(), participant.transport_summary().c_str(), rtt_us.size(),
+                label.c_str(), participant.transportSummary().c_str(), rtt_us.size(),
                 timeouts, ping_bytes, pong_bytes, mn, p50, p90, p99, mx);
   nlohmann::json j = {{"bench", "transport"},
                       {"transport", label},
-                      {"participant_transports", participant.transport_summary()},
-                      {"qos_file", participant.qos_source().file},
+                      {"participant_transports", participant.transportSummary()},
+                      {"qos_files", participant.qosSource().describe()},
                       {"profile", kBenchPingTopic.profile},
                       {"ping_bytes", ping_bytes},
                       {"pong_bytes", pong_bytes},
@@ -169,10 +177,10 @@ int main(int argc, char** argv) {
   app.add_option("--samples", o.samples, "measured round trips")->check(CLI::PositiveNumber);
   app.add_option("--warmup", o.warmup, "unmeasured round trips first")->check(CLI::NonNegativeNumber);
   app.add_flag("--json-only", o.json_only, "print only the JSON lines");
-  app.add_option("--qos-dir", o.qos_dir, "directory holding profiles.xml and udp.xml");
+  app.add_option("--qos-dir", o.qos_dir, "directory holding endpoints.xml, shm_udp.xml and udp.xml");
   app.add_option("--domain", o.domain, "DDS domain (default: derived from the pid)");
   app.add_option("--role", o.role, "internal: ping | pong")->group("");
-  app.add_option("--qos", o.qos_file, "internal: XML profiles file")->group("");
+  app.add_option("--qos", o.qos_file, "internal: the transport choice's XML file")->group("");
   CLI11_PARSE(app, argc, argv);
 
   if (o.role == "pong") return run_pong(o);
@@ -184,7 +192,7 @@ int main(int argc, char** argv) {
   if (o.transport == "udp" || o.transport == "both") labels.push_back("udp");
   int worst = 0;
   for (const auto& label : labels) {
-    const std::string qos = o.qos_dir + (label == "shm" ? "/profiles.xml" : "/udp.xml");
+    const std::string qos = o.qos_dir + (label == "shm" ? "/shm_udp.xml" : "/udp.xml");
     const std::vector<std::string> common = {"--qos", qos, "--domain", std::to_string(o.domain),
                                              "--transport", label};
     std::vector<std::string> pong_args = common;

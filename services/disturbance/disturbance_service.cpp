@@ -1,227 +1,164 @@
 #include "disturbance_service.hpp"
 
-#include <cmath>
-#include <sstream>
-#include <stdexcept>
-
 #include <spdlog/spdlog.h>
 
-#include <uvms/dds/conversions.hpp>
+#include <uvms/conversions/scenario.hpp>
+#include <uvms/runtime/ahead_vehicle.hpp>
+#include <uvms/runtime/answered_requests.hpp>
 
-namespace uvms::services {
+#include "disturbance_step.hpp"
 
+namespace uvms::disturbance {
 
-DisturbanceService::DisturbanceService(const Options& options,
-                                       const DisturbanceServiceOptions& dist_options,
-                                       const sim::Scenario& scenario,
-                                       dds::Participant& participant, dds::Waker& waker)
-    : options_(options),
-      dist_options_(dist_options),
-      scenario_(scenario),
-      writer_(participant, dds::kDisturbanceAppliedTopic),
-      request_reader_(participant, dds::kDisturbanceRequestTopic, dds::ReaderOptions{64, &waker}),
-      ack_writer_(participant, dds::kRequestAckTopic),
-      list_writer_(participant, dds::kDisturbanceListTopic),
-      limits_(limitsFor(dist_options.max_amplitude, scenario.dt)),
-      loop_(options, scenario, participant, waker, "disturbance",
-            dds::kDisturbanceAppliedTopic.name, dist_options.lookahead, dist_options.settle_ms) {
-  // The scenario was validated when parsed; building the schedule validates each spec again.
-  if (std::string err = scenario_.buildSchedule(schedule_); !err.empty())
-    throw std::runtime_error("disturbances: " + err);
-  for (const auto& spec : schedule_.list()) {
-    spdlog::info("disturbance id {} = '{}': {} on {} amplitude {} from t = {} s", next_id_,
-                 spec.id, sim::shapeName(spec.shape), plant::kAxisNames[spec.axis],
-                 spec.amplitude, spec.start);
-    ids_[next_id_++] = spec.id;
+namespace {
+
+class DisturbanceVehicle final : public runtime::AheadVehicle {
+ public:
+  DisturbanceVehicle(runtime::Process& p, std::size_t index, const sim::Scenario& scenario, std::uint64_t lookahead,
+                     double max_amplitude)
+      : AheadVehicle(p, index, lookahead, p.writer<::uvms::DisturbanceApplied>(runtime::kDisturbanceAppliedTopic)),
+        requests_("DisturbanceRequest"),
+        out_(*this, p.writer<::uvms::DisturbanceApplied>(runtime::kDisturbanceAppliedTopic)),
+        acks_(p.writer<::uvms::RequestAck>(runtime::kRequestAckTopic)),
+        lists_(p.writer<::uvms::DisturbanceList>(runtime::kDisturbanceListTopic)),
+        step_(scenario, max_amplitude),
+        max_amplitude_(max_amplitude) {
+    p.port<::uvms::DisturbanceRequest>(runtime::kDisturbanceRequestTopic).attach(*this, requests_);
+    publishList();  // transient-local: `uvmsctl list` works before the loop starts
   }
-  if (schedule_.list().size() > limits_.max_entries)
-    throw std::runtime_error("disturbances: at most " + std::to_string(limits_.max_entries) +
-                             " (got " + std::to_string(schedule_.list().size()) + ")");
-  publishList();  // transient-local: `uvmsctl list` works before the loop starts
-}
 
-void DisturbanceService::publishList() {
-  ::uvms::DisturbanceList list;
-  list.vehicle_id(options_.vehicle_id);
-  list.revision(++revision_);
-  const std::uint64_t k = loop_.nextStep();
-  list.step(k);
-  list.t(static_cast<double>(k) * scenario_.dt);
-  list.dt(scenario_.dt);
-  list.max_amplitude(limits_.max_amplitude);
-  list.max_frequency_hz(limits_.max_frequency_hz);
-  list.max_entries(limits_.max_entries);
-  for (const auto& [id, name] : ids_) {  // std::map: ascending id
-    for (const auto& d : schedule_.list()) {
-      if (d.id != name) continue;
-      list.id().push_back(id);
-      list.name().push_back(name.substr(0, 32));
-      list.axis().push_back(static_cast<std::uint32_t>(d.axis));
-      list.shape().push_back(static_cast<std::uint32_t>(shapeToIdl(d.shape)));
-      list.amplitude().push_back(d.amplitude);
-      list.frequency_hz().push_back(d.frequency);
-      list.phase().push_back(d.phase);
-      list.offset().push_back(d.offset);
-      list.start().push_back(d.start);
-      list.duration().push_back(std::isfinite(d.duration) ? d.duration : 0.0);  // 0 = until cleared
-      list.width().push_back(d.pulse_width);
-      list.seed().push_back(static_cast<std::uint32_t>(d.seed));
+  void onSample(runtime::InputBase& input, std::int64_t now) override {
+    if (&input != &requests_) {
+      AheadVehicle::onSample(input, now);
+      removeEnded();
+      return;
     }
+    removeEnded();  // before the requests: an ended entry never makes an ADD find the list full
+    ::uvms::DisturbanceRequest req;
+    while (requests_.pop(req)) handle(req);
   }
-  if (!list_writer_.write(list)) spdlog::warn("disturbance list revision {} refused by DDS", revision_);
-}
 
-void DisturbanceService::publish(std::uint64_t k) {
-  // t_k = k dt and the schedule's at(t), exactly as the in-process runner computes them.
-  const double t = static_cast<double>(k) * scenario_.dt;
-  const plant::Vec4 force = schedule_.at(t);
-  std::uint32_t active = 0;
-  for (const auto& s : schedule_.list())
-    if (t >= s.start && t - s.start < s.duration) ++active;
-  dds::to_idl(force, active, dds::Stamp{options_.vehicle_id, k, t}, msg_);
-  writer_.write(msg_);
-}
-
-void DisturbanceService::forgetCleared() {
-  for (auto it = ids_.begin(); it != ids_.end();) {
-    bool present = false;
-    for (const auto& s : schedule_.list()) present = present || s.id == it->second;
-    it = present ? std::next(it) : ids_.erase(it);
+  void stats(nlohmann::json& j) const override {
+    AheadVehicle::stats(j);
+    j["requests_accepted"] = accepted_;
+    j["requests_rejected"] = rejected_;
+    j["active_disturbances"] = step_.active();
+    j["ended_removed"] = ended_;
+    j["max_amplitude"] = max_amplitude_;
+    j["write_failures"] = out_.dropped();
+    j["deferred_writes"] = out_.deferred();
+    j["inputs"]["DisturbanceRequest"] = requests_.json();
   }
-}
 
-bool DisturbanceService::apply(const ::uvms::DisturbanceRequest& req, std::string& reason,
-                               std::uint32_t& id) {
-  const std::uint64_t k = loop_.nextStep();  // changes take effect from here on
-  const std::string from = " from step " + std::to_string(k);
-  const auto op = static_cast<std::int64_t>(req.op());
-  const bool needs_axis = op == ::uvms::DISTURBANCE_ADD || op == ::uvms::DISTURBANCE_CLEAR_AXIS;
-  if (needs_axis && req.axis() >= static_cast<std::uint32_t>(plant::kDof)) {
-    reason = "axis: must be 0..3 (x, z, pitch, link) (got " + std::to_string(req.axis()) + ")";
-    return false;
+ protected:
+  void publish(std::uint64_t k) override {
+    step_.step(id(), k, sample_);
+    out_.write(sample_);
   }
-  switch (op) {
-    case ::uvms::DISTURBANCE_ADD: {
-      if (std::string err = checkAdd(req, limits_); !err.empty()) {
-        reason = err;
-        return false;
-      }
-      if (schedule_.list().size() >= limits_.max_entries) {
-        reason = "disturbances: at most " + std::to_string(limits_.max_entries) +
-                 " at once (clear some first)";
-        return false;
-      }
-      const sim::DisturbanceSpec spec =
-          toSpec(req, static_cast<double>(k) * scenario_.dt, "request_" + std::to_string(next_id_));
-      if (std::string err = schedule_.add(spec); !err.empty()) {  // sim validation
-        reason = err;
-        return false;
-      }
-      id = next_id_++;
-      ids_[id] = spec.id;
-      reason = "added id " + std::to_string(id) + ": " + sim::shapeName(spec.shape) + " on " +
-               plant::kAxisNames[spec.axis] + " amplitude " + formatNumber(spec.amplitude) +
-               " from t = " + formatNumber(spec.start) + " s, effective" + from;
-      return true;
-    }
-    case ::uvms::DISTURBANCE_CLEAR_ID: {
-      const auto it = ids_.find(req.disturbance_id());
-      if (it == ids_.end() || !schedule_.clear(it->second)) {
-        reason = "disturbance_id: no active disturbance with id " +
-                 std::to_string(req.disturbance_id());
-        return false;
-      }
-      id = it->first;
-      reason = "cleared id " + std::to_string(id) + " ('" + it->second + "')" + from;
-      ids_.erase(it);
-      return true;
-    }
-    case ::uvms::DISTURBANCE_CLEAR_AXIS: {
-      const int n = schedule_.clearAxis(static_cast<int>(req.axis()));
-      forgetCleared();
-      reason = "cleared " + std::to_string(n) + " disturbance(s) on " +
-               plant::kAxisNames[req.axis()] + from;
-      return true;
-    }
-    case ::uvms::DISTURBANCE_CLEAR_ALL: {
-      const std::size_t n = schedule_.list().size();
-      schedule_.clearAll();
-      ids_.clear();
-      reason = "cleared all " + std::to_string(n) + " disturbance(s)" + from;
-      return true;
-    }
-    default:
-      reason = "op: must be ADD, CLEAR_ID, CLEAR_AXIS or CLEAR_ALL (got " + std::to_string(op) + ")";
-      return false;
-  }
-}
 
-void DisturbanceService::removeEnded() {
+ private:
+  void publishList() {
+    step_.list(id(), nextStep(), ++revision_, list_);
+    if (!lists_.tryWrite(list_)) spdlog::warn("disturbance list revision {} refused by DDS", revision_);
+  }
+
   // Only once the loop is past step 0: before, a late reader gets steps 0.. republished.
-  if (loop_.stateStep() == 0) return;
-  const double t_next = static_cast<double>(loop_.nextStep()) * scenario_.dt;
-  bool any = false;
-  for (const auto& s : schedule_.list()) any = any || s.endedBy(t_next);
-  if (!any) return;  // the common case: a scan of <= 32 entries, nothing allocated
-  for (const auto& [id, name] : ids_)
-    for (const auto& s : schedule_.list())
-      if (s.id == name && s.endedBy(t_next))
-        spdlog::info("disturbance id {} ('{}') ended at t = {} s: removed from the list", id, name,
-                     s.start + s.duration);
-  ended_ += static_cast<std::uint64_t>(schedule_.removeEnded(t_next));
-  forgetCleared();
-  publishList();
-}
+  void removeEnded() {
+    if (stateStep() == 0) return;
+    const auto removed = step_.removeEnded(nextStep());
+    if (removed.empty()) return;
+    for (const auto& r : removed) spdlog::info("disturbance {}: removed from the list", r);
+    ended_ += removed.size();
+    publishList();
+  }
 
-void DisturbanceService::handleRequests() {
-  removeEnded();  // before the requests: an ended entry never makes an ADD find the list full
-  ::uvms::DisturbanceRequest req;
-  ::uvms::RequestAck ack;
-  while (request_reader_.pop(req)) {
-    if (req.vehicle_id() != options_.vehicle_id) continue;  // another vehicle's injector
+  void handle(const ::uvms::DisturbanceRequest& req) {
     const std::string requester = req.requester().c_str();
     if (const auto* seen = answered_.find(requester, req.request_id())) {
-      ack_writer_.write(*seen);  // a retry: same answer, nothing applied again
-      continue;
+      acks_.tryWrite(*seen);  // a retry: same answer, nothing applied again
+      return;
     }
     std::string reason;
     std::uint32_t id = 0;
-    const bool ok = apply(req, reason, id);
+    const bool ok = step_.apply(req, nextStep(), reason, id);  // changes take effect from here on
     (ok ? accepted_ : rejected_) += 1;
-    if (ok) publishList();
-    if (ok)
-      spdlog::info("request {} from '{}' accepted at state step {}: {}", req.request_id(),
-                   req.requester().c_str(), loop_.stateStep(), reason);
-    else
-      spdlog::warn("request {} from '{}' rejected: {}", req.request_id(), req.requester().c_str(),
-                   reason);
-    ack.vehicle_id(req.vehicle_id());
-    ack.request_id(req.request_id());
-    ack.service("disturbance");
-    ack.accepted(ok);
+    if (ok) {
+      publishList();
+      spdlog::info("request {} from '{}' accepted at state step {}: {}", req.request_id(), requester, stateStep(), reason);
+    } else {
+      spdlog::warn("request {} from '{}' rejected: {}", req.request_id(), requester, reason);
+    }
+    ack_.vehicle_id(req.vehicle_id());
+    ack_.request_id(req.request_id());
+    ack_.service("disturbance");
+    ack_.accepted(ok);
     if (reason.size() > 127) reason.resize(127);  // string<128>
-    ack.reason(reason.c_str());
-    ack.assigned_id(ok && req.op() == ::uvms::DISTURBANCE_ADD ? id : 0);
-    answered_.remember(requester, req.request_id(), ack);
-    if (!ack_writer_.write(ack)) spdlog::warn("ack of request {} refused by DDS", req.request_id());
+    ack_.reason(reason.c_str());
+    ack_.assigned_id(ok && req.op() == ::uvms::DISTURBANCE_ADD ? id : 0);
+    answered_.remember(requester, req.request_id(), ack_);
+    if (!acks_.tryWrite(ack_)) spdlog::warn("ack of request {} refused by DDS", req.request_id());
   }
+
+  runtime::EventInput<::uvms::DisturbanceRequest> requests_;
+  runtime::Output<::uvms::DisturbanceApplied> out_;
+  runtime::Writer<::uvms::RequestAck>& acks_;
+  runtime::Writer<::uvms::DisturbanceList>& lists_;
+  DisturbanceStep step_;
+  double max_amplitude_;
+  runtime::AnsweredRequests answered_;
+  ::uvms::DisturbanceApplied sample_;
+  ::uvms::DisturbanceList list_;
+  ::uvms::RequestAck ack_;
+  std::uint64_t revision_ = 0;
+  std::uint64_t accepted_ = 0;
+  std::uint64_t rejected_ = 0;
+  std::uint64_t ended_ = 0;
+};
+
+}  // namespace
+
+runtime::ServiceInfo DisturbanceService::info() const {
+  return {"disturbance", "uvms-disturbance: the disturbance injector (scenario schedule + runtime requests)",
+          runtime::Path::kOffPath};
 }
 
-int DisturbanceService::run() {
-  AheadPublisher::Hooks hooks;
-  hooks.publish = [this](std::uint64_t k) { publish(k); };
-  hooks.matched = [this] { return writer_.matched(); };
-  hooks.pending = [this] { return request_reader_.queued() > 0; };
-  hooks.service = [this] { handleRequests(); };
-  hooks.stats = [this](nlohmann::json& j) {
-    j["requests_accepted"] = accepted_;
-    j["requests_rejected"] = rejected_;
-    j["active_disturbances"] = schedule_.list().size();
-    j["ended_removed"] = ended_;
-    j["max_amplitude"] = dist_options_.max_amplitude;
-    j["write_failures"] = writer_.failures();
-  };
-  return loop_.run(hooks);
+void DisturbanceService::addOptions(runtime::CommandLine& cl) {
+  cl.app().add_option("--lookahead", lookahead_text_, "Steps published ahead of the newest state, 1..48 (default 8)");
+  cl.app().add_option("--settle-ms", settle_text_, "Extra wait after the first reader matched [ms] (default 250)");
+  cl.app().add_option("--max-amplitude", max_amplitude_text_,
+                      "Largest |amplitude| and |offset| a request may set [N or N m] (default 10000)");
+  cl.check([this] {
+    lookahead_ = runtime::parseUnsigned("--lookahead", lookahead_text_, 1, 48);
+    settle_ms_ = static_cast<std::int64_t>(runtime::parseUnsigned("--settle-ms", settle_text_, 0, 10000));
+    max_amplitude_ = runtime::parseNumber("--max-amplitude", max_amplitude_text_, 0.0, 1e12, true);
+  });
 }
 
-}  // namespace uvms::services
+void DisturbanceService::configure(runtime::Process& process) {
+  scenario_ = conversions::loadScenario(process.options().scenario);
+  (void)DisturbanceStep(scenario_, max_amplitude_);  // disturbances that do not build: exit 2 now
+  process.setRun(static_cast<std::uint64_t>(scenario_.steps()), scenario_.dt);
+}
+
+void DisturbanceService::open(runtime::Process& process) {
+  process.writer<::uvms::DisturbanceApplied>(runtime::kDisturbanceAppliedTopic);
+  process.writer<::uvms::RequestAck>(runtime::kRequestAckTopic);
+  process.writer<::uvms::DisturbanceList>(runtime::kDisturbanceListTopic);
+  process.port<::uvms::PlantState>(runtime::kPlantStateTopic);
+  process.port<::uvms::DisturbanceRequest>(runtime::kDisturbanceRequestTopic);
+}
+
+std::unique_ptr<runtime::Vehicle> DisturbanceService::makeVehicle(runtime::Process& process, std::size_t index) {
+  return std::make_unique<DisturbanceVehicle>(process, index, scenario_, lookahead_, max_amplitude_);
+}
+
+std::vector<std::pair<std::string, std::function<bool()>>> DisturbanceService::readiness(runtime::Process& process) {
+  auto& w = process.writer<::uvms::DisturbanceApplied>(runtime::kDisturbanceAppliedTopic);
+  return {{"a reader on uvms/disturbance/applied", [&w] { return w.matched() >= 1; }}};
+}
+
+bool DisturbanceService::startup(runtime::Process& process) {
+  return process.sleepUntil(runtime::monoNs() + settle_ms_ * 1000000);
+}
+
+}  // namespace uvms::disturbance

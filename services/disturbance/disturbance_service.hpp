@@ -1,67 +1,35 @@
 #pragma once
-/// @file The disturbance injector: DisturbanceApplied(k) from a uvms::sim::DisturbanceSchedule
-/// (the scenario's `disturbances` plus runtime DisturbanceRequests), published ahead of the
-/// plant like the reference. Every request gets a RequestAck; the schedule and the limits are
-/// republished (DisturbanceList, transient-local) after every change, including the removal
-/// of a disturbance whose window has closed.
-#include <cstdint>
-#include <map>
+/// @file uvms-disturbance: DisturbanceApplied(k) from the scenario's disturbances and
+/// runtime DisturbanceRequests, published ahead of the plant (runtime/ahead_vehicle.hpp).
+/// Every request gets a RequestAck; the schedule and the limits are republished
+/// (DisturbanceList, transient-local) after every change, including the removal of a
+/// disturbance whose window has closed.
+#include <memory>
 #include <string>
-#include <utility>
 
-#include <uvms/dds/answered_requests.hpp>
-#include <uvms/services/kit.hpp>
-#include <uvms/sim/disturbance.hpp>
+#include <uvms/runtime/process.hpp>
+#include <uvms/sim/scenario.hpp>
 
-#include "request_check.hpp"
+namespace uvms::disturbance {
 
-namespace uvms::services {
-
-struct DisturbanceServiceOptions {
-  std::uint64_t lookahead = 8;
-  int settle_ms = 250;
-  /// Largest |amplitude| and |offset| a request may ask for [N or N m].
-  double max_amplitude = 1e4;
-};
-
-class DisturbanceService {
+class DisturbanceService final : public runtime::Service {
  public:
-  DisturbanceService(const Options& options, const DisturbanceServiceOptions& dist_options,
-                     const sim::Scenario& scenario, dds::Participant& participant,
-                     dds::Waker& waker);
-  int run();
+  runtime::ServiceInfo info() const override;
+  void addOptions(runtime::CommandLine& command_line) override;
+  void configure(runtime::Process& process) override;
+  void open(runtime::Process& process) override;
+  std::unique_ptr<runtime::Vehicle> makeVehicle(runtime::Process& process, std::size_t index) override;
+  std::vector<std::pair<std::string, std::function<bool()>>> readiness(runtime::Process& process) override;
+  bool startup(runtime::Process& process) override;
 
  private:
-  void publish(std::uint64_t k);
-  void handleRequests();
-  /// Applies one request; false (and nothing changed) with reason when it is invalid.
-  bool apply(const ::uvms::DisturbanceRequest& req, std::string& reason, std::uint32_t& id);
-  void forgetCleared();
-  /// Drops the disturbances that can no longer act (window closed before the next step to
-  /// publish) and republishes the list, so `list` shows what is active or still to come and
-  /// the bounded list does not fill with history.
-  void removeEnded();
-  /// Writes the current schedule and limits to the DisturbanceList topic.
-  void publishList();
-
-  const Options& options_;
-  DisturbanceServiceOptions dist_options_;
   sim::Scenario scenario_;
-  sim::DisturbanceSchedule schedule_;
-  std::map<std::uint32_t, std::string> ids_;  ///< numeric id (acks, CLEAR_ID) -> schedule id
-  std::uint32_t next_id_ = 1;
-  dds::Writer<::uvms::DisturbanceApplied> writer_;
-  dds::Reader<::uvms::DisturbanceRequest> request_reader_;
-  dds::Writer<::uvms::RequestAck> ack_writer_;
-  dds::Writer<::uvms::DisturbanceList> list_writer_;
-  DisturbanceLimits limits_;
-  std::uint64_t revision_ = 0;
-  AheadPublisher loop_;
-  ::uvms::DisturbanceApplied msg_;
-  dds::AnsweredRequests answered_;  ///< a retried request gets its ack again
-  std::uint64_t accepted_ = 0;
-  std::uint64_t rejected_ = 0;
-  std::uint64_t ended_ = 0;  ///< disturbances removed because their window closed
+  std::string lookahead_text_ = "8";
+  std::string settle_text_ = "250";
+  std::string max_amplitude_text_ = "10000";
+  std::uint64_t lookahead_ = 8;
+  std::int64_t settle_ms_ = 250;
+  double max_amplitude_ = 1e4;
 };
 
-}  // namespace uvms::services
+}  // namespace uvms::disturbance

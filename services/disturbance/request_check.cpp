@@ -3,7 +3,7 @@
 #include <cmath>
 #include <sstream>
 
-namespace uvms::services {
+namespace uvms::disturbance {
 
 std::string formatNumber(double v) {
   std::ostringstream os;
@@ -124,4 +124,4 @@ sim::DisturbanceSpec toSpec(const ::uvms::DisturbanceRequest& r, double start_no
   return s;
 }
 
-}  // namespace uvms::services
+}  // namespace uvms::disturbance

@@ -10,7 +10,7 @@
 
 #include "uvms.h"
 
-namespace uvms::services {
+namespace uvms::disturbance {
 
 /// What the injector accepts. Published in DisturbanceList so a tool checks with the same
 /// numbers the running injector uses (its --max-amplitude and the scenario's dt).
@@ -43,4 +43,4 @@ std::string formatNumber(double v);
 bool shapeFromIdl(std::int64_t shape, sim::DisturbanceShape& out);
 ::uvms::DisturbanceShape shapeToIdl(sim::DisturbanceShape shape);
 
-}  // namespace uvms::services
+}  // namespace uvms::disturbance

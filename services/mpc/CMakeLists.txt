@@ -1,14 +1,10 @@
-# uvms::svc_kit: the common CLI, start-up, loop statistics and status tracking shared by
-# uvms-mpc, uvms-fuzzy, uvms-supervisor and uvmsctl (candidate for services/common).
-add_library(uvms_svc_kit kit/src/kit.cpp)
-add_library(uvms::svc_kit ALIAS uvms_svc_kit)
-target_include_directories(uvms_svc_kit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/kit/include)
-target_link_libraries(uvms_svc_kit
-  PUBLIC uvms::dds uvms::sim uvms::loop_stats CLI11::CLI11 nlohmann_json::nlohmann_json
-  PRIVATE uvms::config uvms::io spdlog::spdlog)
-uvms_set_warnings(uvms_svc_kit)
+# uvms-mpc: the MPC core. mpc_step: its pure step function (no DDS).
+add_library(uvms_mpc_step mpc_step.cpp)
+add_library(uvms::mpc_step ALIAS uvms_mpc_step)
+target_include_directories(uvms_mpc_step PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(uvms_mpc_step PUBLIC uvms::conversions)
+uvms_set_warnings(uvms_mpc_step)
 
-# uvms-mpc: MpcLaw + combine -> ActuatorCommand.
 add_executable(uvms-mpc main.cpp mpc_service.cpp)
-target_link_libraries(uvms-mpc PRIVATE uvms::svc_kit uvms::rmpf spdlog::spdlog)
+target_link_libraries(uvms-mpc PRIVATE uvms::mpc_step uvms::runtime uvms::conversions spdlog::spdlog)
 uvms_set_warnings(uvms-mpc)

@@ -1,6 +1,6 @@
 #include "safety.hpp"
 
-namespace uvms::services {
+namespace uvms::plant_service {
 
 InputVerdict guardInput(const plant::Vec4& in, const plant::Vec4& limit, plant::Vec4& out) {
   if (!in.allFinite()) return InputVerdict::kRejected;
@@ -24,4 +24,4 @@ plant::Vec4 HoldLaw::command(const plant::State& x) const {
   return out;
 }
 
-}  // namespace uvms::services
+}  // namespace uvms::plant_service

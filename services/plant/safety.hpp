@@ -7,7 +7,7 @@
 #include <uvms/plant/model.hpp>
 #include <uvms/sim/scenario.hpp>
 
-namespace uvms::services {
+namespace uvms::plant_service {
 
 /// What the guard did with one input vector.
 enum class InputVerdict {
@@ -50,4 +50,4 @@ class HoldLaw {
   plant::Vec4 q_hold_ = plant::Vec4::Zero();
 };
 
-}  // namespace uvms::services
+}  // namespace uvms::plant_service

@@ -1,28 +1,30 @@
 #pragma once
-/// @file The reference generator: Reference(k) from the scenario's trajectory (uvms::sim),
-/// published ahead of the plant (docs/architecture.md, lockstep protocol).
-#include <cstdint>
+/// @file uvms-reference: Reference(k) of the scenario's trajectory, published ahead of the
+/// plant (runtime/ahead_vehicle.hpp).
+#include <memory>
+#include <string>
 
-#include <uvms/services/kit.hpp>
+#include <uvms/runtime/process.hpp>
+#include <uvms/sim/scenario.hpp>
 
-namespace uvms::services {
+namespace uvms::reference {
 
-class ReferenceService {
+class ReferenceService final : public runtime::Service {
  public:
-  ReferenceService(const Options& options, std::uint64_t lookahead, int settle_ms,
-                   const sim::Scenario& scenario, dds::Participant& participant,
-                   dds::Waker& waker);
-  int run();
+  runtime::ServiceInfo info() const override;
+  void addOptions(runtime::CommandLine& command_line) override;
+  void configure(runtime::Process& process) override;
+  void open(runtime::Process& process) override;
+  std::unique_ptr<runtime::Vehicle> makeVehicle(runtime::Process& process, std::size_t index) override;
+  std::vector<std::pair<std::string, std::function<bool()>>> readiness(runtime::Process& process) override;
+  bool startup(runtime::Process& process) override;
 
  private:
-  void publish(std::uint64_t k);
-
-  const Options& options_;
   sim::Scenario scenario_;
-  dds::Writer<::uvms::Reference> writer_;
-  AheadPublisher loop_;
-  control::Reference r_;
-  ::uvms::Reference msg_;
+  std::string lookahead_text_ = "8";
+  std::string settle_text_ = "250";
+  std::uint64_t lookahead_ = 8;
+  std::int64_t settle_ms_ = 250;
 };
 
-}  // namespace uvms::services
+}  // namespace uvms::reference

@@ -5,7 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include <uvms/dds/conversions.hpp>
+#include <uvms/conversions/conversions.hpp>
 #include <uvms/sim/mode_schedule.hpp>
 
 namespace uvms::supervisor {
@@ -129,7 +129,7 @@ std::vector<PlannedSwitch> parseModePlan(const std::string& text, double dt) {
                                   item.substr(0, colon) + ")");
     previous = t;
     ::uvms::Mode mode;
-    if (!dds::mode_from_string(item.substr(colon + 1), mode))
+    if (!conversions::modeFromString(item.substr(colon + 1), mode))
       throw std::invalid_argument("--mode-plan: mode '" + item.substr(colon + 1) +
                                   "' is not allowed (mpc, rmpf, hold)");
     PlannedSwitch sw;

@@ -2,450 +2,530 @@
 
 #include <algorithm>
 #include <cmath>
-#include <ctime>
 #include <fstream>
 
 #include <spdlog/spdlog.h>
 
-#include <uvms/dds/conversions.hpp>
+#include <uvms/app/files.hpp>
+#include <uvms/conversions/conversions.hpp>
+#include <uvms/conversions/rules.hpp>
+#include <uvms/conversions/scenario.hpp>
+#include <uvms/runtime/answered_requests.hpp>
+#include <uvms/runtime/time.hpp>
 #include <uvms/sim/mode_schedule.hpp>
+
+#include "health.hpp"
 
 namespace uvms::supervisor {
 
-using namespace std::chrono_literals;
-
 namespace {
+
+using runtime::monoNs;
+namespace rt = runtime;
+
 ::uvms::Mode toIdl(sim::Mode m) { return m == sim::Mode::kRmpf ? ::uvms::MODE_RMPF : ::uvms::MODE_MPC; }
-}  // namespace
 
-void SupervisorService::configure(svc::Context& ctx) {
-  const double dt = ctx.scenario.dt;
-  if (opts_.lookahead < 1 || opts_.lookahead > 10000)
-    throw svc::UsageError("--lookahead: must be 1..10000 steps (got " +
-                          std::to_string(opts_.lookahead) + ")");
-  if (!(std::isfinite(opts_.status_hz) && opts_.status_hz > 0.0 && opts_.status_hz <= 1000.0))
-    throw svc::UsageError("--status-hz: must be in (0, 1000]");
-  std::vector<PlannedSwitch> plan;
-  if (!opts_.mode_plan.empty()) {
-    try {
-      plan = parseModePlan(opts_.mode_plan, dt);
-    } catch (const std::invalid_argument& e) {
-      throw svc::UsageError(e.what());
-    }
-  } else {
-    std::vector<long> steps;
-    try {
-      steps = sim::planSwitchSteps(ctx.scenario.mode_plan, dt);
-    } catch (const std::invalid_argument& e) {
-      throw svc::UsageError(std::string("scenario ") + e.what());
-    }
-    for (std::size_t i = 0; i < steps.size(); ++i) {
-      PlannedSwitch sw;
-      sw.step = static_cast<std::uint64_t>(steps[i]);
-      sw.mode = toIdl(ctx.scenario.mode_plan.switches[i].mode);
-      sw.reason = "plan t=" + std::to_string(ctx.scenario.mode_plan.switches[i].time);
-      plan.push_back(sw);
-    }
-  }
-  if (ctx.clock == svc::Clock::kRealtime) loadJournal(ctx, plan);
-  planner_ = std::make_unique<Planner>(std::move(plan), sim::blendSteps(ctx.scenario.blend_time, dt),
-                                       opts_.lookahead, ctx.clock == svc::Clock::kLockstep);
-  probes_.reserve(64);
-}
-
-namespace {
-// Field of a journal object, or "" / fallback (no json::value(): GCC warns through it).
+// Field of a journal object, or "" (no json::value(): GCC warns through it).
 std::string textOf(const nlohmann::json& o, const char* key) {
   const auto it = o.find(key);
   return it != o.end() && it->is_string() ? it->get<std::string>() : std::string();
 }
-}  // namespace
 
-void SupervisorService::loadJournal(svc::Context& ctx, std::vector<PlannedSwitch>& plan) {
-  const std::string path = ctx.outPath("supervisor.journal.json");
-  std::ifstream in(path);
-  if (!in) return;
-  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  const bool ours = j.is_object() && textOf(j, "run_id") == ctx.options.run_id &&
-                    j.contains("vehicle_id") && j.at("vehicle_id").is_number_unsigned() &&
-                    j.at("vehicle_id").get<std::uint64_t>() == ctx.options.vehicle_id &&
-                    j.contains("requests") && j.at("requests").is_array();
-  if (!ours) {
-    spdlog::info("{}: not this run's journal (run id, vehicle), starting fresh", path);
-    return;
-  }
-  for (const auto& e : j.at("requests")) {
-    ::uvms::Mode mode;
-    if (!e.is_object() || !e.contains("step") || !e.at("step").is_number_unsigned() ||
-        !dds::mode_from_string(textOf(e, "mode"), mode))
-      throw svc::UsageError(path + ": malformed entry " + e.dump() + " (move the file away)");
-    PlannedSwitch sw;
-    sw.step = e.at("step").get<std::uint64_t>();
-    sw.mode = mode;
-    sw.reason = textOf(e, "reason") + " (recovered)";
-    // After every plan switch of the same step, as Planner::schedule put it.
-    auto it = std::upper_bound(plan.begin(), plan.end(), sw.step,
-                               [](std::uint64_t st, const PlannedSwitch& q) { return st < q.step; });
-    plan.insert(it, sw);
-    journal_.push_back(e);
-    // A requester still retrying a request the old instance accepted gets its ack again.
-    if (e.contains("request_id") && e.at("request_id").is_number_unsigned()) {
+class SupervisorVehicle final : public rt::Vehicle {
+ public:
+  SupervisorVehicle(rt::Process& p, std::size_t index, const sim::Scenario& scenario, const SupervisorOptions& o,
+                    std::vector<PlannedSwitch> plan, nlohmann::json journal)
+      : Vehicle(p, index),
+        states_("PlantState", 4096),
+        requests_("ModeRequest"),
+        commands_("ActuatorCommand", 4096),
+        references_("Reference", 4096),
+        beats_("Heartbeat", 256),
+        loop_stats_("LoopStats", 256),
+        status_(p.writer<::uvms::SupervisorStatus>(rt::kSupervisorStatusTopic)),
+        acks_(p.writer<::uvms::RequestAck>(rt::kRequestAckTopic)),
+        health_writer_(p.writer<::uvms::HealthStatus>(rt::kHealthStatusTopic)),
+        dt_(scenario.dt),
+        lookahead_(o.lookahead),
+        refresh_(std::max<std::uint64_t>(1, o.lookahead / 2)),
+        status_period_ns_(static_cast<std::int64_t>(1e9 / o.status_hz)),
+        journal_path_(p.outDir(index) + "/supervisor.journal.json"),
+        journal_(std::move(journal)),
+        health_({{"plant", LivenessSource::kHeartbeat},
+                 {"reference", LivenessSource::kHeartbeat},
+                 {"disturbance", LivenessSource::kHeartbeat},
+                 {"mpc", LivenessSource::kHeartbeat},
+                 {"fuzzy", LivenessSource::kHeartbeat}},
+                HealthWindows{}) {
+    recovered_ = !journal_.empty();
+    // A restarted instance's answers to the requests it accepted before (a requester
+    // still retrying gets the same ack).
+    for (const auto& e : journal_) {
+      ::uvms::Mode mode = ::uvms::MODE_MPC;
+      if (!e.contains("request_id") || !e.at("request_id").is_number_unsigned() ||
+          !conversions::modeFromString(textOf(e, "mode"), mode))
+        continue;
       ::uvms::RequestAck a;
-      a.vehicle_id(ctx.options.vehicle_id);
+      a.vehicle_id(id());
       a.request_id(e.at("request_id").get<std::uint64_t>());
       a.service("supervisor");
       a.accepted(true);
-      const std::string why = std::string("switch to ") + dds::to_string(mode) +
-                              " scheduled at step " + std::to_string(sw.step) + " (recovered)";
+      const std::string why = std::string("switch to ") + conversions::toString(mode) + " scheduled at step " +
+                              std::to_string(e.value("step", std::uint64_t{0})) + " (recovered)";
       a.reason(why.substr(0, 127).c_str());
       answered_.remember(textOf(e, "requester"), a.request_id(), a);
     }
+    planner_ = std::make_unique<Planner>(std::move(plan), sim::blendSteps(scenario.blend_time, dt_), o.lookahead,
+                                         p.lockstep());
+    probes_.reserve(64);
+    states_.rules = conversions::rules<::uvms::PlantState>();
+    commands_.rules = conversions::rules<::uvms::ActuatorCommand>();
+    references_.rules = conversions::rules<::uvms::Reference>();
+    p.port<::uvms::PlantState>(rt::kPlantStateTopic).attach(*this, states_);
+    p.port<::uvms::ModeRequest>(rt::kModeRequestTopic).attach(*this, requests_);
+    p.port<::uvms::ActuatorCommand>(rt::kActuatorCommandTopic).attach(*this, commands_);
+    p.port<::uvms::Reference>(rt::kReferenceTopic).attach(*this, references_);
+    p.port<::uvms::Heartbeat>(rt::kHeartbeatTopic).attach(*this, beats_);
+    p.port<::uvms::LoopStats>(rt::kLoopStatsTopic).attach(*this, loop_stats_);
   }
-  recovered_ = true;
-  spdlog::warn("restart: replayed {} accepted request(s) from {}", journal_.size(), path);
-}
 
-void SupervisorService::appendJournal(svc::Context& ctx, const PlannedSwitch& sw,
-                                      std::uint64_t step) {
-  if (ctx.clock != svc::Clock::kRealtime) return;
-  journal_.push_back({{"step", step},
-                      {"mode", dds::to_string(sw.mode)},
-                      {"request_id", sw.request_id},
-                      {"requester", sw.requester},
-                      {"reason", sw.reason}});
-  svc::writeJsonFile(ctx.outPath("supervisor.journal.json"),
-                     nlohmann::json{{"run_id", ctx.options.run_id},
-                                    {"vehicle_id", ctx.options.vehicle_id},
-                                    {"requests", journal_}});
-}
-
-void SupervisorService::open(svc::Context& ctx) {
-  auto& p = *ctx.participant;
-  state_ = std::make_unique<dds::Reader<::uvms::PlantState>>(p, dds::kPlantStateTopic,
-                                                             dds::ReaderOptions{dds::kLockstepFifo, ctx.waker});
-  requests_ = std::make_unique<dds::Reader<::uvms::ModeRequest>>(
-      p, dds::kModeRequestTopic, dds::ReaderOptions{16, ctx.waker});
-  // The health table watches these two writers' liveliness: the leased reader profile.
-  commands_ = std::make_unique<dds::Reader<::uvms::ActuatorCommand>>(
-      p, dds::kActuatorCommandTopic,
-      dds::ReaderOptions{dds::kLockstepFifo, ctx.waker, 8, dds::profile::kLockstepWatched});
-  status_ = std::make_unique<dds::Writer<::uvms::SupervisorStatus>>(p, dds::kSupervisorStatusTopic);
-  acks_ = std::make_unique<dds::Writer<::uvms::RequestAck>>(p, dds::kRequestAckTopic);
-  vehicle_id_ = ctx.options.vehicle_id;
-  // Health: heartbeats (plant, reference, disturbance), the output streams of the two
-  // services without one (mpc: commands, above; fuzzy: compensation) and the references
-  // for the tracking error.
-  health_ = std::make_unique<HealthTable>(
-      std::vector<HealthTable::Expected>{{"plant", LivenessSource::kHeartbeat},
-                                         {"reference", LivenessSource::kHeartbeat},
-                                         {"disturbance", LivenessSource::kHeartbeat},
-                                         {"mpc", LivenessSource::kStream},
-                                         {"fuzzy", LivenessSource::kStream}},
-      HealthWindows{});
-  beats_ = std::make_unique<dds::Reader<::uvms::Heartbeat>>(p, dds::kHeartbeatTopic,
-                                                            dds::ReaderOptions{64, ctx.waker});
-  loop_stats_ = std::make_unique<dds::Reader<::uvms::LoopStats>>(
-      p, dds::kLoopStatsTopic, dds::ReaderOptions{64, ctx.waker});
-  comps_ = std::make_unique<dds::Reader<::uvms::Compensation>>(
-      p, dds::kCompensationTopic,
-      dds::ReaderOptions{dds::kLockstepFifo, ctx.waker, 8, dds::profile::kLockstepWatched});
-  refs_ = std::make_unique<dds::Reader<::uvms::Reference>>(p, dds::kReferenceTopic,
-                                                           dds::ReaderOptions{dds::kLockstepFifo, ctx.waker});
-  health_writer_ = std::make_unique<dds::Writer<::uvms::HealthStatus>>(p, dds::kHealthStatusTopic);
-}
-
-namespace {
-std::int64_t monoNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             svc::SteadyClock::now().time_since_epoch())
-      .count();
-}
-}  // namespace
-
-void SupervisorService::healthState(const ::uvms::PlantState& state) {
-  health_->plantStep(monoNs(), state.step());
-  if (const auto* q_ref = ref_q_.get(state.step())) health_->tracking(state.step(), state.q(), *q_ref);
-}
-
-void SupervisorService::pollHealth(svc::Context& ctx, bool force) {
-  const std::uint32_t me = ctx.options.vehicle_id;
-  const std::int64_t now = monoNs();
-  ::uvms::Heartbeat b;
-  while (beats_->pop(b))
-    if (b.vehicle_id() == me)
-      health_->heard(b.service().c_str(), now, b.step(), b.state(), b.detail().c_str());
-  ::uvms::LoopStats ls;
-  while (loop_stats_->pop(ls))
-    if (ls.vehicle_id() == me) health_->loopStats(ls);
-  ::uvms::Compensation c;
-  while (comps_->pop(c))
-    if (c.vehicle_id() == me) health_->heard("fuzzy", now, c.step(), ::uvms::SERVICE_RUNNING, "");
-  ::uvms::Reference r;
-  while (refs_->pop(r))
-    if (r.vehicle_id() == me && dds::all_finite(r)) (void)ref_q_.put(r.step(), r.q(), last_step_);
-  health_->writersAlive("mpc", commands_->counters().writers_alive);
-  health_->writersAlive("fuzzy", comps_->counters().writers_alive);
-  const auto t = svc::SteadyClock::now();
-  if (!force && t < next_health_) return;
-  next_health_ = t + std::chrono::milliseconds(250);
-  health_->evaluate(now, health_sample_);
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  health_sample_.vehicle_id(me);
-  health_sample_.seq(health_sample_.seq() + 1);
-  health_sample_.wall_time_ns(static_cast<std::uint64_t>(ts.tv_sec) * 1000000000ULL +
-                              static_cast<std::uint64_t>(ts.tv_nsec));
-  health_sample_.mode(planner_->mode());
-  health_sample_.t(static_cast<double>(health_sample_.step()) * ctx.scenario.dt);
-  if (!health_writer_->write(health_sample_)) spdlog::warn("health write refused");
-  if (health_->unhealthy() != last_unhealthy_) {
-    if (health_->unhealthy().empty())
-      spdlog::info("health: every service alive and progressing");
-    else
-      spdlog::warn("health: {}", health_->unhealthy());
-    last_unhealthy_ = health_->unhealthy();
+  void start(std::int64_t now) override {
+    // A status at once (late-joining tools see the mode, lockstep consumers may begin).
+    // After a restart the first one waits for a state: one for step 0 would announce the
+    // plan's mode, not the one in force.
+    if (!recovered_) {
+      planner_->advance(0);
+      logNewSwitches();
+      publish(0);
+    }
+    published_promise_ = planner_->promised();
+    last_publish_ = now;
+    wakeAt(now + kHealthPeriodNs);
   }
-}
 
-void SupervisorService::publish(svc::Context& ctx, std::uint64_t j) {
-  planner_->fill(ctx.options.vehicle_id, j, ctx.scenario.dt, status_sample_);
-  if (!status_->write(status_sample_)) spdlog::warn("status write refused at step {}", j);
-  ++published_;
-}
+  void onSample(rt::InputBase& input, std::int64_t now) override {
+    if (&input == &requests_) {
+      ::uvms::ModeRequest req;
+      while (requests_.pop(req)) handleRequest(req);
+    } else if (&input == &commands_) {
+      ::uvms::ActuatorCommand c;
+      while (commands_.pop(c)) onCommand(c);
+    } else if (&input == &references_) {
+      ::uvms::Reference r;
+      while (references_.pop(r)) ref_q_.push(r);
+    } else if (&input == &beats_) {
+      ::uvms::Heartbeat b;
+      while (beats_.pop(b)) health_.heard(b.service().c_str(), now, b.step(), b.state(), b.detail().c_str());
+    } else if (&input == &loop_stats_) {
+      ::uvms::LoopStats s;
+      while (loop_stats_.pop(s)) health_.loopStats(s);
+    } else if (&input == &states_) {
+      ::uvms::PlantState s;
+      while (states_.pop(s)) onState(s, now);
+    }
+  }
 
-void SupervisorService::logNewSwitches(svc::Context& ctx) {
-  const auto& applied = planner_->applied();
-  for (; logged_ < applied.size(); ++logged_) {
-    const AppliedSwitch& a = applied[logged_];
-    spdlog::info("switch #{} at step {} (t = {:.6g} s): {} -> {} ({}), published at state {}",
-                 a.count, a.what.step, static_cast<double>(a.what.step) * ctx.scenario.dt,
-                 dds::to_string(a.from), dds::to_string(a.what.mode), a.what.reason,
-                 a.revealed_at);
-    if (a.what.request) probes_.push_back(LatencyProbe{logged_, false, 0.0, 0});
+  void onWake(std::int64_t now) override {
+    // Real time: a status at --status-hz (lockstep publishes with the horizon, onState).
+    if (!process().lockstep() && now - last_publish_ >= status_period_ns_) {
+      planner_->advance(last_step_);
+      logNewSwitches();
+      publish(last_step_);
+      last_publish_ = now;
+    }
+    pollHealth(now, false);
+    const std::int64_t next = now + kHealthPeriodNs;
+    wakeAt(process().lockstep() ? next : std::min(next, last_publish_ + status_period_ns_));
   }
-}
 
-void SupervisorService::ack(const ::uvms::ModeRequest& req, bool accepted,
-                            const std::string& reason) {
-  ack_sample_.vehicle_id(req.vehicle_id());
-  ack_sample_.request_id(req.request_id());
-  ack_sample_.service("supervisor");
-  ack_sample_.accepted(accepted);
-  ack_sample_.reason(reason.substr(0, 127).c_str());
-  ack_sample_.assigned_id(0);
-  if (!acks_->write(ack_sample_)) spdlog::warn("ack write refused (request {})", req.request_id());
-  (accepted ? accepted_ : rejected_) += 1;
-  answered_.remember(req.requester().c_str(), req.request_id(), ack_sample_);
-}
+  bool awaitingFinalState() const override { return states_seen_ > 0 && last_step_ + 1 >= process().steps() && !done(); }
+  void plantGone() override {
+    pollHealth(monoNs(), true);
+    final_state_missing_ = true;
+    finished_ = true;
+    markDone();
+  }
 
-void SupervisorService::handleRequest(svc::Context& ctx, const ::uvms::ModeRequest& req) {
-  const auto arrival = svc::SteadyClock::now();
-  const std::string who = std::string(req.requester().c_str());
-  if (req.vehicle_id() != ctx.options.vehicle_id) {
-    // Several vehicles share one domain, each with its own supervisor: a request for
-    // another vehicle is that vehicle's supervisor's to answer, so it is ignored (no ack:
-    // a rejection from here would race with the real answer).
-    ++ignored_;
-    spdlog::debug("ignored request {} from '{}' for vehicle {}", req.request_id(), who,
-                  req.vehicle_id());
-    return;
+  void stats(nlohmann::json& j) const override {
+    nlohmann::json log = nlohmann::json::array();
+    const auto& applied = planner_->applied();
+    for (std::size_t i = 0; i < applied.size(); ++i) {
+      const AppliedSwitch& a = applied[i];
+      nlohmann::json e{{"count", a.count},
+                       {"step", a.what.step},
+                       {"time", static_cast<double>(a.what.step) * dt_},
+                       {"from", conversions::toString(a.from)},
+                       {"to", conversions::toString(a.what.mode)},
+                       {"weight_from", a.weight_from},
+                       {"reason", a.what.reason},
+                       {"published_at_state", a.revealed_at},
+                       {"source", a.what.request ? "request" : "plan"}};
+      if (a.what.request) {
+        e["request_id"] = a.what.request_id;
+        e["requester"] = a.what.requester;
+        e["latency_us"] = nullptr;
+        for (const auto& probe : probes_)
+          if (probe.applied_index == i && probe.done) {
+            e["latency_us"] = probe.latency_us;
+            e["first_command_step"] = probe.command_step;
+          }
+      }
+      log.push_back(e);
+    }
+    const std::string out = process().outDir(index());
+    try {
+      io::writeFileAtomic(out + "/supervisor.switches.json",
+                          nlohmann::json{{"run_id", process().options().run_id},
+                                         {"vehicle_id", id()},
+                                         {"clock", rt::clockName(process().clock())},
+                                         {"switches", log}}
+                                  .dump(2) +
+                              "\n");
+    } catch (const std::exception& e) {
+      spdlog::error("cannot write the switch log: {}", e.what());
+    }
+    j["states"] = states_seen_;
+    j["last_step"] = last_step_;
+    j["completed"] = finished_;
+    j["final_state_missing"] = final_state_missing_;
+    j["statuses_published"] = published_;
+    j["status_write_failures"] = status_failures_;
+    j["requests_accepted"] = accepted_;
+    j["requests_rejected"] = rejected_;
+    // Requests for vehicles this process does not serve: that vehicle's supervisor answers.
+    const rt::PortBase* requests = process().portOf(rt::kModeRequestTopic);
+    j["requests_other_vehicles_ignored"] = requests != nullptr ? requests->foreign() : 0;
+    j["requests_repeated"] = repeated_;
+    j["switches"] = planner_->switchCount();
+    j["promised_through_step"] = planner_->promised();
+    j["state_to_status_us"] = react_.json();
+    j["inputs"] = {{"PlantState", states_.json()},     {"ModeRequest", requests_.json()},
+                   {"ActuatorCommand", commands_.json()}, {"Reference", references_.json()},
+                   {"Heartbeat", beats_.json()},     {"LoopStats", loop_stats_.json()}};
   }
-  if (const auto* seen = answered_.find(who, req.request_id())) {
-    ++repeated_;  // a retry: the same answer, nothing scheduled again
-    if (!acks_->write(*seen))
-      spdlog::warn("ack write refused (repeated request {})", req.request_id());
-    return;
-  }
-  const auto m = static_cast<int>(req.mode());
-  if (m < static_cast<int>(::uvms::MODE_MPC) || m > static_cast<int>(::uvms::MODE_HOLD)) {
-    ack(req, false, "unknown mode " + std::to_string(m) + " (allowed: mpc, rmpf, hold)");
-    spdlog::warn("rejected request {} from '{}': unknown mode {}", req.request_id(), who, m);
-    return;
-  }
-  if (std::isnan(req.at_time()) || std::isinf(req.at_time())) {
-    ack(req, false, "at_time must be finite (or < 0 for now)");
-    spdlog::warn("rejected request {} from '{}': at_time not finite", req.request_id(), who);
-    return;
-  }
-  if (planner_->finalMode() == req.mode()) {
-    ack(req, true, std::string("already ") + dds::to_string(req.mode()) + ", nothing to do");
-    spdlog::info("request {} from '{}': already {}", req.request_id(), who, dds::to_string(req.mode()));
-    return;
-  }
-  PlannedSwitch sw;
-  sw.mode = req.mode();
-  sw.request = true;
-  sw.request_id = req.request_id();
-  sw.requester = who;
-  sw.arrival = arrival;
-  sw.reason = "request " + std::to_string(req.request_id()) + " from " + who;
-  const std::uint64_t step = planner_->schedule(sw, req.at_time(), ctx.scenario.dt);
-  appendJournal(ctx, sw, step);
-  ack(req, true, std::string("switch to ") + dds::to_string(req.mode()) + " scheduled at step " +
-                     std::to_string(step));
-  spdlog::info("request {} from '{}': {} scheduled at step {} (t = {:.6g} s)", req.request_id(), who,
-               dds::to_string(req.mode()), step, static_cast<double>(step) * ctx.scenario.dt);
-}
 
-void SupervisorService::checkCommands() {
-  ::uvms::ActuatorCommand cmd;
-  while (commands_->pop(cmd)) {
-    if (cmd.vehicle_id() == vehicle_id_)
-      health_->heard("mpc", monoNs(), cmd.step(), ::uvms::SERVICE_RUNNING, "");
+ private:
+  static constexpr std::int64_t kHealthPeriodNs = rt::kNsPerSec / 4;
+  struct LatencyProbe {
+    std::size_t applied_index = 0;  // into planner_->applied()
+    bool done = false;
+    double latency_us = 0.0;
+    std::uint64_t command_step = 0;
+  };
+  // Reference positions by step, for the tracking error of the states that follow.
+  struct RefRing {
+    static constexpr std::size_t kSize = 1024;
+    std::array<std::uint64_t, kSize> step{};
+    std::array<std::array<double, 4>, kSize> q{};
+    std::array<bool, kSize> full{};
+    void push(const ::uvms::Reference& r) {
+      const std::size_t i = r.step() % kSize;
+      step[i] = r.step();
+      q[i] = r.q();
+      full[i] = true;
+    }
+    const std::array<double, 4>* get(std::uint64_t k) const {
+      const std::size_t i = k % kSize;
+      return full[i] && step[i] == k ? &q[i] : nullptr;
+    }
+  };
+
+  void onState(const ::uvms::PlantState& state, std::int64_t now) {
+    ++states_seen_;
+    health_.plantStep(now, state.step());
+    if (const auto* q_ref = ref_q_.get(state.step())) health_.tracking(state.step(), state.q(), *q_ref);
+    const std::uint64_t j = std::max(last_step_, state.step());
+    const std::uint64_t n = process().steps();
+    if (process().lockstep()) {
+      // Every state in order; a status when a switch or the horizon needs one.
+      const bool changed = planner_->advance(state.step()) > 0;
+      logNewSwitches();
+      if (changed || planner_->promised() >= published_promise_ + refresh_ || state.step() >= n) {
+        publish(state.step());
+        published_promise_ = planner_->promised();
+        react_.add(rt::usBetween(now, monoNs()));
+      }
+    } else if (planner_->advance(j) > 0) {
+      logNewSwitches();
+      publish(j);
+      last_publish_ = now;
+    }
+    last_step_ = j;
+    telemetry_.step = j;
+    telemetry_.steps = states_seen_;
+    progressed();
+    if (last_step_ >= n) {
+      spdlog::info("final state {} seen: done", last_step_);
+      pollHealth(now, true);
+      finished_ = true;
+      markDone();
+    }
+  }
+
+  void onCommand(const ::uvms::ActuatorCommand& cmd) {
     for (auto& probe : probes_) {
       if (probe.done) continue;
       const AppliedSwitch& a = planner_->applied()[probe.applied_index];
       if (cmd.mode() == a.what.mode && cmd.step() >= a.what.step) {
         probe.done = true;
         probe.command_step = cmd.step();
-        probe.latency_us = svc::microsBetween(a.what.arrival, svc::SteadyClock::now());
-        spdlog::info("switch #{} reached the commands at step {}: {:.0f} us after the request",
-                     a.count, cmd.step(), probe.latency_us);
+        probe.latency_us = std::chrono::duration<double, std::micro>(SteadyClock::now() - a.what.arrival).count();
+        spdlog::info("switch #{} reached the commands at step {}: {:.0f} us after the request", a.count, cmd.step(),
+                     probe.latency_us);
       }
     }
+  }
+
+  void publish(std::uint64_t j) {
+    planner_->fill(id(), j, dt_, status_sample_);
+    if (!status_.tryWrite(status_sample_)) {
+      ++status_failures_;
+      spdlog::warn("status write refused at step {}", j);
+    }
+    ++published_;
+  }
+
+  void logNewSwitches() {
+    const auto& applied = planner_->applied();
+    for (; logged_ < applied.size(); ++logged_) {
+      const AppliedSwitch& a = applied[logged_];
+      spdlog::info("switch #{} at step {} (t = {:.6g} s): {} -> {} ({}), published at state {}", a.count, a.what.step,
+                   static_cast<double>(a.what.step) * dt_, conversions::toString(a.from),
+                   conversions::toString(a.what.mode), a.what.reason, a.revealed_at);
+      if (a.what.request) probes_.push_back(LatencyProbe{logged_, false, 0.0, 0});
+    }
+  }
+
+  void ack(const ::uvms::ModeRequest& req, bool accepted, const std::string& reason) {
+    ack_sample_.vehicle_id(req.vehicle_id());
+    ack_sample_.request_id(req.request_id());
+    ack_sample_.service("supervisor");
+    ack_sample_.accepted(accepted);
+    ack_sample_.reason(reason.substr(0, 127).c_str());
+    ack_sample_.assigned_id(0);
+    if (!acks_.tryWrite(ack_sample_)) spdlog::warn("ack write refused (request {})", req.request_id());
+    (accepted ? accepted_ : rejected_) += 1;
+    answered_.remember(req.requester().c_str(), req.request_id(), ack_sample_);
+  }
+
+  void handleRequest(const ::uvms::ModeRequest& req) {
+    const auto arrival = SteadyClock::now();
+    const std::string who = std::string(req.requester().c_str());
+    if (const auto* seen = answered_.find(who, req.request_id())) {
+      ++repeated_;  // a retry: the same answer, nothing scheduled again
+      if (!acks_.tryWrite(*seen)) spdlog::warn("ack write refused (repeated request {})", req.request_id());
+      return;
+    }
+    const auto m = static_cast<int>(req.mode());
+    if (m < static_cast<int>(::uvms::MODE_MPC) || m > static_cast<int>(::uvms::MODE_HOLD)) {
+      ack(req, false, "unknown mode " + std::to_string(m) + " (allowed: mpc, rmpf, hold)");
+      spdlog::warn("rejected request {} from '{}': unknown mode {}", req.request_id(), who, m);
+      return;
+    }
+    if (std::isnan(req.at_time()) || std::isinf(req.at_time())) {
+      ack(req, false, "at_time must be finite (or < 0 for now)");
+      spdlog::warn("rejected request {} from '{}': at_time not finite", req.request_id(), who);
+      return;
+    }
+    if (planner_->finalMode() == req.mode()) {
+      ack(req, true, std::string("already ") + conversions::toString(req.mode()) + ", nothing to do");
+      spdlog::info("request {} from '{}': already {}", req.request_id(), who, conversions::toString(req.mode()));
+      return;
+    }
+    PlannedSwitch sw;
+    sw.mode = req.mode();
+    sw.request = true;
+    sw.request_id = req.request_id();
+    sw.requester = who;
+    sw.arrival = arrival;
+    sw.reason = "request " + std::to_string(req.request_id()) + " from " + who;
+    const std::uint64_t step = planner_->schedule(sw, req.at_time(), dt_);
+    appendJournal(sw, step);
+    ack(req, true, std::string("switch to ") + conversions::toString(req.mode()) + " scheduled at step " +
+                       std::to_string(step));
+    spdlog::info("request {} from '{}': {} scheduled at step {} (t = {:.6g} s)", req.request_id(), who,
+                 conversions::toString(req.mode()), step, static_cast<double>(step) * dt_);
+  }
+
+  // Real time: the requests accepted in this run, so a restarted instance (same --out and
+  // --run-id) replays them and its ramps come out identical.
+  void appendJournal(const PlannedSwitch& sw, std::uint64_t step) {
+    if (process().lockstep()) return;
+    journal_.push_back({{"step", step},
+                        {"mode", conversions::toString(sw.mode)},
+                        {"request_id", sw.request_id},
+                        {"requester", sw.requester},
+                        {"reason", sw.reason}});
+    try {
+      io::writeFileAtomic(journal_path_, nlohmann::json{{"run_id", process().options().run_id},
+                                                        {"vehicle_id", id()},
+                                                        {"requests", journal_}}
+                                                 .dump(2) +
+                                             "\n");
+    } catch (const std::exception& e) {
+      spdlog::error("cannot write the journal: {}", e.what());
+    }
+  }
+
+  void pollHealth(std::int64_t now, bool force) {
+    if (!force && now < next_health_) return;
+    next_health_ = now + kHealthPeriodNs;
+    health_.evaluate(now, health_sample_);
+    health_sample_.vehicle_id(id());
+    health_sample_.seq(health_sample_.seq() + 1);
+    health_sample_.wall_time_ns(rt::wallNs());
+    health_sample_.mode(planner_->mode());
+    health_sample_.t(static_cast<double>(health_sample_.step()) * dt_);
+    if (!health_writer_.tryWrite(health_sample_)) spdlog::warn("health write refused");
+    if (health_.unhealthy() != last_unhealthy_) {
+      if (health_.unhealthy().empty())
+        spdlog::info("health: every service alive and progressing");
+      else
+        spdlog::warn("health: {}", health_.unhealthy());
+      last_unhealthy_ = health_.unhealthy();
+    }
+  }
+
+  rt::EventInput<::uvms::PlantState> states_;
+  rt::EventInput<::uvms::ModeRequest> requests_;
+  rt::EventInput<::uvms::ActuatorCommand> commands_;
+  rt::EventInput<::uvms::Reference> references_;
+  rt::EventInput<::uvms::Heartbeat> beats_;
+  rt::EventInput<::uvms::LoopStats> loop_stats_;
+  rt::Writer<::uvms::SupervisorStatus>& status_;
+  rt::Writer<::uvms::RequestAck>& acks_;
+  rt::Writer<::uvms::HealthStatus>& health_writer_;
+  double dt_;
+  std::uint64_t lookahead_;
+  std::uint64_t refresh_;
+  std::int64_t status_period_ns_;
+  std::string journal_path_;
+  nlohmann::json journal_;
+  HealthTable health_;
+  std::unique_ptr<Planner> planner_;
+  bool recovered_ = false;
+  std::size_t logged_ = 0;
+  std::vector<LatencyProbe> probes_;
+  RefRing ref_q_;
+  rt::AnsweredRequests answered_;
+  ::uvms::SupervisorStatus status_sample_;
+  ::uvms::RequestAck ack_sample_;
+  ::uvms::HealthStatus health_sample_;
+  std::string last_unhealthy_;
+  std::int64_t next_health_ = 0;
+  std::int64_t last_publish_ = 0;
+  std::uint64_t published_promise_ = 0;
+  std::uint64_t states_seen_ = 0;
+  std::uint64_t last_step_ = 0;
+  std::uint64_t published_ = 0;
+  std::uint64_t status_failures_ = 0;
+  std::uint64_t accepted_ = 0;
+  std::uint64_t rejected_ = 0;
+  std::uint64_t repeated_ = 0;
+  bool finished_ = false;
+  bool final_state_missing_ = false;
+  rt::SampleSet react_;
+};
+
+// The plan of the scenario (or --mode-plan).
+std::vector<PlannedSwitch> basePlan(const sim::Scenario& scenario, const std::string& text) {
+  const double dt = scenario.dt;
+  if (!text.empty()) return parseModePlan(text, dt);  // std::invalid_argument: exit 2
+  std::vector<long> steps;
+  try {
+    steps = sim::planSwitchSteps(scenario.mode_plan, dt);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("scenario ") + e.what());
+  }
+  std::vector<PlannedSwitch> plan;
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    PlannedSwitch sw;
+    sw.step = static_cast<std::uint64_t>(steps[i]);
+    sw.mode = toIdl(scenario.mode_plan.switches[i].mode);
+    sw.reason = "plan t=" + std::to_string(scenario.mode_plan.switches[i].time);
+    plan.push_back(sw);
+  }
+  return plan;
+}
+
+// Real-time restart: the requests accepted earlier in this run (same --out, --run-id), merged
+// into the plan after every plan switch of the same step (as Planner::schedule put them).
+nlohmann::json loadJournal(const std::string& path, const std::string& run_id, std::uint32_t vehicle,
+                           std::vector<PlannedSwitch>& plan) {
+  nlohmann::json entries = nlohmann::json::array();
+  std::ifstream in(path);
+  if (!in) return entries;
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  const bool ours = j.is_object() && textOf(j, "run_id") == run_id && j.contains("vehicle_id") &&
+                    j.at("vehicle_id").is_number_unsigned() && j.at("vehicle_id").get<std::uint64_t>() == vehicle &&
+                    j.contains("requests") && j.at("requests").is_array();
+  if (!ours) {
+    spdlog::info("{}: not this run's journal (run id, vehicle), starting fresh", path);
+    return entries;
+  }
+  for (const auto& e : j.at("requests")) {
+    ::uvms::Mode mode;
+    if (!e.is_object() || !e.contains("step") || !e.at("step").is_number_unsigned() ||
+        !conversions::modeFromString(textOf(e, "mode"), mode))
+      throw std::invalid_argument(path + ": malformed entry " + e.dump() + " (move the file away)");
+    PlannedSwitch sw;
+    sw.step = e.at("step").get<std::uint64_t>();
+    sw.mode = mode;
+    sw.reason = textOf(e, "reason") + " (recovered)";
+    auto it = std::upper_bound(plan.begin(), plan.end(), sw.step,
+                               [](std::uint64_t st, const PlannedSwitch& q) { return st < q.step; });
+    plan.insert(it, sw);
+    entries.push_back(e);
+  }
+  spdlog::warn("restart: replayed {} accepted request(s) from {}", entries.size(), path);
+  return entries;
+}
+
+}  // namespace
+
+runtime::ServiceInfo SupervisorService::info() const {
+  return {"supervisor", "uvms-supervisor: mode plan and mode requests -> SupervisorStatus; health of its services",
+          runtime::Path::kOffPath};
+}
+
+void SupervisorService::addOptions(runtime::CommandLine& cl) {
+  cl.app().add_option("--mode-plan", options_.mode_plan, "Switches TIME:MODE,... e.g. 0:mpc,10:rmpf (default: the scenario's)");
+  cl.app().add_option("--lookahead", options_.lookahead_text, "Lockstep horizon W [steps] (default 8)");
+  cl.app().add_option("--status-hz", options_.status_hz_text, "Real-time status rate [Hz] (default 10)");
+  cl.check([this] {
+    options_.lookahead = runtime::parseUnsigned("--lookahead", options_.lookahead_text, 1, 10000);
+    options_.status_hz = runtime::parseNumber("--status-hz", options_.status_hz_text, 0.0, 1000.0, true);
+  });
+}
+
+void SupervisorService::configure(runtime::Process& process) {
+  scenario_ = conversions::loadScenario(process.options().scenario);
+  process.setRun(static_cast<std::uint64_t>(scenario_.steps()), scenario_.dt);
+  const std::vector<PlannedSwitch> plan = basePlan(scenario_, options_.mode_plan);
+  for (std::size_t i = 0; i < process.vehicleCount(); ++i) {
+    plans_.push_back(plan);
+    journals_.push_back(nlohmann::json::array());
+    if (!process.lockstep())
+      journals_.back() = loadJournal(process.outDir(i) + "/supervisor.journal.json", process.options().run_id,
+                                     process.vehicleId(i), plans_.back());
   }
 }
 
-int SupervisorService::run(svc::Context& ctx) {
-  const auto n = static_cast<std::uint64_t>(ctx.scenario.steps());
-  const bool lockstep = ctx.clock == svc::Clock::kLockstep;
-  const auto status_period = std::chrono::duration_cast<std::chrono::nanoseconds>(
-      std::chrono::duration<double>(1.0 / opts_.status_hz));
-  // Status at start (late-joining tools see the mode at once; lockstep consumers may begin).
-  // After a restart (journal replayed) the first status waits for a state: one for step 0
-  // would announce the plan's mode, not the one in force.
-  if (!recovered_) {
-    planner_->advance(0);
-    logNewSwitches(ctx);
-    publish(ctx, 0);
-  }
-  auto last_publish = svc::SteadyClock::now();
-  // Lockstep: the status of state j promises the ramps through j + W (W = --lookahead), so
-  // consumers need a new one only every W/2 states (or when a switch is put in force), and
-  // this loop wakes once per W/2 states, not for every state and command: a thread wake-up
-  // costs more CPU here than the status itself (docs/performance.md). W = 1: every state.
-  const std::uint64_t refresh = std::max<std::uint64_t>(1, opts_.lookahead / 2);
-  std::uint64_t published_promise = planner_->promised();
-
-  ::uvms::PlantState state;
-  ::uvms::ModeRequest req;
-  while (!ctx.stopRequested()) {
-    if (lockstep)
-      ctx.waker->wait_for(20ms, [&] {
-        // Every state again once the promise published is about to run out (a horizon
-        // capped before a switch not yet revealed).
-        const std::size_t q = state_->queued();
-        return q >= refresh || (q > 0 && published_promise <= last_step_ + refresh) ||
-               requests_->queued() > 0;
-      });
-    else
-      ctx.waker->wait_for(10ms, [&] {
-        return state_->queued() > 0 || requests_->queued() > 0 || commands_->queued() > 0;
-      });
-    while (requests_->pop(req)) handleRequest(ctx, req);
-    checkCommands();
-    bool changed = false;
-    bool have_state = false;
-    std::uint64_t newest = last_step_;
-    while (state_->pop(state)) {
-      if (state.vehicle_id() != ctx.options.vehicle_id) continue;
-      const auto arrival = svc::SteadyClock::now();
-      ++states_;
-      healthState(state);
-      have_state = true;
-      newest = std::max(newest, state.step());
-      if (lockstep) {  // every state in order; a status when a switch or the horizon needs one
-        changed = planner_->advance(state.step()) > 0;
-        logNewSwitches(ctx);
-        if (changed || planner_->promised() >= published_promise + refresh ||
-            state.step() >= n) {
-          publish(ctx, state.step());
-          published_promise = planner_->promised();
-          react_.add(svc::microsBetween(arrival, svc::SteadyClock::now()));
-        }
-        if (state.step() >= n) break;
-      }
-    }
-    if (!lockstep) {
-      changed = planner_->advance(newest) > 0;
-      logNewSwitches(ctx);
-      const auto now = svc::SteadyClock::now();
-      if (changed || now - last_publish >= status_period) {
-        publish(ctx, newest);
-        last_publish = now;
-      }
-    }
-    (void)have_state;
-    pollHealth(ctx, false);
-    last_step_ = newest;
-    if (last_step_ >= n && states_ > 0) {
-      spdlog::info("final state {} seen: done", last_step_);
-      checkCommands();
-      pollHealth(ctx, true);
-      finished_run_ = true;
-      break;
-    }
-    if (plant_gone_.check(states_ > 0 && last_step_ + 1 >= n,
-                          [&] { return state_->matched(); })) {
-      dds::log_plant_gone(last_step_, plant_gone_);
-      checkCommands();
-      pollHealth(ctx, true);
-      finished_run_ = true;
-      final_state_missing_ = true;
-      break;
-    }
-  }
-  return svc::kExitOk;
+void SupervisorService::open(runtime::Process& process) {
+  process.writer<::uvms::SupervisorStatus>(runtime::kSupervisorStatusTopic);
+  process.writer<::uvms::RequestAck>(runtime::kRequestAckTopic);
+  process.writer<::uvms::HealthStatus>(runtime::kHealthStatusTopic);
+  process.port<::uvms::PlantState>(runtime::kPlantStateTopic);
+  process.port<::uvms::ModeRequest>(runtime::kModeRequestTopic);
+  process.port<::uvms::ActuatorCommand>(runtime::kActuatorCommandTopic);
+  process.port<::uvms::Reference>(runtime::kReferenceTopic);
+  process.port<::uvms::Heartbeat>(runtime::kHeartbeatTopic);
+  process.port<::uvms::LoopStats>(runtime::kLoopStatsTopic);
 }
 
-void SupervisorService::finish(svc::Context& ctx) {
-  nlohmann::json log = nlohmann::json::array();
-  const auto& applied = planner_->applied();
-  for (std::size_t i = 0; i < applied.size(); ++i) {
-    const AppliedSwitch& a = applied[i];
-    nlohmann::json e{{"count", a.count},
-                     {"step", a.what.step},
-                     {"time", static_cast<double>(a.what.step) * ctx.scenario.dt},
-                     {"from", dds::to_string(a.from)},
-                     {"to", dds::to_string(a.what.mode)},
-                     {"weight_from", a.weight_from},
-                     {"reason", a.what.reason},
-                     {"published_at_state", a.revealed_at},
-                     {"source", a.what.request ? "request" : "plan"}};
-    if (a.what.request) {
-      e["request_id"] = a.what.request_id;
-      e["requester"] = a.what.requester;
-      e["latency_us"] = nullptr;
-      for (const auto& probe : probes_)
-        if (probe.applied_index == i && probe.done) {
-          e["latency_us"] = probe.latency_us;
-          e["first_command_step"] = probe.command_step;
-        }
-    }
-    log.push_back(e);
-  }
-  svc::writeJsonFile(ctx.outPath("supervisor.switches.json"),
-                     nlohmann::json{{"run_id", ctx.options.run_id},
-                                    {"vehicle_id", ctx.options.vehicle_id},
-                                    {"clock", svc::clockName(ctx.clock)},
-                                    {"switches", log}});
-  svc::writeJsonFile(ctx.outPath("supervisor.stats.json"),
-                     nlohmann::json{{"service", "supervisor"},
-                                    {"run_id", ctx.options.run_id},
-                                    {"clock", svc::clockName(ctx.clock)},
-                                    {"states", states_},
-                                    {"last_step", last_step_},
-                                    {"completed", finished_run_},
-                                    {"final_state_missing", final_state_missing_},
-                                    {"statuses_published", published_},
-                                    {"status_write_failures", status_->failures()},
-                                    {"requests_accepted", accepted_},
-                                    {"requests_rejected", rejected_},
-                                    {"requests_other_vehicles_ignored", ignored_},
-                                    {"requests_repeated", repeated_},
-                                    {"switches", planner_->switchCount()},
-                                    {"promised_through_step", planner_->promised()},
-                                    {"state_to_status_us", react_.json()}});
+std::unique_ptr<runtime::Vehicle> SupervisorService::makeVehicle(runtime::Process& process, std::size_t index) {
+  return std::make_unique<SupervisorVehicle>(process, index, scenario_, options_, plans_.at(index),
+                                             journals_.at(index));
 }
 
 }  // namespace uvms::supervisor

@@ -17,9 +17,10 @@
 namespace {
 
 void addCommon(CLI::App* cmd, uvms::launch::RunConfig& rc, std::vector<std::string>& late) {
-  cmd->add_option("--profile", rc.profile, "Fast DDS XML profiles for every process "
-                                           "(FASTRTPS_DEFAULT_PROFILES_FILE)")
-      ->check(CLI::ExistingFile);
+  cmd->add_option("--qos", rc.qos,
+                  "Fast DDS XML files for every process, comma-separated (UVMS_QOS_FILES; default "
+                  "config/qos/endpoints.xml,shm_udp.xml; endpoints.xml is added from the first file's "
+                  "folder when not listed)");
   cmd->add_option("--late", late, "SERVICE:SECONDS: start that service this late (repeatable)");
   cmd->add_option("--timeout", rc.timeout_s, "Stop everything after S seconds (exit 4); 0 = none")
       ->check(CLI::Range(0.0, 86400.0));
@@ -37,6 +38,10 @@ void addCommon(CLI::App* cmd, uvms::launch::RunConfig& rc, std::vector<std::stri
                   "SCHED_FIFO priority of every service, 1..99 (0 = default; a warning if not permitted)")
       ->check(CLI::Range(0, 99));
   cmd->add_option("--cpu-affinity", rc.cpu_affinity, "CPU list of every service, e.g. 1 or 0-1");
+  cmd->add_option("--offpath-nice", rc.offpath_nice,
+                  "nice 0..19 of the services off the critical path (reference, disturbance, supervisor, "
+                  "recorder); default 0")
+      ->check(CLI::Range(0, 19));
   cmd->add_option("--security", rc.security_dir,
                   "DDS Security credentials folder (tools/security/gen-credentials) for every "
                   "process (UVMS_DDS_SECURITY_DIR; docs/security.md)");
@@ -78,14 +83,13 @@ int main(int argc, char** argv) {
   run->add_option("--record-duration", rc.recorder_duration_s,
                   "Realtime: the recorder stops after S wall seconds (default: at the final state)");
   run->add_option("--vehicles", rc.vehicles,
-                  "N vehicles in the domain (ids --vehicle-id ..+N-1), one set of services each; "
-                  "their runs in DIR/vehicle-<id>/")
+                  "N vehicles in the domain (ids --vehicle-id ..+N-1), each process serving all of them "
+                  "(--hosting); each vehicle's files in DIR/vehicle-<id>/")
       ->check(CLI::Range(1, 256));
   run->add_option("--hosting", rc.hosting,
-                  "With --vehicles: per-vehicle = seven processes per vehicle, each vehicle a "
-                  "run in DIR/vehicle-<id>/; shared = seven processes in all, each serving "
-                  "every vehicle (a thread per vehicle), their files in DIR/vehicle-<id>/, "
-                  "logs in DIR/logs/")
+                  "With --vehicles: shared (default) = seven processes in all, each serving every "
+                  "vehicle with one event loop, logs in DIR/logs/; per-vehicle = seven processes "
+                  "per vehicle, each vehicle a run in DIR/vehicle-<id>/")
       ->check(CLI::IsMember({"per-vehicle", "shared"}))
       ->capture_default_str();
   run->add_option("--vehicles-per-process", rc.vehicles_per_process,

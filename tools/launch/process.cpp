@@ -1,6 +1,5 @@
 #include "process.hpp"
 
-#include <uvms/shm/in_use.hpp>
 
 #include <dirent.h>
 #include <fcntl.h>
@@ -122,48 +121,6 @@ int waitSignal(std::chrono::milliseconds timeout) {
   const timespec ts{ms / 1000, (ms % 1000) * 1000000L};
   const int sig = sigtimedwait(&set, nullptr, &ts);
   return sig > 0 ? sig : 0;
-}
-
-std::vector<std::string> shmSegments() {
-  std::vector<std::string> out;
-  DIR* dir = opendir("/dev/shm");
-  if (dir == nullptr) return out;
-  while (dirent* e = readdir(dir)) {
-    const std::string name = e->d_name;
-    if (name.rfind("fastrtps_", 0) == 0 || name.rfind("sem.fastrtps_", 0) == 0)
-      out.push_back(name);
-  }
-  closedir(dir);
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
-std::vector<std::string> shmOfDomain(const std::vector<std::string>& names, std::uint32_t domain) {
-  const unsigned long first = 7400ul + 250ul * domain;
-  std::vector<std::string> out;
-  for (const auto& n : names) {
-    const std::string key = "fastrtps_port";
-    const auto at = n.find(key);
-    if (at == std::string::npos) {
-      out.push_back(n);  // a segment: its name does not tell whose it is
-      continue;
-    }
-    const unsigned long port = std::strtoul(n.c_str() + at + key.size(), nullptr, 10);
-    if (port >= first && port < first + 250) out.push_back(n);
-  }
-  return out;
-}
-
-std::vector<std::string> unusedShm(const std::vector<std::string>& names) {
-  if (names.empty()) return {};
-  const std::set<std::string> used = uvms::shm::names_in_use();
-  std::vector<std::string> out;
-  for (const auto& n : names) {
-    std::string plain = n;
-    if (const auto pos = plain.find(" (deleted)"); pos != std::string::npos) plain.erase(pos);
-    if (used.count(plain) == 0 && access(("/dev/shm/" + plain).c_str(), F_OK) == 0) out.push_back(n);
-  }
-  return out;
 }
 
 }  // namespace uvms::launch

@@ -52,14 +52,4 @@ void blockSignals();
 /// Waits at most timeout for SIGINT/SIGTERM/SIGCHLD; returns the signal or 0.
 int waitSignal(std::chrono::milliseconds timeout);
 
-/// Fast DDS shared-memory files in /dev/shm (fastrtps_*, sem.fastrtps_*).
-std::vector<std::string> shmSegments();
-/// Of `names`, those that no live process maps or holds open (i.e. left behind).
-std::vector<std::string> unusedShm(const std::vector<std::string>& names);
-/// Of `names`, those that may belong to DDS domain `domain`: every segment file, and the
-/// port files (fastrtps_port<P>, its _el and sem. mutex) whose port lies in the domain's
-/// range 7400 + 250 * domain .. + 249 (the RTPS port formula, default parameters). Another
-/// domain's port files are another run's (ctest runs suites side by side).
-std::vector<std::string> shmOfDomain(const std::vector<std::string>& names, std::uint32_t domain);
-
 }  // namespace uvms::launch

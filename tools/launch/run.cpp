@@ -18,6 +18,8 @@
 #include <uvms/app/config.hpp>
 #include <uvms/app/io.hpp>
 
+#include <uvms/runtime/shm.hpp>
+
 #include "process.hpp"
 #include "progress.hpp"
 
@@ -214,34 +216,34 @@ int runOnce(const RunConfig& cfg, json* report_out) {
 
   std::vector<std::pair<std::string, std::string>> env = {
       {"UVMS_DDS_DOMAIN", std::to_string(domain)}, {"UVMS_RUN_ID", run_id}};
-  if (!cfg.profile.empty()) env.emplace_back("FASTRTPS_DEFAULT_PROFILES_FILE", cfg.profile);
+  if (!cfg.qos.empty()) env.emplace_back("UVMS_QOS_FILES", cfg.qos);
   if (!security_dir.empty()) env.emplace_back("UVMS_DDS_SECURITY_DIR", security_dir);
 
+  // Start-up of a fleet is long on a small machine: the bounded waits of the services for
+  // their peers grow with it. Secured: every pair of participants runs a PKI-DH handshake
+  // before any endpoint matches (over 30 s for 8 participants on a loaded 2-core machine).
+  const int fleet = std::max(cfg.fleet_size, cfg.vehicles);
+  int ready_s = fleet > 1 ? 30 + 5 * fleet : 30;
+  if (!security_dir.empty()) ready_s = std::max(ready_s, 90);
+  // One argument set for every process: the runtime gives every service the same options.
   auto common_args = [&](const std::string& exe) {
     std::vector<std::string> a = {bin + "/" + exe,  "--scenario", scenario_copy,
                                   "--vehicle-id",   std::to_string(cfg.vehicle_id),
                                   "--clock",        clock,
                                   "--rate-hz",      exactNumber(cfg.rate_hz),
                                   "--out",          stats_dir,
-                                  "--run-id",       run_id};
-    if (shared) {
-      a.push_back("--vehicles");
-      a.push_back(std::to_string(cfg.vehicles));
-    }
-    if (!cfg.log_level.empty()) {
-      a.push_back("--log-level");
-      a.push_back(cfg.log_level);
-    }
-    if (exe != "uvms-recorder") {  // the scheduling options of every service (realtime.hpp)
-      if (cfg.rt_priority > 0) {
-        a.push_back("--rt-priority");
-        a.push_back(std::to_string(cfg.rt_priority));
-      }
-      if (!cfg.cpu_affinity.empty()) {
-        a.push_back("--cpu-affinity");
-        a.push_back(cfg.cpu_affinity);
-      }
-    }
+                                  "--run-id",       run_id,
+                                  "--ready-timeout", std::to_string(ready_s)};
+    auto opt = [&](const char* name, const std::string& value) {
+      if (value.empty()) return;
+      a.push_back(name);
+      a.push_back(value);
+    };
+    if (shared) opt("--vehicles", std::to_string(cfg.vehicles));
+    opt("--log-level", cfg.log_level);
+    if (cfg.rt_priority > 0) opt("--rt-priority", std::to_string(cfg.rt_priority));
+    if (cfg.offpath_nice > 0) opt("--offpath-nice", std::to_string(cfg.offpath_nice));
+    opt("--cpu-affinity", cfg.cpu_affinity);
     return a;
   };
 
@@ -262,35 +264,21 @@ int runOnce(const RunConfig& cfg, json* report_out) {
     children.push_back(rec);
   }
   std::vector<double> delay(1, 0.0);
-  // Start-up of a fleet is long on a small machine (every participant announces itself to
-  // all 7 N - 1 others): the bounded waits of the services that wait for their peers
-  // (plant, reference, disturbance) grow with it. Secured: every pair of participants runs
-  // a PKI-DH handshake (signatures, DH) before any endpoint matches; on a loaded 2-core
-  // machine that took over 30 s for 8 participants (security.secured_run, session 5).
-  // Shared hosting has 7 participants, but N times the endpoints to match: same bound.
-  const int fleet = std::max(cfg.fleet_size, cfg.vehicles);
-  int ready_s = fleet > 1 ? 30 + 5 * fleet : 30;
-  if (!security_dir.empty()) ready_s = std::max(ready_s, 90);
   for (const auto& s : serviceNames()) {
     Child c;
     c.name = s;
     c.argv = common_args("uvms-" + s);
-    const bool waits_for_peers = s == "plant" || s == "reference" || s == "disturbance";
-    if (waits_for_peers && ready_s != 30) {
-      c.argv.push_back("--ready-timeout");
-      c.argv.push_back(std::to_string(ready_s));
-    }
     if (s == "plant") {
-      // Every PlantState reader of this vehicle: reference, disturbance, supervisor, fuzzy,
-      // mpc, recorder. The streams of each vehicle live in its own partition
-      // (dds::ParticipantOptions::stream_vehicle), so other vehicles' readers never match.
+      // Every process that reads PlantState: reference, disturbance, supervisor, fuzzy,
+      // mpc, recorder. A process's readers serve all its vehicles, and each vehicle's
+      // streams live in its own partition, so other processes' vehicles never match.
       c.argv.push_back("--min-state-readers");
       c.argv.push_back("6");
       if (cfg.pace > 0.0) {  // the plant publishes the states, so it sets the pace
         c.argv.push_back("--pace");
         c.argv.push_back(exactNumber(cfg.pace));
       }
-      if (fleet > 1) {  // let this vehicle's other endpoint pairs match too
+      if (fleet > 1) {  // let the other endpoint pairs match too
         c.argv.push_back("--settle-ms");
         c.argv.push_back("1000");
       }
@@ -303,19 +291,15 @@ int runOnce(const RunConfig& cfg, json* report_out) {
   }
   for (auto& c : children) c.log = cfg.out + "/logs/" + c.name + ".log";
 
-  if (cfg.fleet_size == 1) {
-    // Port files of this domain that no live process maps: left by a process that was
-    // killed. Fast DDS would reuse such a port whose dead owner cannot release its lock
-    // (suspected from a stalled run's stacks, docs/qos.md), so they go before anything starts.
-    std::vector<std::string> stale;
-    for (const auto& f : unusedShm(shmOfDomain(shmSegments(), static_cast<std::uint32_t>(domain))))
-      if (f.find("fastrtps_port") != std::string::npos) stale.push_back(f);
-    for (const auto& f : stale) ::unlink(("/dev/shm/" + f).c_str());
-    if (!stale.empty())
-      spdlog::warn("removed {} stale Fast DDS SHM port file(s) of domain {} (no live process "
-                   "used them; a killed run leaves them)", stale.size(), domain);
+  {
+    // What killed processes of this domain left in /dev/shm (files whose lock no process
+    // holds: never a live run's): Fast DDS would reuse such a port whose dead owner cannot
+    // release its lock, so they go before anything starts.
+    const auto removed = uvms::shm::removeLeftovers(static_cast<std::uint32_t>(domain));
+    if (!removed.empty())
+      spdlog::warn("removed {} file(s) of dead processes of domain {} from /dev/shm", removed.size(), domain);
   }
-  const std::vector<std::string> shm_before = shmSegments();
+  const std::vector<std::string> shm_before = uvms::shm::runFiles();
   spdlog::info("run '{}': {} on domain {}, output {}", run_id, clock, domain, cfg.out);
 
   bool failed = false, timed_out = false, interrupted = false, stopping = false, stalled = false;
@@ -466,15 +450,25 @@ int runOnce(const RunConfig& cfg, json* report_out) {
 
   progress.finish(secondsBetween(t0, Clock::now()));
 
-  // --- verify: no Fast DDS shared memory left behind by this run.
-  const std::vector<std::string> shm_after = shmSegments();
+  // --- verify: nothing left in /dev/shm by this run; after a killed process, remove what
+  // it left (only files whose lock nobody holds: never another live run's).
+  bool died_by_signal = false;
+  for (const auto& c : children) died_by_signal = died_by_signal || c.term_signal != 0 || c.kill_sent;
+  std::vector<std::string> shm_removed;
+  if (died_by_signal && cfg.fleet_size == 1) {
+    shm_removed = uvms::shm::removeLeftovers(static_cast<std::uint32_t>(domain));
+    if (!shm_removed.empty())
+      spdlog::warn("removed {} file(s) a killed process left in /dev/shm", shm_removed.size());
+  }
+  const std::vector<std::string> shm_after = uvms::shm::runFiles();
   std::vector<std::string> shm_new;
   std::set_difference(shm_after.begin(), shm_after.end(), shm_before.begin(), shm_before.end(),
                       std::back_inserter(shm_new));
-  // In a fleet the other vehicles' processes come and go in the same /dev/shm: which files
-  // are ours cannot be told, so the fleet's launcher checks once every vehicle is done.
+  // In a fleet the other vehicles' processes come and go in the same /dev/shm: the fleet's
+  // launcher checks once every vehicle is done.
   const std::vector<std::string> shm_left =
-      cfg.fleet_size > 1 ? std::vector<std::string>{} : unusedShm(shmOfDomain(shm_new, static_cast<std::uint32_t>(domain)));
+      cfg.fleet_size > 1 ? std::vector<std::string>{}
+                         : uvms::shm::leftByDeadProcesses(uvms::shm::ofDomain(shm_new, static_cast<std::uint32_t>(domain)));
 
   bool killed = false;
   for (const auto& c : children) killed = killed || c.kill_sent;
@@ -531,7 +525,7 @@ int runOnce(const RunConfig& cfg, json* report_out) {
     kids.push_back(k);
   }
   report["processes"] = kids;
-  report["shm"] = {{"new", shm_new}, {"left_behind", shm_left}};
+  report["shm"] = {{"new", shm_new}, {"left_behind", shm_left}, {"removed_after_kill", shm_removed}};
   try {
     uvms::io::writeFileAtomic(cfg.out + "/launch.json", report.dump(2) + "\n");
   } catch (const std::exception& e) {

@@ -7,17 +7,19 @@
 
 #include <nlohmann/json.hpp>
 
+#include <uvms/runtime/exit_codes.hpp>
+
 namespace uvms::launch {
 
-/// Exit codes of uvms-launch (docs/launch.md).
+/// Exit codes of uvms-launch: the one table of runtime/exit_codes.hpp (docs/launch.md).
 enum ExitCode {
-  kOk = 0,
-  kServiceFailed = 1,  ///< a process exited non-zero, was killed, or had to be SIGKILLed
-  kUsage = 2,          ///< bad arguments or configuration
-  kCannotStart = 3,    ///< an executable is missing or could not be spawned
-  kTimeout = 4,        ///< --timeout passed before the run ended
-  kShmLeftover = 5,    ///< everything exited 0 but Fast DDS SHM files were left behind
-  kStalled = 6,        ///< --stall-timeout: no new step recorded for that long
+  kOk = runtime::kExitOk,
+  kServiceFailed = runtime::kExitFailed,  ///< a process exited non-zero, was killed, or needed SIGKILL
+  kUsage = runtime::kExitUsage,            ///< bad arguments or configuration
+  kCannotStart = runtime::kExitCannotStart,  ///< an executable is missing or could not be spawned
+  kTimeout = runtime::kExitTimeout,        ///< --timeout passed before the run ended
+  kShmLeftover = runtime::kExitShmLeftover,  ///< everything exited 0 but SHM files were left behind
+  kStalled = runtime::kExitStalled,        ///< --stall-timeout: no new step recorded for that long
 };
 
 struct LateStart {
@@ -31,7 +33,7 @@ struct RunConfig {
   std::string clock;           ///< "lockstep" | "realtime" ("" = scenario, else lockstep)
   double rate_hz = 1000.0;
   std::string mode_plan;       ///< "0:mpc,10:rmpf" ("" = the scenario's plan)
-  std::string profile;         ///< Fast DDS XML profiles ("" = default)
+  std::string qos;             ///< --qos: Fast DDS XML files, comma-separated ("" = the default)
   std::vector<LateStart> late;
   double timeout_s = 0.0;      ///< 0 = none
   double grace_s = 2.0;        ///< SIGTERM -> SIGKILL grace
@@ -42,18 +44,17 @@ struct RunConfig {
   std::string bin_dir;         ///< where uvms-* live ("" = next to uvms-launch)
   double recorder_duration_s = 0.0;  ///< realtime: recorder --duration (0 = until final state)
   int vehicles = 1;            ///< --vehicles: vehicles in the domain (see hosting)
-  /// --hosting: "per-vehicle" = one set of seven processes per vehicle (runVehicles), or
-  /// "shared" = seven processes in all, each serving every vehicle (a thread per vehicle;
-  /// runDistributed with vehicles > 1). docs/performance.md, "Several vehicles".
-  std::string hosting = "per-vehicle";
+  /// --hosting: "shared" = seven processes in all, each serving every vehicle with one
+  /// event loop (runDistributed with vehicles > 1; the normal way to serve a fleet), or
+  /// "per-vehicle" = one set of seven processes per vehicle (runVehicles), so a vehicle's
+  /// processes can fail, restart or live on other hosts on their own.
+  std::string hosting = "shared";
   /// --vehicles-per-process K (shared hosting): groups of at most K vehicles, seven
-  /// processes per group (0 = all N in one group). Why: Fast DDS 2.9 hands every received
-  /// DATA and HEARTBEAT to each reader of the receiving participant in turn
-  /// (StatefulReader::acceptMsgFrom under that reader's lock), so a message costs O(readers
-  /// of the participant) = O(K); docs/performance.md, "Several vehicles".
+  /// processes per group (0 = all N in one group).
   int vehicles_per_process = 0;
   int fleet_size = 1;          ///< --fleet-size: this run is one of that many vehicles in the domain
   int rt_priority = 0;         ///< --rt-priority for every service (0 = default scheduler)
+  int offpath_nice = 0;        ///< --offpath-nice for every service (applied off the critical path)
   std::string cpu_affinity;    ///< --cpu-affinity for every service ("" = all CPUs)
   std::string security_dir;    ///< --security: DDS Security credentials for every process
   std::string progress = "auto";  ///< --progress: status line on stderr (auto: on a terminal)

@@ -14,6 +14,8 @@
 
 #include <uvms/app/io.hpp>
 
+#include <uvms/runtime/shm.hpp>
+
 #include "process.hpp"
 
 namespace uvms::launch {
@@ -53,11 +55,12 @@ std::vector<std::string> vehicleArgs(const RunConfig& cfg, const std::string& se
   }
   opt("--clock", cfg.clock);
   opt("--mode-plan", cfg.mode_plan);
-  opt("--profile", cfg.profile);
+  opt("--qos", cfg.qos);
   opt("--log-level", cfg.log_level);
   opt("--bin-dir", cfg.bin_dir);
   opt("--cpu-affinity", cfg.cpu_affinity);
   if (cfg.rt_priority > 0) opt("--rt-priority", std::to_string(cfg.rt_priority));
+  if (cfg.offpath_nice > 0) opt("--offpath-nice", std::to_string(cfg.offpath_nice));
   if (cfg.timeout_s > 0.0) opt("--timeout", exactNumber(cfg.timeout_s));
   if (cfg.stall_s > 0.0) opt("--stall-timeout", exactNumber(cfg.stall_s));
   if (cfg.retries > 0) opt("--retries", std::to_string(cfg.retries));
@@ -115,7 +118,7 @@ int runVehicles(const RunConfig& cfg) {
                cfg.vehicle_id + static_cast<std::uint32_t>(cfg.vehicles) - 1, domain, group,
                cfg.out);
 
-  const std::vector<std::string> shm_before = shmSegments();
+  const std::vector<std::string> shm_before = uvms::shm::runFiles();
   bool interrupted = false, stopping = false;
   // A vehicle's launcher stops its own services within its grace; allow it that and more.
   const double parent_grace = 3.0 * cfg.grace_s + 10.0;
@@ -176,11 +179,12 @@ int runVehicles(const RunConfig& cfg) {
     vehicles.push_back(v);
   }
   // Fast DDS SHM files that appeared during the fleet's run and no live process holds.
-  const std::vector<std::string> shm_after = shmSegments();
+  const std::vector<std::string> shm_after = uvms::shm::runFiles();
   std::vector<std::string> shm_new;
   std::set_difference(shm_after.begin(), shm_after.end(), shm_before.begin(), shm_before.end(),
                       std::back_inserter(shm_new));
-  const std::vector<std::string> shm_left = unusedShm(shm_new);
+  const std::vector<std::string> shm_left =
+      uvms::shm::leftByDeadProcesses(uvms::shm::ofDomain(shm_new, static_cast<std::uint32_t>(domain)));
   for (const auto& s : shm_left) spdlog::warn("left behind in /dev/shm: {}", s);
   if (code == kOk && !shm_left.empty()) code = kShmLeftover;
   json report = {{"run_id", run_id},

@@ -1,51 +1,29 @@
-// uvms-recorder: records one vehicle (or, with --vehicles N, N) of a distributed run (state, reference, command,
-// compensation, disturbance, status) into the in-process CSV format, streaming, atomically.
+// uvms-recorder: records the vehicles of a distributed run (state, reference, command,
+// compensation, disturbance, status) into the in-process CSV format, streaming, atomically:
+// a runtime service (off the critical path) whose vehicles feed a StepJoiner each.
 #include <atomic>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
-#include <exception>
-#include <filesystem>
-#include <fstream>
+#include <memory>
 #include <string>
-#include <utility>
-#include <vector>
 
-#include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
-#include <uvms/app/config.hpp>
 #include <uvms/app/io.hpp>
-#include <uvms/dds/conversions.hpp>
-#include <uvms/dds/lifecycle.hpp>
-#include <uvms/dds/participant.hpp>
-#include <uvms/dds/vehicle_host.hpp>
+#include <uvms/conversions/conversions.hpp>
+#include <uvms/conversions/scenario.hpp>
 #include <uvms/recording/recorder.hpp>
+#include <uvms/runtime/process.hpp>
+#include <uvms/runtime/time.hpp>
 
 namespace {
 
-struct Options {
-  std::string scenario;
-  std::uint32_t vehicle_id = 0;
-  int vehicles = 1;
-  std::string clock;
-  double rate_hz = 1000.0;
-  std::string log_level;
-  std::string out = ".";
-  std::string run_id;
-  std::string csv;
-  double duration = 0.0;
-  std::string ready_file;
-  std::string qos;
-  long domain = -1;
-};
+namespace rt = uvms::runtime;
+using uvms::recording::RecordingEnd;
 
 /// Hands the CSV's rows to the temp file at most `every` apart, so a follower of the file
-/// (uvms-launch's status line and its --stall-timeout, a test opening a window of steps)
-/// sees the run go on in small steps: at 0.1 s, about 200 rows of a fast lockstep run;
-/// without it the 1 MiB buffer held about 4 s of a 1 kHz run. Rows still reach run.csv
-/// only at commit.
+/// (uvms-launch's status line and --stall-timeout, a test opening a window of steps) sees
+/// the run go on in small steps. Rows reach the CSV itself only at commit.
 class FlushingSink final : public uvms::sim::SampleSink {
  public:
   FlushingSink(uvms::io::CsvWriter& csv, std::chrono::milliseconds every) : csv_(csv), every_(every) {}
@@ -63,193 +41,211 @@ class FlushingSink final : public uvms::sim::SampleSink {
   std::chrono::steady_clock::time_point flushed_ = std::chrono::steady_clock::now();
 };
 
-// The scenario's optional top-level "clock" ("lockstep"|"realtime"); "" when absent.
-std::string scenarioClock(const std::string& path) {
-  std::ifstream in(path);
-  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_object() && j.contains("clock") && j.at("clock").is_string())
-    return j.at("clock").get<std::string>();
-  return {};
-}
-
-nlohmann::json statsJson(const Options& o, const uvms::recording::RecordResult& r, long rows) {
-  const auto& c = r.join;
-  return {{"service", "recorder"},
-          {"run_id", o.run_id},
-          {"vehicle_id", o.vehicle_id},
-          {"clock", o.clock},
-          {"csv", o.csv},
-          {"complete", r.complete},
-          {"stopped_by_signal", r.stopped},
-          {"rows", rows},
-          {"incomplete_rows", c.incomplete_rows},
-          {"missing_compensation", c.missing_compensation},
-          {"skipped_rows", c.skipped_rows},
-          {"joined_at_step", c.joined_at},
-          {"stale_samples", c.stale},
-          {"duplicate_samples", c.duplicates},
-          {"received",
-           {{"state", r.received[0]},
-            {"reference", r.received[1]},
-            {"command", r.received[2]},
-            {"compensation", r.received[3]},
-            {"disturbance", r.received[4]},
-            {"status", r.received[5]}}},
-          {"last_mode", uvms::dds::to_string(r.last_mode)},
-          {"switch_count", r.switch_count},
-          {"wall_seconds", r.wall_seconds}};
-}
-
-// Files of one vehicle's run that several vehicles share: the ready file once every
-// vehicle's readers exist, FILE.matched once every vehicle's writers (but the plants')
-// matched. With one vehicle, exactly the single recorder's behaviour.
-class ReadyFiles {
- public:
-  ReadyFiles(std::string ready_file, int vehicles) : file_(std::move(ready_file)), left_ready_(vehicles), left_matched_(vehicles) {}
-  void readersExist() {
-    if (!file_.empty() && --left_ready_ == 0) uvms::io::writeFileAtomic(file_, "ready\n");
-  }
-  void writersMatched() {
-    if (file_.empty() || --left_matched_ != 0) return;
-    spdlog::info("every writer but the plant's matched");
-    uvms::io::writeFileAtomic(file_ + ".matched", "matched\n");
-  }
-  bool wanted() const { return !file_.empty(); }
-
- private:
-  std::string file_;
-  std::atomic<int> left_ready_;
-  std::atomic<int> left_matched_;
+struct RecorderArgs {
+  std::string csv;
+  std::string duration_text = "0";
+  double duration = 0.0;
+  std::string ready_file;
 };
 
-// Records one vehicle (o.vehicle_id, o.csv, o.out its own) until its final state, the
-// duration or a stop. Returns the exit code: 1 when the recording is incomplete.
-int recordVehicle(const Options& o, const uvms::sim::Scenario& scenario,
-                  uvms::dds::Participant& participant, uvms::dds::Waker& waker,
-                  ReadyFiles& ready) {
-  uvms::recording::RecorderOptions ropts;
-  ropts.vehicle_id = o.vehicle_id;
-  ropts.join.clock = o.clock == "realtime" ? uvms::recording::Clock::kRealtime
-                                           : uvms::recording::Clock::kLockstep;
-  ropts.join.final_step = scenario.steps();
-  ropts.duration = std::chrono::milliseconds(static_cast<long>(o.duration * 1000.0));
-  if (ready.wanted()) ropts.on_writers_matched = [&ready] { ready.writersMatched(); };
-  int code = 0;
-  uvms::io::CsvWriter csv(o.csv);
-  FlushingSink sink(csv, std::chrono::milliseconds(100));
-  uvms::recording::Recorder recorder(participant, waker, ropts, sink);
-  ready.readersExist();
-  spdlog::info("recording vehicle {} on domain {} ({}, {} steps) into {}", o.vehicle_id, o.domain,
-               o.clock, scenario.steps(), o.csv);
-  const uvms::recording::RecordResult r = recorder.run();
-  csv.commit();
-  const auto& c = r.join;
-  spdlog::info("{} rows ({} incomplete, {} without compensation, {} skipped) in {:.2f} s{}",
-               csv.rows(), c.incomplete_rows, c.missing_compensation, c.skipped_rows,
-               r.wall_seconds, r.stopped ? " (stopped by signal)" : "");
-  if (!r.complete && !r.stopped) code = 1;
-  if (!o.out.empty()) {
-    std::filesystem::create_directories(o.out);
-    uvms::io::writeFileAtomic(o.out + "/recorder.stats.json",
-                              statsJson(o, r, csv.rows()).dump(2) + "\n");
+class RecorderVehicle final : public rt::Vehicle {
+ public:
+  RecorderVehicle(rt::Process& p, std::size_t index, const uvms::recording::RecorderOptions& options,
+                  const std::string& csv)
+      : Vehicle(p, index),
+        state_("PlantState", 4096),
+        ref_("Reference", 4096),
+        cmd_("ActuatorCommand", 4096),
+        comp_("Compensation", 4096),
+        dist_("DisturbanceApplied", 4096),
+        status_("SupervisorStatus"),
+        csv_path_(csv),
+        csv_(csv),
+        sink_(csv_, std::chrono::milliseconds(100)),
+        joiner_(options.join, sink_),
+        end_(options) {
+    p.port<::uvms::PlantState>(rt::kPlantStateTopic).attach(*this, state_);
+    p.port<::uvms::Reference>(rt::kReferenceTopic).attach(*this, ref_);
+    p.port<::uvms::ActuatorCommand>(rt::kActuatorCommandTopic).attach(*this, cmd_);
+    p.port<::uvms::Compensation>(rt::kCompensationTopic).attach(*this, comp_);
+    p.port<::uvms::DisturbanceApplied>(rt::kDisturbanceAppliedTopic).attach(*this, dist_);
+    p.port<::uvms::SupervisorStatus>(rt::kSupervisorStatusTopic).attach(*this, status_);
+    end_.start(rt::monoNs());
   }
-  return code;
-}
+
+  void start(std::int64_t now) override { wakeAt(now + rt::kNsPerSec / 10); }
+
+  void onSample(rt::InputBase& input, std::int64_t now) override {
+    if (&input == &status_) {
+      last_mode_ = status_.last().mode();
+      switch_count_ = status_.last().switch_count();
+      return;
+    }
+    // The state stream goes last in each batch, so a row's other parts are in before its
+    // state can close it (real time).
+    const bool state = &input == &state_;
+    feed(ref_);
+    feed(dist_);
+    feed(comp_);
+    feed(cmd_);
+    feed(state_);
+    end_.fed(state, now);
+    check(now);
+  }
+
+  void onWake(std::int64_t now) override {
+    check(now);
+    if (!done()) wakeAt(now + rt::kNsPerSec / 10);
+  }
+
+  void finish() override {
+    joiner_.finish();
+    const auto& c = joiner_.counters();
+    try {
+      csv_.commit();
+    } catch (const std::exception& e) {
+      spdlog::error("cannot write {}: {}", csv_path_, e.what());
+      failed_ = true;
+    }
+    spdlog::info("{} rows ({} incomplete, {} without compensation, {} skipped){}", csv_.rows(), c.incomplete_rows,
+                 c.missing_compensation, c.skipped_rows, process().stopping() ? " (stopped)" : "");
+  }
+
+  void stats(nlohmann::json& j) const override {
+    const auto& c = joiner_.counters();
+    j["csv"] = csv_path_;
+    j["complete"] = complete_;
+    j["stopped_by_signal"] = process().stopping() && !done();
+    j["rows"] = csv_.rows();
+    j["incomplete_rows"] = c.incomplete_rows;
+    j["missing_compensation"] = c.missing_compensation;
+    j["skipped_rows"] = c.skipped_rows;
+    j["joined_at_step"] = c.joined_at;
+    j["stale_samples"] = c.stale;
+    j["duplicate_samples"] = c.duplicates;
+    j["received"] = {{"state", state_.received()},      {"reference", ref_.received()},
+                     {"command", cmd_.received()},      {"compensation", comp_.received()},
+                     {"disturbance", dist_.received()}, {"status", status_.received()}};
+    j["refused_beyond_window"] = refused_;
+    j["last_mode"] = uvms::conversions::toString(last_mode_);
+    j["switch_count"] = switch_count_;
+  }
+
+  /// The recording is incomplete (and the run was not stopped): exit 1.
+  bool incomplete() const { return failed_ || (!complete_ && !process().stopping()); }
+
+ private:
+  template <class T>
+  void feed(rt::EventInput<T>& in) {
+    T s;
+    while (in.pop(s)) {
+      joiner_.joinLate(s.step());
+      // Lockstep streams of one vehicle cannot be a window apart (each step waits for the
+      // one before), so a refusal means a sample from outside the run: counted, dropped.
+      if (!joiner_.accepts(s.step()) || !joiner_.add(s)) ++refused_;
+    }
+  }
+  void check(std::int64_t now) {
+    const RecordingEnd::State s = end_.check(joiner_, now);
+    if (s == RecordingEnd::State::kRunning) return;
+    complete_ = s == RecordingEnd::State::kComplete;
+    if (s == RecordingEnd::State::kNoState) spdlog::error("no plant state received: nothing to record");
+    markDone();
+  }
+
+  rt::EventInput<::uvms::PlantState> state_;
+  rt::EventInput<::uvms::Reference> ref_;
+  rt::EventInput<::uvms::ActuatorCommand> cmd_;
+  rt::EventInput<::uvms::Compensation> comp_;
+  rt::EventInput<::uvms::DisturbanceApplied> dist_;
+  rt::LatestInput<::uvms::SupervisorStatus> status_;
+  std::string csv_path_;
+  uvms::io::CsvWriter csv_;
+  FlushingSink sink_;
+  uvms::recording::StepJoiner joiner_;
+  RecordingEnd end_;
+  std::uint64_t refused_ = 0;
+  ::uvms::Mode last_mode_ = ::uvms::MODE_MPC;
+  std::uint32_t switch_count_ = 0;
+  bool complete_ = false;
+  bool failed_ = false;
+};
+
+class RecorderService final : public rt::Service {
+ public:
+  rt::ServiceInfo info() const override {
+    return {"recorder", "uvms-recorder: record a distributed run into the in-process CSV format", rt::Path::kOffPath};
+  }
+  void addOptions(rt::CommandLine& cl) override {
+    cl.app().add_option("--csv", args_.csv, "CSV to write (default <out>/recording.csv); {id}: the vehicle id");
+    cl.app().add_option("--duration", args_.duration_text,
+                        "Real time: stop after this many wall seconds from the first state (0: at the final state)");
+    cl.app().add_option("--ready-file", args_.ready_file,
+                        "Created once the readers exist; FILE.matched once every writer but the plant's matched");
+    cl.check([this, &cl] {
+      args_.duration = rt::parseNumber("--duration", args_.duration_text, 0.0, 86400.0);
+      (void)cl;
+    });
+  }
+  void configure(rt::Process& process) override {
+    scenario_ = uvms::conversions::loadScenario(process.options().scenario);
+    process.setRun(static_cast<std::uint64_t>(scenario_.steps()), scenario_.dt);
+    if (args_.csv.empty()) args_.csv = process.options().out + "/recording.csv";
+    if (process.vehicleCount() > 1 && args_.csv.find("{id}") == std::string::npos)
+      throw std::invalid_argument("--csv: must contain {id} when --vehicles > 1, so each vehicle writes its own "
+                                  "files (got '" + args_.csv + "')");
+    options_.join.clock = process.lockstep() ? uvms::recording::Clock::kLockstep : uvms::recording::Clock::kRealtime;
+    options_.join.final_step = scenario_.steps();
+    options_.duration = std::chrono::milliseconds(static_cast<long>(args_.duration * 1000.0));
+  }
+  void open(rt::Process& process) override {
+    process.port<::uvms::PlantState>(rt::kPlantStateTopic);
+    process.port<::uvms::Reference>(rt::kReferenceTopic);
+    process.port<::uvms::ActuatorCommand>(rt::kActuatorCommandTopic);
+    process.port<::uvms::Compensation>(rt::kCompensationTopic);
+    process.port<::uvms::DisturbanceApplied>(rt::kDisturbanceAppliedTopic);
+    process.port<::uvms::SupervisorStatus>(rt::kSupervisorStatusTopic);
+  }
+  std::unique_ptr<rt::Vehicle> makeVehicle(rt::Process& process, std::size_t index) override {
+    options_.vehicle_id = process.vehicleId(index);
+    spdlog::info("recording vehicle {} on domain {} ({}, {} steps)", options_.vehicle_id, process.options().domain,
+                 rt::clockName(process.clock()), scenario_.steps());
+    return std::make_unique<RecorderVehicle>(process, index, options_,
+                                             rt::forVehicle(args_.csv, process.vehicleId(index)));
+  }
+  bool startup(rt::Process& process) override {
+    if (!args_.ready_file.empty()) uvms::io::writeFileAtomic(args_.ready_file, "ready\n");
+    (void)process;
+    return true;
+  }
+  void poll(rt::Process& process) override {
+    // The lockstep topics are VOLATILE towards a reader that matched late: the launcher
+    // starts the plant (which starts the loop) only once this file says every other
+    // writer matched, so no step-0 sample is written before the recorder can receive it.
+    if (matched_written_ || args_.ready_file.empty()) return;
+    for (const auto* t : {&rt::kReferenceTopic, &rt::kActuatorCommandTopic, &rt::kCompensationTopic,
+                          &rt::kDisturbanceAppliedTopic, &rt::kSupervisorStatusTopic})
+      if (process.portOf(*t)->matched() < 1) return;
+    spdlog::info("every writer but the plant's matched");
+    uvms::io::writeFileAtomic(args_.ready_file + ".matched", "matched\n");
+    matched_written_ = true;
+  }
+  int exitCode(rt::Process& process) override {
+    for (std::size_t i = 0; i < process.vehicleCount(); ++i)
+      if (static_cast<RecorderVehicle&>(process.vehicle(i)).incomplete()) return rt::kExitFailed;
+    return rt::kExitOk;
+  }
+
+ private:
+  uvms::sim::Scenario scenario_;
+  RecorderArgs args_;
+  uvms::recording::RecorderOptions options_;
+  bool matched_written_ = false;
+};
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  uvms::dds::Waker waker;
-  uvms::dds::SignalWatcher signals(waker);  // before any thread
-
-  Options o;
-  CLI::App app{"uvms-recorder: record a distributed run into the in-process CSV format"};
-  app.add_option("--scenario", o.scenario, "Scenario JSON (dt, duration)")->required();
-  app.add_option("--vehicle-id", o.vehicle_id, "Vehicle to record (the first with --vehicles)");
-  app.add_option("--vehicles", o.vehicles,
-                 "Record N vehicles (ids --vehicle-id..+N-1) in this one process, a thread each; "
-                 "--csv and --out must then hold {id}");
-  app.add_option("--clock", o.clock, "lockstep|realtime (default: scenario, else lockstep)")
-      ->check(CLI::IsMember({"lockstep", "realtime"}));
-  app.add_option("--rate-hz", o.rate_hz, "Realtime loop rate (unused: the recorder follows the plant)");
-  app.add_option("--log-level", o.log_level, "trace|debug|info|warn|error (default $UVMS_LOG_LEVEL)");
-  app.add_option("--out", o.out, "Folder for recorder.stats.json");
-  app.add_option("--run-id", o.run_id, "Tag written into the stats");
-  app.add_option("--csv", o.csv, "CSV to write (default <out>/recording.csv)");
-  app.add_option("--duration", o.duration, "Realtime: stop after this many wall seconds (0: at the final state)");
-  app.add_option("--ready-file", o.ready_file, "Created once the readers exist; FILE.matched once every writer but the plant's matched");
-  app.add_option("--qos", o.qos, "Fast DDS XML profiles (default $FASTRTPS_DEFAULT_PROFILES_FILE)");
-  app.add_option("--domain", o.domain, "DDS domain (default $UVMS_DDS_DOMAIN or 0)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "uvms-recorder: %s (see --help)\n", e.what());
-    return 2;
-  }
-
-  uvms::sim::Scenario scenario;
-  try {
-    uvms::dds::setup_logging("recorder", o.log_level);
-    scenario = uvms::config::loadScenarioFile(o.scenario);
-    if (o.clock.empty()) o.clock = scenarioClock(o.scenario);
-    if (o.clock.empty()) o.clock = "lockstep";
-    if (o.clock != "lockstep" && o.clock != "realtime")
-      throw uvms::config::ConfigError(o.scenario + ": clock: must be lockstep or realtime (got " + o.clock + ")");
-    if (o.csv.empty()) o.csv = o.out + "/recording.csv";
-    for (const auto& [option, value] : {std::pair<std::string, std::string>{"--csv", o.csv},
-                                        {"--out", o.out}})
-      if (std::string err = uvms::dds::check_hosted(option, value, o.vehicles); !err.empty())
-        throw uvms::config::ConfigError(err);
-    if (o.domain < 0) {
-      const char* env = std::getenv("UVMS_DDS_DOMAIN");
-      o.domain = (env != nullptr && *env != '\0') ? std::strtol(env, nullptr, 10) : 0;
-    }
-    if (o.domain < 0 || o.domain > 232)
-      throw uvms::config::ConfigError("domain: must be 0..232 (got " + std::to_string(o.domain) + ")");
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "uvms-recorder: %s\n", e.what());
-    return 2;
-  }
-
-  try {
-    uvms::dds::ParticipantOptions popts;
-    popts.domain_id = static_cast<std::uint32_t>(o.domain);
-    popts.name = "uvms_recorder";
-    popts.qos_file = o.qos;
-    ReadyFiles ready(o.ready_file, o.vehicles);
-    if (o.vehicles == 1) {
-      popts.stream_vehicle = o.vehicle_id;  // it records one vehicle
-      auto participant = std::make_unique<uvms::dds::Participant>(popts);
-      const int code = recordVehicle(o, scenario, *participant, waker, ready);
-      participant.reset();
-      return code;
-    }
-    // --vehicles N: one participant, a view and a recorder thread per vehicle.
-    auto host = std::make_unique<uvms::dds::Participant>(popts);
-    const auto n = static_cast<std::size_t>(o.vehicles);
-    std::vector<std::unique_ptr<uvms::dds::Participant>> views;
-    std::vector<Options> per(n, o);
-    for (std::size_t i = 0; i < n; ++i) {
-      per[i].vehicle_id = o.vehicle_id + static_cast<std::uint32_t>(i);
-      per[i].csv = uvms::dds::for_vehicle(o.csv, per[i].vehicle_id);
-      per[i].out = uvms::dds::for_vehicle(o.out, per[i].vehicle_id);
-      views.push_back(std::make_unique<uvms::dds::Participant>(*host, per[i].vehicle_id));
-    }
-    const auto wakers = uvms::dds::make_wakers(n);
-    const int code = uvms::dds::run_vehicle_threads(
-        waker, wakers, o.vehicle_id, [&](std::size_t i, uvms::dds::Waker& w) {
-          return recordVehicle(per[i], scenario, *views[i], w, ready);
-        });
-    views.clear();
-    host.reset();
-    return code;
-  } catch (const uvms::dds::DdsError& e) {
-    std::fprintf(stderr, "uvms-recorder: dds: %s\n", e.what());
-    return 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "uvms-recorder: %s\n", e.what());
-    return 1;
-  }
+  RecorderService service;
+  return rt::run(service, argc, argv);
 }

@@ -12,7 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include <uvms/dds/topics.hpp>
+#include <uvms/runtime/topics.hpp>
 #include <uvms/plant/model.hpp>
 #include <uvms/sim/disturbance.hpp>
 
@@ -51,11 +51,11 @@ bool parseNumber(const std::string& text, double& out) {
 }
 
 /// Waits for the injector's DisturbanceList of vehicle_id; false on timeout.
-bool latestList(dds::Reader<::uvms::DisturbanceList>& reader, dds::Waker& waker,
+bool latestList(runtime::Reader<::uvms::DisturbanceList>& reader, runtime::Waker& waker,
                 std::uint32_t vehicle_id, const Deadline& d, ::uvms::DisturbanceList& out) {
   while (!reader.latest(vehicle_id, out)) {
     if (d.left().count() == 0) return false;
-    waker.wait_for(std::min(d.left(), milliseconds(100)),
+    waker.waitFor(std::min(d.left(), milliseconds(100)),
                    [&] { return reader.latest(vehicle_id, out); });
   }
   return true;
@@ -66,11 +66,11 @@ int sendRequest(const Global& g, ::uvms::DisturbanceRequest& req, double timeout
                 const std::function<int(const ::uvms::DisturbanceList&)>& precheck) {
   const Deadline d(timeout);
   auto participant = makeParticipant(g, "disturbance");
-  dds::Waker waker;
-  dds::Reader<::uvms::DisturbanceList> lists(*participant, dds::kDisturbanceListTopic,
+  runtime::Waker waker;
+  runtime::Reader<::uvms::DisturbanceList> lists(*participant, runtime::kDisturbanceListTopic,
                                              {0, &waker, 8});
-  dds::Reader<::uvms::RequestAck> acks(*participant, dds::kRequestAckTopic, {16, &waker});
-  dds::Writer<::uvms::DisturbanceRequest> writer(*participant, dds::kDisturbanceRequestTopic);
+  runtime::Reader<::uvms::RequestAck> acks(*participant, runtime::kRequestAckTopic, {16, &waker});
+  runtime::Writer<::uvms::DisturbanceRequest> writer(*participant, runtime::kDisturbanceRequestTopic);
   ::uvms::DisturbanceList list;
   if (!latestList(lists, waker, req.vehicle_id(), d, list)) {
     std::printf(kNoInjector, timeout);
@@ -81,7 +81,7 @@ int sendRequest(const Global& g, ::uvms::DisturbanceRequest& req, double timeout
     if (rc != kOk) return rc;
   }
   // Requests and acks are volatile: both directions matched before writing.
-  if (!writer.wait_for_matched(1, d.left()) || !acks.wait_for_matched(1, d.left())) {
+  if (!writer.waitForMatched(1, d.left()) || !acks.waitForMatched(1, d.left())) {
     std::printf(kNoInjector, timeout);
     return kNoAnswer;
   }
@@ -139,7 +139,7 @@ int runInject(const Global& g, const InjectArgs& a) {
   if (!sim::parseShape(a.shape, shape))
     return usage("--shape: must be one of step, sine, square, ramp, pulse, noise (got '" +
                  a.shape + "')");
-  req.shape(services::shapeToIdl(shape));
+  req.shape(disturbance::shapeToIdl(shape));
   double v = 0.0;
   if (!parseNumber(a.amplitude, v))
     return usage("--amplitude: must be a finite number [N or N m] (got '" + a.amplitude + "')");
@@ -196,14 +196,14 @@ int runInject(const Global& g, const InjectArgs& a) {
   }
   // Form and every range that does not depend on the injector, before any DDS traffic.
   const bool period_given = !a.period.empty();
-  if (std::string err = services::checkAdd(req, services::DisturbanceLimits{}); !err.empty())
+  if (std::string err = disturbance::checkAdd(req, disturbance::DisturbanceLimits{}); !err.empty())
     return usage(asOption(err, period_given));
   return sendRequest(g, req, a.timeout, [&](const ::uvms::DisturbanceList& list) {
-    services::DisturbanceLimits limits;
+    disturbance::DisturbanceLimits limits;
     limits.max_amplitude = list.max_amplitude();
     limits.max_frequency_hz = list.max_frequency_hz();
     limits.max_entries = list.max_entries();
-    if (std::string err = services::checkAdd(req, limits); !err.empty())
+    if (std::string err = disturbance::checkAdd(req, limits); !err.empty())
       return usage(asOption(err, period_given) + " (limits of the running injector)");
     if (list.id().size() >= limits.max_entries)
       return usage("the injector holds " + std::to_string(list.id().size()) +
@@ -271,8 +271,8 @@ int runList(const Global& g, const ListArgs& a) {
   }
   const Deadline d(a.timeout);
   auto participant = makeParticipant(g, "list");
-  dds::Waker waker;
-  dds::Reader<::uvms::DisturbanceList> lists(*participant, dds::kDisturbanceListTopic,
+  runtime::Waker waker;
+  runtime::Reader<::uvms::DisturbanceList> lists(*participant, runtime::kDisturbanceListTopic,
                                              {0, &waker, 8});
   ::uvms::DisturbanceList list;
   if (!latestList(lists, waker, a.vehicle_id, d, list)) {

@@ -5,19 +5,18 @@
 
 #include <spdlog/spdlog.h>
 
-#include <uvms/dds/lifecycle.hpp>
-#include <uvms/svc/kit.hpp>
+#include <uvms/runtime/signals.hpp>
 
 #include "uvmsctl.hpp"
 
 namespace uvms::ctl {
 
-std::unique_ptr<dds::Participant> makeParticipant(const Global& g, const std::string& name) {
-  dds::ParticipantOptions o;
-  o.domain_id = svc::resolveDomain(g.domain);
+std::unique_ptr<runtime::Participant> makeParticipant(const Global& g, const std::string& name) {
+  runtime::ParticipantOptions o;
+  o.domain_id = g.domain;
   o.name = "uvmsctl_" + name;
-  o.qos_file = g.qos_file;
-  return std::make_unique<dds::Participant>(o);
+  o.qos = g.qos;
+  return std::make_unique<runtime::Participant>(o);
 }
 
 void checkTimeout(double seconds) {
@@ -30,31 +29,15 @@ void checkTimeout(double seconds) {
 
 int main(int argc, char** argv) {
   using namespace uvms::ctl;
-  CLI::App app{"uvmsctl: operate a running uvms-rmpf system"};
+  uvms::runtime::CommandLine command_line("uvmsctl", "uvmsctl: operate a running uvms-rmpf system");
   Global g;
-  app.add_option("--qos", g.qos_file, "Fast DDS XML profiles (default: $FASTRTPS_DEFAULT_PROFILES_FILE)");
-  app.add_option("--domain", g.domain, "DDS domain id (default: $UVMS_DDS_DOMAIN or 0)");
-  app.add_option("--log-level", g.log_level, "trace|debug|info|warn|error (default warn)");
+  command_line.addToolOptions(g);
+  CLI::App& app = command_line.app();
   app.require_subcommand(1);
-  std::vector<Command> commands{addModeCommand(app),   addStatusCommand(app),
-                                addInjectCommand(app), addClearCommand(app),
-                                addListCommand(app),   addTopicsCommand(app),
+  std::vector<Command> commands{addModeCommand(app),   addStatusCommand(app), addInjectCommand(app),
+                                addClearCommand(app),  addListCommand(app),   addTopicsCommand(app),
                                 addEchoCommand(app),   addRecordCommand(app)};
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "uvmsctl: %s (see --help)\n", e.what());
-    return kUsage;
-  }
-  try {
-    uvms::dds::setup_logging("uvmsctl", g.log_level);
-    uvms::svc::resolveDomain(g.domain);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "uvmsctl: %s\n", e.what());
-    return kUsage;
-  }
+  if (const int code = command_line.parse(argc, argv); code >= 0) return code;
   for (const auto& c : commands)
     if (c.app->parsed()) {
       try {

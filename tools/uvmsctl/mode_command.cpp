@@ -6,8 +6,8 @@
 #include <ctime>
 #include <unistd.h>
 
-#include <uvms/dds/conversions.hpp>
-#include <uvms/dds/topics.hpp>
+#include <uvms/conversions/conversions.hpp>
+#include <uvms/runtime/topics.hpp>
 
 #include "uvmsctl.hpp"
 
@@ -25,7 +25,7 @@ struct ModeArgs {
 int runMode(const Global& g, const ModeArgs& a) {
   // Everything checked before any DDS traffic.
   ::uvms::Mode mode;
-  if (!dds::mode_from_string(a.mode, mode)) {
+  if (!conversions::modeFromString(a.mode, mode)) {
     std::fprintf(stderr, "uvmsctl mode: '%s' is not a mode (allowed: mpc, rmpf, hold)\n",
                  a.mode.c_str());
     return kUsage;
@@ -47,11 +47,11 @@ int runMode(const Global& g, const ModeArgs& a) {
     return std::max(milliseconds(0), duration_cast<milliseconds>(deadline - steady_clock::now()));
   };
   auto participant = makeParticipant(g, "mode");
-  dds::Waker waker;
-  dds::Reader<::uvms::RequestAck> acks(*participant, dds::kRequestAckTopic, {16, &waker});
-  dds::Writer<::uvms::ModeRequest> writer(*participant, dds::kModeRequestTopic);
+  runtime::Waker waker;
+  runtime::Reader<::uvms::RequestAck> acks(*participant, runtime::kRequestAckTopic, {16, &waker});
+  runtime::Writer<::uvms::ModeRequest> writer(*participant, runtime::kModeRequestTopic);
   // Requests and acks are volatile: both directions must be matched before writing.
-  if (!writer.wait_for_matched(1, left()) || !acks.wait_for_matched(1, left())) {
+  if (!writer.waitForMatched(1, left()) || !acks.waitForMatched(1, left())) {
     std::printf("no supervisor answered within %g s\n", a.timeout);
     return kNoAnswer;
   }

@@ -23,9 +23,9 @@
 
 #include <uvms/app/config.hpp>
 #include <uvms/app/io.hpp>
-#include <uvms/dds/lifecycle.hpp>
+#include <uvms/runtime/signals.hpp>
 #include <uvms/recording/recorder.hpp>
-#include <uvms/svc/kit.hpp>
+#include <uvms/runtime/qos.hpp>
 
 #include "sample_json.hpp"
 #include "uvmsTypeObject.h"
@@ -154,11 +154,11 @@ int runTopics(const Global& g, const TopicsArgs& a) {
     std::fprintf(stderr, "uvmsctl topics: --wait: must be in (0, 600] seconds (got %g)\n", a.wait);
     return kUsage;
   }
-  const std::uint32_t domain = svc::resolveDomain(g.domain);
-  dds::load_qos_profiles(g.qos_file);
+  const std::uint32_t domain = g.domain;
+  runtime::loadQos(g.qos);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
-  factory->get_participant_qos_from_profile(dds::kParticipantProfile, qos);
+  factory->get_participant_qos_from_profile(runtime::kParticipantProfile, qos);
   qos.name("uvmsctl_topics");
   // With a participant listener, Fast DDS 2.9 builds a dynamic type from every discovered
   // TypeObject (on_type_discovery); for a type it has not registered itself it crashed on
@@ -236,16 +236,16 @@ int runEcho(const Global& g, const EchoArgs& a) {
     std::fprintf(stderr, "uvmsctl echo: %s\n", e.what());
     return kUsage;
   }
-  dds::Waker waker;
-  dds::SignalWatcher signals(waker);  // Ctrl-C ends an open-ended echo cleanly
+  runtime::Waker waker;
+  runtime::SignalWatcher signals([&waker] { waker.requestStop(); });  // Ctrl-C ends an open-ended echo cleanly
   auto participant = makeParticipant(g, "echo");
   auto tap = topic->open(*participant, waker);
   long printed = 0;
   auto last = Clock::now();
   const auto limit = std::chrono::duration<double>(a.timeout);
   json sample;
-  while (!waker.stop_requested() && (a.count == 0 || printed < a.count)) {
-    waker.wait_for(std::chrono::milliseconds(100), [&] { return tap->queued() > 0; });
+  while (!waker.stopRequested() && (a.count == 0 || printed < a.count)) {
+    waker.waitFor(std::chrono::milliseconds(100), [&] { return tap->queued() > 0; });
     while ((a.count == 0 || printed < a.count) && tap->pop(sample)) {
       std::printf("%s\n", a.json_out ? sample.dump().c_str() : flat(sample).c_str());
       ++printed;
@@ -332,8 +332,8 @@ int runRecord(const Global& g, const RecordArgs& a) {
   }
   ro.duration = std::chrono::milliseconds(static_cast<long>(a.duration * 1000.0));
   ro.first_state_timeout = std::chrono::milliseconds(static_cast<long>(a.timeout * 1000.0));
-  dds::Waker waker;
-  dds::SignalWatcher signals(waker);  // Ctrl-C ends the recording and keeps what was joined
+  runtime::Waker waker;
+  runtime::SignalWatcher signals([&waker] { waker.requestStop(); });  // Ctrl-C ends the recording and keeps what was joined
   auto participant = makeParticipant(g, "record");
   io::CsvWriter csv(a.out);
   ProgressSink progress(csv, ::isatty(2) == 1);

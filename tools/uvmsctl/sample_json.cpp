@@ -1,6 +1,6 @@
 #include "sample_json.hpp"
 
-#include <uvms/dds/conversions.hpp>
+#include <uvms/conversions/conversions.hpp>
 #include <uvms/plant/model.hpp>
 
 namespace uvms::ctl {
@@ -48,8 +48,8 @@ const char* stateName(::uvms::ServiceState s) {
 template <class T>
 class Tap final : public JsonTap {
  public:
-  Tap(dds::Participant& p, const dds::TopicSpec& spec, dds::Waker& waker)
-      : reader_(p, spec, dds::ReaderOptions{256, &waker}) {}
+  Tap(runtime::Participant& p, const runtime::TopicSpec& spec, runtime::Waker& waker)
+      : reader_(p, spec, runtime::ReaderOptions{256, &waker}) {}
   bool pop(json& out) override {
     T sample;
     if (!reader_.pop(sample)) return false;
@@ -59,12 +59,12 @@ class Tap final : public JsonTap {
   std::size_t queued() const override { return reader_.queued(); }
 
  private:
-  dds::Reader<T> reader_;
+  runtime::Reader<T> reader_;
 };
 
 template <class T>
-EchoTopic entry(const dds::TopicSpec& spec) {
-  return EchoTopic{&spec, [&spec](dds::Participant& p, dds::Waker& w) -> std::unique_ptr<JsonTap> {
+EchoTopic entry(const runtime::TopicSpec& spec) {
+  return EchoTopic{&spec, [&spec](runtime::Participant& p, runtime::Waker& w) -> std::unique_ptr<JsonTap> {
                      return std::make_unique<Tap<T>>(p, spec, w);
                    }};
 }
@@ -91,13 +91,13 @@ json toJson(const ::uvms::Compensation& s) {
 json toJson(const ::uvms::ActuatorCommand& s) {
   return {{"vehicle_id", s.vehicle_id()}, {"step", s.step()},
           {"t", s.t()},                   {"tau", arr(s.tau())},
-          {"tau_mpc", arr(s.tau_mpc())},  {"mode", dds::to_string(s.mode())},
+          {"tau_mpc", arr(s.tau_mpc())},  {"mode", conversions::toString(s.mode())},
           {"weight", s.weight()},         {"source", std::string(s.source().c_str())}};
 }
 json toJson(const ::uvms::SupervisorStatus& s) {
   return {{"vehicle_id", s.vehicle_id()},
-          {"mode", dds::to_string(s.mode())},
-          {"previous_mode", dds::to_string(s.previous_mode())},
+          {"mode", conversions::toString(s.mode())},
+          {"previous_mode", conversions::toString(s.previous_mode())},
           {"switch_step", s.switch_step()},
           {"blend_steps", s.blend_steps()},
           {"step", s.step()},
@@ -116,7 +116,7 @@ json toJson(const ::uvms::SupervisorStatus& s) {
 json toJson(const ::uvms::ModeRequest& s) {
   return {{"vehicle_id", s.vehicle_id()}, {"request_id", s.request_id()},
           {"requester", std::string(s.requester().c_str())},
-          {"mode", dds::to_string(s.mode())}, {"at_time", s.at_time()}};
+          {"mode", conversions::toString(s.mode())}, {"at_time", s.at_time()}};
 }
 json toJson(const ::uvms::DisturbanceRequest& s) {
   return {{"vehicle_id", s.vehicle_id()},
@@ -192,18 +192,18 @@ json toJson(const ::uvms::DisturbanceList& s) {
 
 const std::vector<EchoTopic>& echoTopics() {
   static const std::vector<EchoTopic> topics{
-      entry<::uvms::PlantState>(dds::kPlantStateTopic),
-      entry<::uvms::Reference>(dds::kReferenceTopic),
-      entry<::uvms::DisturbanceApplied>(dds::kDisturbanceAppliedTopic),
-      entry<::uvms::Compensation>(dds::kCompensationTopic),
-      entry<::uvms::ActuatorCommand>(dds::kActuatorCommandTopic),
-      entry<::uvms::SupervisorStatus>(dds::kSupervisorStatusTopic),
-      entry<::uvms::ModeRequest>(dds::kModeRequestTopic),
-      entry<::uvms::DisturbanceRequest>(dds::kDisturbanceRequestTopic),
-      entry<::uvms::DisturbanceList>(dds::kDisturbanceListTopic),
-      entry<::uvms::RequestAck>(dds::kRequestAckTopic),
-      entry<::uvms::LoopStats>(dds::kLoopStatsTopic),
-      entry<::uvms::Heartbeat>(dds::kHeartbeatTopic),
+      entry<::uvms::PlantState>(runtime::kPlantStateTopic),
+      entry<::uvms::Reference>(runtime::kReferenceTopic),
+      entry<::uvms::DisturbanceApplied>(runtime::kDisturbanceAppliedTopic),
+      entry<::uvms::Compensation>(runtime::kCompensationTopic),
+      entry<::uvms::ActuatorCommand>(runtime::kActuatorCommandTopic),
+      entry<::uvms::SupervisorStatus>(runtime::kSupervisorStatusTopic),
+      entry<::uvms::ModeRequest>(runtime::kModeRequestTopic),
+      entry<::uvms::DisturbanceRequest>(runtime::kDisturbanceRequestTopic),
+      entry<::uvms::DisturbanceList>(runtime::kDisturbanceListTopic),
+      entry<::uvms::RequestAck>(runtime::kRequestAckTopic),
+      entry<::uvms::LoopStats>(runtime::kLoopStatsTopic),
+      entry<::uvms::Heartbeat>(runtime::kHeartbeatTopic),
   };
   return topics;
 }

@@ -7,8 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include <uvms/dds/participant.hpp>
-#include <uvms/dds/topics.hpp>
+#include <uvms/runtime/endpoints.hpp>
+#include <uvms/runtime/topics.hpp>
 
 namespace uvms::ctl {
 
@@ -35,8 +35,8 @@ class JsonTap {
 };
 
 struct EchoTopic {
-  const dds::TopicSpec* spec;
-  std::function<std::unique_ptr<JsonTap>(dds::Participant&, dds::Waker&)> open;
+  const runtime::TopicSpec* spec;
+  std::function<std::unique_ptr<JsonTap>(runtime::Participant&, runtime::Waker&)> open;
 };
 
 /// Every product topic (topics.hpp), in the order of docs/topics.md.

@@ -8,8 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include <uvms/dds/conversions.hpp>
-#include <uvms/dds/topics.hpp>
+#include <uvms/conversions/conversions.hpp>
+#include <uvms/runtime/topics.hpp>
 
 #include "uvmsctl.hpp"
 
@@ -25,8 +25,8 @@ struct StatusArgs {
 
 nlohmann::json toJson(const ::uvms::SupervisorStatus& s) {
   return nlohmann::json{{"vehicle_id", s.vehicle_id()},
-                        {"mode", dds::to_string(s.mode())},
-                        {"previous_mode", dds::to_string(s.previous_mode())},
+                        {"mode", conversions::toString(s.mode())},
+                        {"previous_mode", conversions::toString(s.previous_mode())},
                         {"step", s.step()},
                         {"t", s.t()},
                         {"weight", s.weight()},
@@ -80,7 +80,7 @@ nlohmann::json toJson(const ::uvms::HealthStatus& h) {
                         {"detail", std::string(h.detail()[i].c_str())}});
   return nlohmann::json{{"seq", h.seq()},
                         {"age_s", ageSeconds(h.wall_time_ns())},
-                        {"mode", dds::to_string(h.mode())},
+                        {"mode", conversions::toString(h.mode())},
                         {"step", h.step()},
                         {"t", h.t()},
                         {"all_alive", h.all_alive()},
@@ -124,10 +124,10 @@ int runStatus(const Global& g, const StatusArgs& a) {
   using namespace std::chrono;
   const auto deadline = steady_clock::now() + duration_cast<steady_clock::duration>(duration<double>(a.timeout));
   auto participant = makeParticipant(g, "status");
-  dds::Waker waker;
-  dds::Reader<::uvms::SupervisorStatus> reader(*participant, dds::kSupervisorStatusTopic,
+  runtime::Waker waker;
+  runtime::Reader<::uvms::SupervisorStatus> reader(*participant, runtime::kSupervisorStatusTopic,
                                                {0, &waker, 8});
-  dds::Reader<::uvms::HealthStatus> health_reader(*participant, dds::kHealthStatusTopic,
+  runtime::Reader<::uvms::HealthStatus> health_reader(*participant, runtime::kHealthStatusTopic,
                                                   {0, &waker, 8});
   ::uvms::SupervisorStatus s;
   ::uvms::HealthStatus h;
@@ -137,7 +137,7 @@ int runStatus(const Global& g, const StatusArgs& a) {
   while (!both()) {
     const auto now = steady_clock::now();
     if (now >= deadline) break;
-    waker.wait_for(std::min(duration_cast<nanoseconds>(deadline - now), nanoseconds(100ms)), both);
+    waker.waitFor(std::min(duration_cast<nanoseconds>(deadline - now), nanoseconds(100ms)), both);
   }
   if (!reader.latest(a.vehicle_id, s)) {
     std::printf("no supervisor status within %g s\n", a.timeout);
@@ -151,7 +151,7 @@ int runStatus(const Global& g, const StatusArgs& a) {
   } else {
     std::printf("mode %s (from %s at step %llu, blend %u steps), step %llu, t %.6g s, weight %.6g, "
                 "switches %u, valid through step %llu, reason: %s\n",
-                dds::to_string(s.mode()), dds::to_string(s.previous_mode()),
+                conversions::toString(s.mode()), conversions::toString(s.previous_mode()),
                 static_cast<unsigned long long>(s.switch_step()), s.blend_steps(),
                 static_cast<unsigned long long>(s.step()), s.t(), s.weight(), s.switch_count(),
                 static_cast<unsigned long long>(s.valid_through_step()), s.reason().c_str());

@@ -12,24 +12,22 @@
 
 #include <CLI/CLI.hpp>
 
-#include <uvms/dds/participant.hpp>
+#include <uvms/runtime/endpoints.hpp>
+#include <uvms/runtime/exit_codes.hpp>
+#include <uvms/runtime/options.hpp>
 
 namespace uvms::ctl {
 
-/// Exit codes: 0 ok / accepted, 2 bad input, 3 nobody answered in time, 4 rejected,
-/// 1 DDS could not start.
-inline constexpr int kOk = 0;
-inline constexpr int kDdsError = 1;
-inline constexpr int kUsage = 2;
-inline constexpr int kNoAnswer = 3;
-inline constexpr int kRejected = 4;
+/// Exit codes: the one table of runtime/exit_codes.hpp (0 ok / accepted, 1 DDS could not
+/// start, 2 bad input, 3 nobody answered in time, 4 rejected).
+inline constexpr int kOk = runtime::kExitOk;
+inline constexpr int kDdsError = runtime::kExitFailed;
+inline constexpr int kUsage = runtime::kExitUsage;
+inline constexpr int kNoAnswer = runtime::kExitNoAnswer;
+inline constexpr int kRejected = runtime::kExitRejected;
 
-/// Options every subcommand shares.
-struct Global {
-  std::string qos_file;    ///< --qos (else $FASTRTPS_DEFAULT_PROFILES_FILE)
-  std::int64_t domain = -1;  ///< --domain (else $UVMS_DDS_DOMAIN, else 0)
-  std::string log_level = "warn";
-};
+/// Options every subcommand shares (runtime::CommandLine parses them).
+using Global = runtime::ToolOptions;
 
 /// A subcommand: its CLI11 sub-app and what runs when it was chosen.
 struct Command {
@@ -47,7 +45,7 @@ Command addEchoCommand(CLI::App& app);    // monitor_commands.cpp
 Command addRecordCommand(CLI::App& app);  // monitor_commands.cpp
 
 /// Participant for a tool (domain/QoS from the globals). Throws on DDS errors.
-std::unique_ptr<dds::Participant> makeParticipant(const Global& g, const std::string& name);
+std::unique_ptr<runtime::Participant> makeParticipant(const Global& g, const std::string& name);
 
 /// Validates a --timeout value [s]; throws CLI::ValidationError-like std::invalid_argument.
 void checkTimeout(double seconds);
@@ -58,8 +56,8 @@ void checkTimeout(double seconds);
 /// their stored ack and do not apply it twice. Prints "accepted: ..." / "rejected: ..." and
 /// returns kOk / kRejected; kNoAnswer (nothing printed) at the deadline.
 template <class Request>
-int awaitAck(dds::Writer<Request>& writer, dds::Reader<::uvms::RequestAck>& acks,
-             dds::Waker& waker, const Request& req, const char* service,
+int awaitAck(runtime::Writer<Request>& writer, runtime::Reader<::uvms::RequestAck>& acks,
+             runtime::Waker& waker, const Request& req, const char* service,
              std::chrono::steady_clock::time_point until) {
   using Clock = std::chrono::steady_clock;
   auto left = [&] {
@@ -69,7 +67,7 @@ int awaitAck(dds::Writer<Request>& writer, dds::Reader<::uvms::RequestAck>& acks
   auto resend = Clock::now() + std::chrono::seconds(1);
   ::uvms::RequestAck ack;
   while (left().count() > 0) {
-    waker.wait_for(std::min(left(), std::chrono::milliseconds(100)),
+    waker.waitFor(std::min(left(), std::chrono::milliseconds(100)),
                    [&] { return acks.queued() > 0; });
     if (Clock::now() >= resend && acks.queued() == 0) {
       writer.write(req);

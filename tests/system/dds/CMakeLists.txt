@@ -2,7 +2,7 @@
 # transient-local status reaches a late joiner; both XML files parse to the same endpoints.
 function(uvms_dds_test_exe name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE uvms::dds CLI11::CLI11)
+  target_link_libraries(${name} PRIVATE uvms::runtime CLI11::CLI11)
   uvms_set_warnings(${name})
 endfunction()
 uvms_dds_test_exe(uvms_dds_smoke_pub smoke_pub.cpp)
@@ -21,7 +21,7 @@ uvms_set_warnings(uvms_dds_system_test)
 gtest_discover_tests(uvms_dds_system_test PROPERTIES TIMEOUT 30 LABELS "system;dds")
 
 add_executable(uvms_dds_unit_test dds_unit_test.cpp)
-target_link_libraries(uvms_dds_unit_test PRIVATE uvms::dds GTest::gtest_main)
+target_link_libraries(uvms_dds_unit_test PRIVATE uvms::runtime uvms::conversions GTest::gtest_main)
 uvms_set_warnings(uvms_dds_unit_test)
 gtest_discover_tests(uvms_dds_unit_test PROPERTIES LABELS "dds")
 target_compile_definitions(uvms_dds_unit_test PRIVATE UVMS_QOS_DIR="${UVMS_QOS_DIR}")

@@ -10,7 +10,9 @@
 
 #include <chrono>
 #include <cstring>
+#include <fstream>
 #include <map>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -123,7 +125,7 @@ std::string domain_for(int test_index) {
 }
 
 std::map<std::string, std::string> profile_env(const char* file) {
-  return {{"FASTRTPS_DEFAULT_PROFILES_FILE", std::string(UVMS_QOS_DIR) + "/" + file}};
+  return {{"UVMS_QOS_FILES", std::string(UVMS_QOS_DIR) + "/" + file}};
 }
 
 void exchange_plant_state(const char* profile_file, int test_index, const std::string& expect_transports) {
@@ -147,13 +149,13 @@ void exchange_plant_state(const char* profile_file, int test_index, const std::s
 }  // namespace
 
 TEST(DdsSmoke, PlantStateOverDefaultProfile) {
-  exchange_plant_state("profiles.xml", 0, "SHM+UDPv4");
+  exchange_plant_state("shm_udp.xml", 0, "SHM+UDPv4");
 }
 
 TEST(DdsSmoke, PlantStateOverUdpProfile) { exchange_plant_state("udp.xml", 1, "UDPv4"); }
 
 TEST(DdsSmoke, StatusReachesLateJoiner) {
-  const auto env = profile_env("profiles.xml");
+  const auto env = profile_env("shm_udp.xml");
   const std::vector<std::string> common = {"--mode", "status", "--domain", domain_for(2),
                                            "--vehicle", "3"};
   Child pub(UVMS_SMOKE_PUB, common, env);
@@ -174,7 +176,7 @@ TEST(DdsSmoke, StatusReachesLateJoiner) {
 // it wrote (its SEDP delayed by packet loss or by secure handshakes) still delivers those
 // samples. With VOLATILE this run stalled lockstep at step 0 (docs/qos.md).
 TEST(DdsSmoke, LockstepSamplesReachReaderMatchedAfterTheWrite) {
-  const auto env = profile_env("profiles.xml");
+  const auto env = profile_env("shm_udp.xml");
   const std::vector<std::string> common = {"--mode", "state", "--domain", domain_for(3),
                                            "--vehicle", "5", "--count", "20"};
   std::vector<std::string> pub_args = common;
@@ -205,70 +207,80 @@ std::string line_of(const std::vector<std::string>& lines, const std::string& pr
 }
 }  // namespace
 
-TEST(UvmsDdsQos, EndpointProfilesIdenticalInBothFilesAndAsIntended) {
-  Child def(UVMS_QOS_DUMP, {"--qos", std::string(UVMS_QOS_DIR) + "/profiles.xml"}, {});
+// One QoS definition: every transport choice loads endpoints.xml beside it, so the endpoint
+// profiles are the same in all of them by construction; what differs is the participant's
+// transports and discovery, each choice's file defines nothing else, and the endpoint values
+// are the ones docs/qos.md gives reasons for (a typo in XML parses as a default).
+TEST(UvmsDdsQos, TransportChoicesDifferOnlyInTheParticipantAndEndpointsAreAsIntended) {
+  const std::string dir = UVMS_QOS_DIR;
+  Child def(UVMS_QOS_DUMP, {"--qos", dir + "/shm_udp.xml"}, {});
   ASSERT_EQ(def.wait_exit(std::chrono::seconds(10)), 0) << def.output();
-  Child udp(UVMS_QOS_DUMP, {"--qos", std::string(UVMS_QOS_DIR) + "/udp.xml"}, {});
+  Child udp(UVMS_QOS_DUMP, {"--qos", dir + "/udp.xml"}, {});
   ASSERT_EQ(udp.wait_exit(std::chrono::seconds(10)), 0) << udp.output();
+  // Fast DDS rejects the whole file when the server's host name does not resolve (it is the
+  // compose service `discovery`): a copy names localhost.
+  const std::string copy = ::testing::TempDir() + "/discovery_client.xml";
+  {
+    std::ifstream in(dir + "/discovery_client.xml");
+    std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string name = "<address>discovery</address>";
+    ASSERT_NE(xml.find(name), std::string::npos);
+    xml.replace(xml.find(name), name.size(), "<address>localhost</address>");
+    std::ofstream(copy) << xml;
+  }
+  Child client(UVMS_QOS_DUMP, {"--qos", dir + "/endpoints.xml," + copy}, {});
+  ASSERT_EQ(client.wait_exit(std::chrono::seconds(10)), 0) << client.output();
+  // endpoints.xml is added from the choice's folder.
+  EXPECT_NE(def.output().find("files endpoints.xml + shm_udp.xml\n"), std::string::npos) << def.output();
+  EXPECT_NE(udp.output().find("files endpoints.xml + udp.xml\n"), std::string::npos) << udp.output();
 
-  EXPECT_NE(def.output().find("participant transports=SHM+UDPv4"), std::string::npos);
+  EXPECT_NE(def.output().find("participant transports=SHM+UDPv4\n"), std::string::npos);
   EXPECT_NE(udp.output().find("participant transports=UDPv4\n"), std::string::npos);
+  EXPECT_NE(client.output().find("participant transports=UDPv4\n"), std::string::npos);
+  EXPECT_NE(client.output().find("participant discovery=CLIENT servers=1\n"), std::string::npos) << client.output();
+  EXPECT_NE(def.output().find("participant discovery=SIMPLE servers=0\n"), std::string::npos) << def.output();
   // The SHM descriptor's settings are applied (a typo in its XML parses as the default).
   EXPECT_NE(def.output().find("participant shm segment_size=1048576 healthy_check_timeout_ms=1000\n"),
             std::string::npos)
       << def.output();
   EXPECT_EQ(udp.output().find("participant shm "), std::string::npos);
   const auto a = endpoint_lines(def.output());
-  const auto b = endpoint_lines(udp.output());
-  EXPECT_EQ(a.size(), 15u);  // 7 profiles x (writer, reader) + uvms.lockstep.watched (reader)
-  EXPECT_EQ(a, b);
-  // fleet.xml: profiles.xml but the lockstep writers' heartbeat, 50 ms (docs/qos.md).
-  Child fleet(UVMS_QOS_DUMP, {"--qos", std::string(UVMS_QOS_DIR) + "/fleet.xml"}, {});
-  ASSERT_EQ(fleet.wait_exit(std::chrono::seconds(10)), 0) << fleet.output();
-  EXPECT_NE(fleet.output().find("participant transports=SHM+UDPv4"), std::string::npos);
-  auto f = endpoint_lines(fleet.output());
-  ASSERT_EQ(f.size(), a.size());
-  const std::string lock_writer = line_of(f, "writer uvms.lockstep");
-  const auto at = lock_writer.find("heartbeat=0.050000000");
-  ASSERT_NE(at, std::string::npos) << lock_writer;
-  for (auto& l : f)
-    if (l == lock_writer) l.replace(at, std::string("heartbeat=0.050000000").size(), "heartbeat=0.005000000");
-  EXPECT_EQ(f, a);
-  // Only the supervisor's watched reader asks for a liveliness lease (docs/qos.md): a
-  // leased reader wakes Fast DDS's event thread on every sample.
+  EXPECT_EQ(a.size(), 14u);  // 7 profiles x (writer, reader)
+  EXPECT_EQ(a, endpoint_lines(udp.output()));
+  EXPECT_EQ(a, endpoint_lines(client.output()));
+  // A transport choice holds no endpoint profile (else it would shadow endpoints.xml's).
+  for (const char* choice : {"shm_udp.xml", "udp.xml", "discovery_client.xml"}) {
+    std::ifstream in(dir + "/" + choice);
+    const std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(xml.find("<data_writer"), std::string::npos) << choice;
+    EXPECT_EQ(xml.find("<data_reader"), std::string::npos) << choice;
+  }
+  // Readers ask for no liveliness lease (docs/qos.md): a leased reader wakes Fast DDS's
+  // event thread on every sample.
   for (const char* name : {"uvms.lockstep", "uvms.realtime", "uvms.status", "uvms.bench"})
-    EXPECT_NE(line_of(a, std::string("reader ") + name).find("liveliness_lease=inf"),
-              std::string::npos) << name;
-  const auto watched = line_of(a, "reader uvms.lockstep.watched");
-  EXPECT_NE(watched.find("reliability=RELIABLE history=KEEP_ALL durability=TRANSIENT_LOCAL "
-                         "deadline=inf liveliness_lease=3.0 limits=2048/8/256/64 "),
-            std::string::npos) << watched;
-  EXPECT_EQ(line_of(a, "writer uvms.lockstep.watched"), "");
-
-  // Spot checks that the XML said what docs/qos.md claims (a typo parses as default).
+    EXPECT_NE(line_of(a, std::string("reader ") + name).find("liveliness_lease=inf"), std::string::npos) << name;
   for (const char* end : {"writer", "reader"}) {
     const std::string e(end);
     const auto lock = line_of(a, e + " uvms.lockstep");
     EXPECT_NE(lock.find("reliability=RELIABLE history=KEEP_ALL durability=TRANSIENT_LOCAL"), std::string::npos) << lock;
-    EXPECT_NE(lock.find("limits=2048/8/256/64 memory=PREALLOCATED "), std::string::npos) << lock;
+    // One endpoint serves every vehicle of its process: 256 instances of 256 samples.
+    EXPECT_NE(lock.find("limits=65536/256/256/64 memory=PREALLOCATED "), std::string::npos) << lock;
     // Real-time writers of the same streams never block on a slow or dead reader.
     const auto rt = line_of(a, e + " uvms.realtime");
     EXPECT_NE(rt.find("reliability=RELIABLE history=KEEP_LAST:4 durability=TRANSIENT_LOCAL"), std::string::npos) << rt;
-    EXPECT_NE(rt.find("limits=32/8/4/4 memory=PREALLOCATED "), std::string::npos) << rt;
+    EXPECT_NE(rt.find("limits=1024/256/4/4 memory=PREALLOCATED "), std::string::npos) << rt;
     const auto status = line_of(a, e + " uvms.status");
     EXPECT_NE(status.find("reliability=RELIABLE history=KEEP_LAST:1 durability=TRANSIENT_LOCAL"), std::string::npos) << status;
     const auto req = line_of(a, e + " uvms.request");
     EXPECT_NE(req.find("reliability=RELIABLE history=KEEP_ALL durability=VOLATILE"), std::string::npos) << req;
     // max_samples must cover max_instances x max_samples_per_instance, or Fast DDS refuses
     // to create the endpoint.
-    EXPECT_NE(req.find("limits=512/8/64/"), std::string::npos) << req;
+    EXPECT_NE(req.find("limits=16384/256/64/"), std::string::npos) << req;
     const auto hb = line_of(a, e + " uvms.heartbeat");
-    EXPECT_NE(hb.find("reliability=BEST_EFFORT history=KEEP_LAST:1 durability=VOLATILE deadline=1.0 liveliness_lease=2.0"), std::string::npos) << hb;
-    if (e == "writer") {  // acks flow every 5 ms, so KEEP_ALL never stalls the lockstep loop
-      EXPECT_NE(lock.find("heartbeat=0.005000000"), std::string::npos) << lock;
-    }
+    EXPECT_NE(hb.find("reliability=BEST_EFFORT history=KEEP_LAST:1 durability=VOLATILE deadline=1.0 liveliness_lease=2.0"),
+              std::string::npos) << hb;
+    if (e == "writer") EXPECT_NE(lock.find("heartbeat=0.005000000"), std::string::npos) << lock;
     const auto bench = line_of(a, e + " uvms.bench");
     EXPECT_NE(bench.find("reliability=RELIABLE history=KEEP_LAST:1"), std::string::npos) << bench;
-    for (const auto& l : a) EXPECT_NE(l.find("data_sharing=OFF"), std::string::npos) << l;
   }
 }

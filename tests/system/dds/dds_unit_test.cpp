@@ -1,25 +1,38 @@
-// In-process tests of uvms::dds: inbox containers, the waker, IDL <-> Eigen conversions,
-// JSON helpers, and one reader/writer pair in a single participant (FIFO back-pressure).
+// In-process tests of the runtime's DDS side: the waker and inbox containers, IDL <-> Eigen
+// conversions, reader/writer pairs in a single participant (FIFO back-pressure, the sink
+// mode), participant ids and their claims.
 #include <thread>
 
 #include <gtest/gtest.h>
 
-#include <uvms/dds/conversions.hpp>
-#include <uvms/dds/inbox.hpp>
-#include <uvms/dds/lifecycle.hpp>
-#include <uvms/dds/participant.hpp>
-#include <uvms/dds/participant_slot.hpp>
-#include <uvms/dds/run_end.hpp>
+#include <uvms/conversions/conversions.hpp>
+#include <uvms/runtime/endpoints.hpp>
+#include <uvms/runtime/participant.hpp>
+#include <uvms/runtime/participant_slot.hpp>
+#include <uvms/runtime/waker.hpp>
 
 #include <unistd.h>
 
 #include <cstdlib>
+#include <mutex>
+#include <vector>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <string>
 
-using namespace uvms::dds;
+using namespace uvms::runtime;
+using namespace uvms::conversions;
+
+namespace {
+ParticipantOptions unitParticipant(std::uint32_t domain, const char* name) {
+  ParticipantOptions o;
+  o.domain_id = domain;
+  o.name = name;
+  o.qos = {UVMS_QOS_DIR "/endpoints.xml", UVMS_QOS_DIR "/shm_udp.xml"};
+  return o;
+}
+}  // namespace
 
 TEST(UvmsDdsInbox, LatestBoxKeepsNewestPerKey) {
   LatestBox<int> box(2);
@@ -60,15 +73,15 @@ TEST(UvmsDdsInbox, WakerWakesOnNotifyAndOnStop) {
     ready = true;
     waker.notify();
   });
-  EXPECT_TRUE(waker.wait_for(std::chrono::seconds(5), [&] { return ready.load(); }));
+  EXPECT_TRUE(waker.waitFor(std::chrono::seconds(5), [&] { return ready.load(); }));
   t.join();
-  EXPECT_FALSE(waker.wait_for(std::chrono::milliseconds(10), [] { return false; }));
-  std::thread s([&] { waker.request_stop(); });
+  EXPECT_FALSE(waker.waitFor(std::chrono::milliseconds(10), [] { return false; }));
+  std::thread s([&] { waker.requestStop(); });
   s.join();
-  EXPECT_TRUE(waker.stop_requested());
+  EXPECT_TRUE(waker.stopRequested());
   // A stopped waker returns at once (pred still false).
   const auto t0 = std::chrono::steady_clock::now();
-  EXPECT_FALSE(waker.wait_for(std::chrono::seconds(5), [] { return false; }));
+  EXPECT_FALSE(waker.waitFor(std::chrono::seconds(5), [] { return false; }));
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
 }
 
@@ -91,7 +104,7 @@ TEST(UvmsDdsInbox, WakerWakesOnlyWhenTheWaitersPredicateHolds) {
   std::atomic<int> stored{0};
   std::atomic<bool> result{false};
   std::thread loop([&] {
-    result = waker.wait_for(std::chrono::seconds(20), [&] { return stored.load() >= 3; });
+    result = waker.waitFor(std::chrono::seconds(20), [&] { return stored.load() >= 3; });
   });
   ASSERT_TRUE(until_waiting(waker, 1));
   for (int i = 1; i <= 2; ++i) {
@@ -118,11 +131,11 @@ TEST(UvmsDdsInbox, WakerWakesEveryWaiterWhenMoreThanOneWaits) {
   std::atomic<bool> go{false};
   std::atomic<int> woken{0};
   std::thread a([&] {
-    if (waker.wait_for(std::chrono::seconds(20), [&] { return go.load(); })) ++woken;
+    if (waker.waitFor(std::chrono::seconds(20), [&] { return go.load(); })) ++woken;
   });
   ASSERT_TRUE(until_waiting(waker, 1));
   std::thread b([&] {
-    if (waker.wait_any(std::chrono::seconds(20))) ++woken;
+    if (waker.waitAny(std::chrono::seconds(20))) ++woken;
   });
   ASSERT_TRUE(until_waiting(waker, 2));
   go = true;
@@ -133,61 +146,30 @@ TEST(UvmsDdsInbox, WakerWakesEveryWaiterWhenMoreThanOneWaits) {
   EXPECT_EQ(waker.waiters(), 0);
 }
 
-TEST(UvmsDdsRunEnd, EndsOnlyAfterTheLastStepWithNoPlantForTheWholeGrace) {
-  using namespace std::chrono_literals;
-  uvms::dds::PlantGoneWatch watch(2s);
-  const auto t0 = uvms::dds::PlantGoneWatch::Clock::now();
-  // Plant gone before the last step: a restart may come, never end.
-  EXPECT_FALSE(watch.update(false, 0, t0));
-  EXPECT_FALSE(watch.update(false, 0, t0 + 60s));
-  // Last step done, plant still there: wait for its final state.
-  EXPECT_FALSE(watch.update(true, 1, t0 + 61s));
-  // Last step done, no writer: only after the grace, counted from the first absence.
-  EXPECT_FALSE(watch.update(true, 0, t0 + 62s));
-  EXPECT_FALSE(watch.update(true, 0, t0 + 63s));
-  // A writer back (rematch) restarts the grace.
-  EXPECT_FALSE(watch.update(true, 1, t0 + 63500ms));
-  EXPECT_FALSE(watch.update(true, 0, t0 + 64s));
-  EXPECT_FALSE(watch.update(true, 0, t0 + 65s));
-  EXPECT_TRUE(watch.update(true, 0, t0 + 66s));
-}
-
-TEST(UvmsDdsRunEnd, CheckAsksForTheWritersOnlyOnceTheLastStepIsDone) {
-  uvms::dds::PlantGoneWatch watch(std::chrono::milliseconds(0));
-  int asked = 0;
-  const auto writers = [&](int n) { return [&asked, n] { ++asked; return n; }; };
-  EXPECT_FALSE(watch.check(false, writers(0)));  // the loop's steady state: no DDS call
-  EXPECT_EQ(asked, 0);
-  EXPECT_FALSE(watch.check(true, writers(1)));
-  EXPECT_EQ(asked, 1);
-  EXPECT_TRUE(watch.check(true, writers(0)));  // zero grace: at once
-  EXPECT_EQ(asked, 2);
-}
-
 TEST(UvmsDdsConversions, RoundTripsEveryField) {
   uvms::plant::State x;
   x.q << 1.5, -2.25, 0.125, -0.75;
   x.qd << 0.1, 0.2, -0.3, 0.4;
   const Stamp stamp{4, 1234, 12.34};
   uvms::PlantState ps;
-  to_idl(x, stamp, ps);
+  toIdl(x, stamp, ps);
   EXPECT_EQ(ps.vehicle_id(), 4u);
   EXPECT_EQ(ps.step(), 1234u);
   EXPECT_DOUBLE_EQ(ps.t(), 12.34);
   uvms::plant::State back;
-  from_idl(ps, back);
+  fromIdl(ps, back);
   EXPECT_EQ(back.q, x.q);
   EXPECT_EQ(back.qd, x.qd);
-  EXPECT_EQ(stamp_of(ps).step, stamp.step);
+  EXPECT_EQ(stampOf(ps).step, stamp.step);
 
   uvms::control::Reference r;
   r.q << 1, 2, 3, 4;
   r.qd << 5, 6, 7, 8;
   r.qdd << 9, 10, 11, 12;
   uvms::Reference ri;
-  to_idl(r, stamp, ri);
+  toIdl(r, stamp, ri);
   uvms::control::Reference r2;
-  from_idl(ri, r2);
+  fromIdl(ri, r2);
   EXPECT_EQ(r2.q, r.q);
   EXPECT_EQ(r2.qd, r.qd);
   EXPECT_EQ(r2.qdd, r.qdd);
@@ -198,10 +180,10 @@ TEST(UvmsDdsConversions, RoundTripsEveryField) {
   c.u_fuzzy << 3, 4, 5, 6;
   c.total = c.delta_est + c.u_fuzzy;
   uvms::Compensation ci;
-  to_idl(c, 0.5, stamp, ci);
+  toIdl(c, 0.5, stamp, ci);
   EXPECT_DOUBLE_EQ(ci.weight(), 0.5);
   uvms::rmpf::Compensation c2;
-  from_idl(ci, c2);
+  fromIdl(ci, c2);
   EXPECT_EQ(c2.delta_est, c.delta_est);
   EXPECT_EQ(c2.rho, c.rho);
   EXPECT_EQ(c2.u_fuzzy, c.u_fuzzy);
@@ -212,53 +194,38 @@ TEST(UvmsDdsConversions, RoundTripsEveryField) {
   o.tau_mpc << 11, 21, 31, 41;
   o.weight = 0.25;
   uvms::ActuatorCommand cmd;
-  to_idl(o, uvms::MODE_RMPF, "mpc", stamp, cmd);
-  EXPECT_EQ(command_tau(cmd), o.tau);
-  EXPECT_EQ(to_vec4(cmd.tau_mpc()), o.tau_mpc);
+  toIdl(o, uvms::MODE_RMPF, "mpc", stamp, cmd);
+  EXPECT_EQ(commandTau(cmd), o.tau);
+  EXPECT_EQ(toVec4(cmd.tau_mpc()), o.tau_mpc);
   EXPECT_EQ(cmd.mode(), uvms::MODE_RMPF);
   EXPECT_DOUBLE_EQ(cmd.weight(), 0.25);
   EXPECT_STREQ(cmd.source().c_str(), "mpc");
 
   uvms::DisturbanceApplied d;
   const uvms::plant::Vec4 f(1, 2, 3, 4);
-  to_idl(f, 2, stamp, d);
-  EXPECT_EQ(disturbance_force(d), f);
+  toIdl(f, 2, stamp, d);
+  EXPECT_EQ(disturbanceForce(d), f);
   EXPECT_EQ(d.active(), 2u);
 }
 
 TEST(UvmsDdsConversions, ModeNames) {
   for (auto m : {uvms::MODE_MPC, uvms::MODE_RMPF, uvms::MODE_HOLD}) {
     uvms::Mode back = uvms::MODE_HOLD;
-    ASSERT_TRUE(mode_from_string(to_string(m), back));
+    ASSERT_TRUE(modeFromString(toString(m), back));
     EXPECT_EQ(back, m);
   }
   uvms::Mode unused = uvms::MODE_MPC;
-  EXPECT_FALSE(mode_from_string("fuzzy", unused));
-}
-
-TEST(UvmsDdsConfig, RequireNamesTheKey) {
-  const auto j = nlohmann::json::parse(R"({"dt": 0.01, "name": "x"})");
-  EXPECT_DOUBLE_EQ(require<double>(j, "dt"), 0.01);
-  EXPECT_EQ(value_or<int>(j, "steps", 5), 5);
-  try {
-    require<double>(j, "horizon");
-    FAIL() << "expected ConfigError";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("horizon"), std::string::npos);
-  }
-  EXPECT_THROW(require<double>(j, "name"), ConfigError);
-  EXPECT_THROW(setup_logging("t", "loud"), ConfigError);
+  EXPECT_FALSE(modeFromString("fuzzy", unused));
 }
 
 // A FIFO smaller than the burst: the listener leaves the rest in DDS and pop() refills, so
 // every sample arrives once and in order (the lockstep guarantee), with no deadlock.
 TEST(UvmsDdsReader, SmallFifoKeepsOrderAndLosesNothing) {
-  ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", UVMS_QOS_DIR "/profiles.xml", 1);
-  Participant participant({static_cast<std::uint32_t>(200 + getpid() % 30), "uvms_unit", ""});
+  Participant participant(unitParticipant(static_cast<std::uint32_t>(200 + getpid() % 30), "uvms_unit"));
   Waker waker;
   Reader<uvms::PlantState> reader(participant, kPlantStateTopic, {4, &waker, 1});
   Writer<uvms::PlantState> writer(participant, kPlantStateTopic);
-  ASSERT_TRUE(writer.wait_for_matched(1, std::chrono::seconds(10)));
+  ASSERT_TRUE(writer.waitForMatched(1, std::chrono::seconds(10)));
   constexpr int kCount = 40;
   std::thread producer([&] {
     for (int k = 0; k < kCount; ++k) {
@@ -271,7 +238,7 @@ TEST(UvmsDdsReader, SmallFifoKeepsOrderAndLosesNothing) {
   });
   for (int k = 0; k < kCount; ++k) {
     uvms::PlantState got;
-    ASSERT_TRUE(waker.wait_for(std::chrono::seconds(5), [&] { return reader.queued() > 0; }))
+    ASSERT_TRUE(waker.waitFor(std::chrono::seconds(5), [&] { return reader.queued() > 0; }))
         << "stalled after " << k;
     EXPECT_LE(reader.queued(), 4u);
     ASSERT_TRUE(reader.pop(got));
@@ -293,12 +260,11 @@ TEST(UvmsDdsReader, SmallFifoKeepsOrderAndLosesNothing) {
 // (docs/qos.md, "the second hang"). 1000 samples with nobody popping: all queued, the
 // writer never refused or blocked long enough to fail.
 TEST(UvmsDdsReader, LockstepFifoKeepsTheDdsHistoryFromFilling) {
-  ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", UVMS_QOS_DIR "/profiles.xml", 1);
-  Participant participant({static_cast<std::uint32_t>(200 + (getpid() + 7) % 30), "uvms_unit", ""});
+  Participant participant(unitParticipant(static_cast<std::uint32_t>(200 + (getpid() + 7) % 30), "uvms_unit"));
   Waker waker;
   Reader<uvms::PlantState> reader(participant, kPlantStateTopic, {kLockstepFifo, &waker, 1});
   Writer<uvms::PlantState> writer(participant, kPlantStateTopic);
-  ASSERT_TRUE(writer.wait_for_matched(1, std::chrono::seconds(10)));
+  ASSERT_TRUE(writer.waitForMatched(1, std::chrono::seconds(10)));
   constexpr int kCount = 1000;
   static_assert(kCount > 256 && kCount < static_cast<int>(kLockstepFifo));
   for (int k = 0; k < kCount; ++k) {
@@ -308,7 +274,7 @@ TEST(UvmsDdsReader, LockstepFifoKeepsTheDdsHistoryFromFilling) {
     ASSERT_TRUE(writer.write(s)) << "refused at " << k;
   }
   EXPECT_EQ(writer.failures(), 0u);
-  ASSERT_TRUE(waker.wait_for(std::chrono::seconds(10),
+  ASSERT_TRUE(waker.waitFor(std::chrono::seconds(10),
                              [&] { return reader.queued() == static_cast<std::size_t>(kCount); }))
       << "queued " << reader.queued();
   for (int k = 0; k < kCount; ++k) {
@@ -336,57 +302,102 @@ TEST(UvmsDdsParticipantSlot, SkipsIdsWhosePortsALiveProcessMaps) {
     std::ofstream(dir + "/fastrtps_port" + std::to_string(port)) << "x";
   };
   const auto none = [](int) { return false; };
-  EXPECT_EQ(unused_participant_id(7, ports, dir, {}, none), 0);
+  EXPECT_EQ(unusedParticipantId(7, ports, dir, {}, none), 0);
   // Files of ids 0 and 1 exist. Mapped by nobody (a finished run's leftovers): reusable.
   for (std::uint32_t id : {0u, 1u}) touch(ports.metatraffic(7, id)), touch(ports.user(7, id));
-  EXPECT_EQ(unused_participant_id(7, ports, dir, {}, none), 0);
+  EXPECT_EQ(unusedParticipantId(7, ports, dir, {}, none), 0);
   // Id 0's user port is mapped by a live peer (its owner was just killed), id 1's
   // metatraffic port too: the first free id is 2.
   const std::set<std::string> mapped = {"fastrtps_port" + std::to_string(ports.user(7, 0)),
                                         "fastrtps_port" + std::to_string(ports.metatraffic(7, 1))};
-  EXPECT_EQ(unused_participant_id(7, ports, dir, mapped, none), 2);
+  EXPECT_EQ(unusedParticipantId(7, ports, dir, mapped, none), 2);
   // A name that is mapped but has no file here (another /dev/shm) does not block.
-  EXPECT_EQ(unused_participant_id(7, ports, dir, {"fastrtps_port" + std::to_string(ports.user(7, 5))}, none), 0);
+  EXPECT_EQ(unusedParticipantId(7, ports, dir, {"fastrtps_port" + std::to_string(ports.user(7, 5))}, none), 0);
   // busy() (this process's ids, a UDP port in use) is honoured.
-  EXPECT_EQ(unused_participant_id(7, ports, dir, mapped, [](int id) { return id == 2; }), 3);
+  EXPECT_EQ(unusedParticipantId(7, ports, dir, mapped, [](int id) { return id == 2; }), 3);
   // Nothing free in the domain's range: -1, and the range ends before domain 8's ports.
   int asked = 0;
-  EXPECT_EQ(unused_participant_id(7, ports, dir, {}, [&](int) { return ++asked, true; }), -1);
+  EXPECT_EQ(unusedParticipantId(7, ports, dir, {}, [&](int) { return ++asked, true; }), -1);
   EXPECT_EQ(ports.user(7, static_cast<std::uint32_t>(asked - 1)) < ports.base + ports.domain_gain * 8, true);
   EXPECT_GE(ports.user(7, static_cast<std::uint32_t>(asked)), ports.base + ports.domain_gain * 8);
   std::filesystem::remove_all(dir);
 }
 
 TEST(UvmsDdsParticipantSlot, ParticipantsOfOneProcessOverShmGetDistinctIds) {
-  ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", UVMS_QOS_DIR "/profiles.xml", 1);
   const auto domain = static_cast<std::uint32_t>(200 + (getpid() + 11) % 30);
-  Participant a({domain, "uvms_unit_a", ""});
-  Participant b({domain, "uvms_unit_b", ""});
-  EXPECT_GE(a.chosen_participant_id(), 0);
-  EXPECT_GE(b.chosen_participant_id(), 0);
-  EXPECT_NE(a.chosen_participant_id(), b.chosen_participant_id());
+  Participant a(unitParticipant(domain, "uvms_unit_a"));
+  Participant b(unitParticipant(domain, "uvms_unit_b"));
+  EXPECT_GE(a.chosenParticipantId(), 0);
+  EXPECT_GE(b.chosenParticipantId(), 0);
+  EXPECT_NE(a.chosenParticipantId(), b.chosenParticipantId());
 }
 
 // Two processes starting at the same moment both found the same id free (session 8: two
 // services of one launch logged "participant id 3"); the flock claim makes one of them
 // skip it. flock conflicts between open file descriptions, so one process shows it too.
-TEST(UvmsDdsParticipantSlot, AClaimedIdIsRefusedUntilReleased) {
-  const std::string dir = (std::filesystem::temp_directory_path() /
-                           ("uvms_claim_" + std::to_string(getpid())))
-                              .string();
-  std::filesystem::create_directories(dir);
-  const int first = uvms::dds::claim_participant_id(dir, 5, 3);
-  ASSERT_GE(first, 0);
-  EXPECT_EQ(uvms::dds::claim_participant_id(dir, 5, 3), -1);   // held
-  const int other = uvms::dds::claim_participant_id(dir, 5, 4);  // another id is free
-  EXPECT_GE(other, 0);
-  const int other_domain = uvms::dds::claim_participant_id(dir, 6, 3);
-  EXPECT_GE(other_domain, 0);
-  uvms::dds::release_participant_claim(first);
-  const int again = uvms::dds::claim_participant_id(dir, 5, 3);
-  EXPECT_GE(again, 0);
-  for (int fd : {other, other_domain, again}) uvms::dds::release_participant_claim(fd);
-  // A directory we cannot write: no claim, and no refusal either.
-  EXPECT_EQ(uvms::dds::claim_participant_id(dir + "/missing", 5, 3), -2);
+TEST(UvmsDdsParticipantSlot, AClaimedIdIsRefusedUntilReleasedAndLeavesNoFile) {
+  const std::string dir = (std::filesystem::temp_directory_path() / ("uvms_claim_" + std::to_string(getpid()))).string();
   std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const ParticipantClaim first = claimParticipantId(dir, 5, 3);
+  ASSERT_GE(first.fd, 0);
+  EXPECT_EQ(claimParticipantId(dir, 5, 3).fd, -1);  // held
+  const ParticipantClaim other = claimParticipantId(dir, 5, 4);  // another id is free
+  EXPECT_GE(other.fd, 0);
+  const ParticipantClaim other_domain = claimParticipantId(dir, 6, 3);
+  EXPECT_GE(other_domain.fd, 0);
+  releaseParticipantClaim(first);
+  EXPECT_FALSE(std::filesystem::exists(first.path));  // a normal end leaves nothing behind
+  const ParticipantClaim again = claimParticipantId(dir, 5, 3);
+  EXPECT_GE(again.fd, 0);
+  // A claim file whose holder died (its lock gone, the file left): removed; a held one is not.
+  std::ofstream(dir + "/uvms_participant_5_9.lock") << "";
+  const auto removed = removeStaleClaims(dir, 5);
+  EXPECT_EQ(removed, std::vector<std::string>{"uvms_participant_5_9.lock"});
+  EXPECT_TRUE(std::filesystem::exists(again.path));
+  EXPECT_TRUE(std::filesystem::exists(other.path));
+  for (const auto& c : {other, other_domain, again}) releaseParticipantClaim(c);
+  EXPECT_TRUE(std::filesystem::is_empty(dir));
+  // A directory we cannot write: no claim, and no refusal either.
+  EXPECT_EQ(claimParticipantId(dir + "/missing", 5, 3).fd, -2);
+  std::filesystem::remove_all(dir);
+}
+
+// Sink mode: every sample goes to the sink in the DDS thread, once, in order, with its
+// arrival time; none is left in DDS.
+TEST(UvmsDdsReader, SinkModeHandsEverySampleOverOnceInOrder) {
+  Participant participant(unitParticipant(static_cast<std::uint32_t>(200 + (getpid() + 13) % 30), "uvms_unit"));
+  std::mutex m;
+  std::vector<std::uint64_t> steps;
+  std::int64_t last_arrival = 0;
+  bool arrivals_monotonic = true;
+  Reader<uvms::PlantState> reader(participant, kPlantStateTopic, [&](const uvms::PlantState& s, std::int64_t t) {
+    std::lock_guard<std::mutex> lock(m);
+    steps.push_back(s.step());
+    arrivals_monotonic = arrivals_monotonic && t >= last_arrival;
+    last_arrival = t;
+  });
+  Writer<uvms::PlantState> writer(participant, kPlantStateTopic);
+  ASSERT_TRUE(writer.waitForMatched(1, std::chrono::seconds(10)));
+  constexpr int kCount = 500;
+  for (int k = 0; k < kCount; ++k) {
+    uvms::PlantState s;
+    s.vehicle_id(1);
+    s.step(static_cast<std::uint64_t>(k));
+    ASSERT_TRUE(writer.write(s));
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  for (;;) {
+    {
+      std::lock_guard<std::mutex> lock(m);
+      if (steps.size() >= static_cast<std::size_t>(kCount) || std::chrono::steady_clock::now() > deadline) break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::lock_guard<std::mutex> lock(m);
+  ASSERT_EQ(steps.size(), static_cast<std::size_t>(kCount));
+  for (int k = 0; k < kCount; ++k) EXPECT_EQ(steps[static_cast<std::size_t>(k)], static_cast<std::uint64_t>(k));
+  EXPECT_TRUE(arrivals_monotonic);
+  EXPECT_EQ(reader.counters().received, static_cast<std::uint64_t>(kCount));
+  EXPECT_EQ(reader.native()->get_unread_count(), 0u);
 }

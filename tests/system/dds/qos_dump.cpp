@@ -1,5 +1,6 @@
 // Prints, one line per endpoint profile, the QoS Fast DDS actually parsed from the XML file
-// selected by --qos (so a test can compare files and check intended values).
+// selected by --qos (a comma-separated list; so a test can compare choices and check intended
+// values).
 #include <cstdio>
 #include <string>
 
@@ -7,10 +8,10 @@
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
-#include <uvms/dds/participant.hpp>
+#include <uvms/runtime/endpoints.hpp>
 #include <spdlog/spdlog.h>
 
-using namespace uvms::dds;
+using namespace uvms::runtime;
 namespace fdds = eprosima::fastdds::dds;
 using eprosima::fastrtps::types::ReturnCode_t;
 
@@ -63,25 +64,33 @@ int main(int argc, char** argv) {
   spdlog::set_level(spdlog::level::warn);
   try {
     // A participant on an unused domain: needed for the publisher/subscriber profile API.
-    Participant participant({231, "uvms_qos_dump", qos_file});
-    std::printf("participant transports=%s\n", participant.transport_summary().c_str());
+    ParticipantOptions popts;
+    popts.domain_id = 231;
+    popts.name = "uvms_qos_dump";
+    popts.qos = splitQosList(qos_file, "--qos");
+    Participant participant(popts);
+    std::printf("files %s\n", participant.qosSource().describe().c_str());
+    std::printf("participant transports=%s\n", participant.transportSummary().c_str());
+    const auto& discovery = participant.native()->get_qos().wire_protocol().builtin.discovery_config;
+    std::printf("participant discovery=%s servers=%zu\n",
+                discovery.discoveryProtocol == eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT ? "CLIENT"
+                : discovery.discoveryProtocol == eprosima::fastrtps::rtps::DiscoveryProtocol_t::SIMPLE ? "SIMPLE"
+                                                                                                    : "OTHER",
+                discovery.m_DiscoveryServers.size());
     for (const auto& d : participant.native()->get_qos().transport().user_transports)
       if (const auto* shm =
               dynamic_cast<const eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(d.get()))
         std::printf("participant shm segment_size=%u healthy_check_timeout_ms=%u\n",
                     shm->segment_size(), shm->healthy_check_timeout_ms());
     const char* profiles[] = {profile::kLockstep, profile::kRealtime, profile::kStatus, profile::kRequest,
-                              profile::kTelemetry, profile::kHeartbeat, profile::kBench,
-                              profile::kLockstepWatched};
-    const auto reader_only = [](const char* name) {
-      return std::string(name) == profile::kLockstepWatched;
-    };
+                              profile::kTelemetry, profile::kHeartbeat, profile::kBench};
+    const auto reader_only = [](const char*) { return false; };
     int missing = 0;
     for (const char* name : profiles) {
       fdds::DataWriterQos w;
       if (reader_only(name)) {
         // no data_writer profile of this name
-      } else if (participant.publisher()->get_datawriter_qos_from_profile(name, w) != ReturnCode_t::RETCODE_OK) {
+      } else if (participant.publisherFor(kHeartbeatTopic)->get_datawriter_qos_from_profile(name, w) != ReturnCode_t::RETCODE_OK) {
         std::printf("writer %s MISSING\n", name);
         ++missing;
       } else {
@@ -95,7 +104,7 @@ int main(int argc, char** argv) {
                     duration(w.reliable_writer_qos().times.heartbeatPeriod).c_str());
       }
       fdds::DataReaderQos r;
-      if (participant.subscriber()->get_datareader_qos_from_profile(name, r) != ReturnCode_t::RETCODE_OK) {
+      if (participant.subscriberFor(kHeartbeatTopic)->get_datareader_qos_from_profile(name, r) != ReturnCode_t::RETCODE_OK) {
         std::printf("reader %s MISSING\n", name);
         ++missing;
       } else {

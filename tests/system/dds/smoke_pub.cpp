@@ -7,16 +7,16 @@
 
 #include <CLI/CLI.hpp>
 
-#include <uvms/dds/lifecycle.hpp>
-#include <uvms/dds/participant.hpp>
+#include <uvms/runtime/signals.hpp>
+#include <uvms/runtime/endpoints.hpp>
 
 #include "smoke_values.hpp"
 
-using namespace uvms::dds;
+using namespace uvms::runtime;
 
 int main(int argc, char** argv) {
   Waker waker;
-  SignalWatcher signals(waker);
+  SignalWatcher signals([&waker] { waker.requestStop(); });
   std::string mode = "state";
   std::uint32_t domain = 0, vehicle = 7;
   int count = 20;
@@ -32,7 +32,10 @@ int main(int argc, char** argv) {
 
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // "WRITTEN" must reach the test at once
   try {
-    Participant participant({domain, "uvms_smoke_pub", ""});
+    ParticipantOptions popts;
+    popts.domain_id = domain;
+    popts.name = "uvms_smoke_pub";
+    Participant participant(popts);
     if (mode == "state") {
       Writer<uvms::PlantState> writer(participant, kPlantStateTopic);
       const auto write_all = [&] {
@@ -48,7 +51,7 @@ int main(int argc, char** argv) {
         std::printf("WRITTEN\n");
         std::fflush(stdout);
       }
-      if (!writer.wait_for_matched(1, std::chrono::seconds(10), &waker)) {
+      if (!writer.waitForMatched(1, std::chrono::seconds(10), &waker)) {
         std::fprintf(stderr, "pub: no reader matched\n");
         return 1;
       }
@@ -68,8 +71,8 @@ int main(int argc, char** argv) {
     std::printf("WRITTEN\n");
     std::fflush(stdout);
     // Bounded: the test kills us with SIGTERM long before this.
-    waker.wait_for(std::chrono::seconds(30), [] { return false; });
-    return waker.stop_requested() ? 0 : 1;
+    waker.waitFor(std::chrono::seconds(30), [] { return false; });
+    return waker.stopRequested() ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pub: %s\n", e.what());
     return 3;

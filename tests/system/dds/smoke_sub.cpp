@@ -6,16 +6,16 @@
 
 #include <CLI/CLI.hpp>
 
-#include <uvms/dds/lifecycle.hpp>
-#include <uvms/dds/participant.hpp>
+#include <uvms/runtime/signals.hpp>
+#include <uvms/runtime/endpoints.hpp>
 
 #include "smoke_values.hpp"
 
-using namespace uvms::dds;
+using namespace uvms::runtime;
 
 int main(int argc, char** argv) {
   Waker waker;
-  SignalWatcher signals(waker);
+  SignalWatcher signals([&waker] { waker.requestStop(); });
   std::string mode = "state";
   std::uint32_t domain = 0, vehicle = 7;
   int count = 20;
@@ -32,8 +32,11 @@ int main(int argc, char** argv) {
 
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // lines reach the test even if we are killed
   try {
-    Participant participant({domain, "uvms_smoke_sub", ""});
-    std::printf("transports=%s\n", participant.transport_summary().c_str());
+    ParticipantOptions popts;
+    popts.domain_id = domain;
+    popts.name = "uvms_smoke_sub";
+    Participant participant(popts);
+    std::printf("transports=%s\n", participant.transportSummary().c_str());
     if (mode == "state") {
       Reader<uvms::PlantState> reader(participant, kPlantStateTopic,
                                       {static_cast<std::size_t>(count), &waker, 1});
@@ -41,7 +44,7 @@ int main(int argc, char** argv) {
       for (int k = 0; k < count; ++k) {
         uvms::PlantState got;
         const auto left = deadline - std::chrono::steady_clock::now();
-        if (!waker.wait_for(left, [&] { return reader.queued() > 0; }) || !reader.pop(got)) {
+        if (!waker.waitFor(left, [&] { return reader.queued() > 0; }) || !reader.pop(got)) {
           const auto c = reader.counters();
           std::fprintf(stderr, "sub: only %d of %d samples (matched %d, received %llu, lost %llu)\n",
                        k, count, reader.matched(), static_cast<unsigned long long>(c.received),
@@ -59,7 +62,7 @@ int main(int argc, char** argv) {
     } else {
       Reader<uvms::SupervisorStatus> reader(participant, kSupervisorStatusTopic, {0, &waker, 1});
       uvms::SupervisorStatus got;
-      if (!waker.wait_for(timeout, [&] { return reader.latest(vehicle, got); })) {
+      if (!waker.waitFor(timeout, [&] { return reader.latest(vehicle, got); })) {
         std::fprintf(stderr, "sub: no status received (transient-local)\n");
         return 1;
       }

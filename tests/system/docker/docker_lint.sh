@@ -201,53 +201,31 @@ case $check in
     ;;
 
   discovery-qos)
-    # docker/qos/discovery_client.xml = config/qos/udp.xml's endpoint profiles, one UDPv4
-    # transport, CLIENT of the server that compose and the entrypoint start.
-    client=$repo/docker/qos/discovery_client.xml
-    udp=$repo/config/qos/udp.xml
+    # config/qos/discovery_client.xml: a transport choice (no endpoint profile: those are
+    # endpoints.xml's), one UDPv4 transport, CLIENT of the server compose and the
+    # entrypoint start.
+    client=$repo/config/qos/discovery_client.xml
     port=$(UVMS_ENTRYPOINT_DRY_RUN=1 sh "$entrypoint" discovery | sed -n "s/.* '-p' '\([0-9]*\)'.*/\1/p")
     grep -q '^  discovery:' "$repo/docker/compose.yaml" || fail "compose.yaml has no 'discovery' service"
-    python3 - "$udp" "$client" "$port" <<'EOF' || failures=$((failures + 1))
+    python3 - "$client" "$port" <<'EOF' || failures=$((failures + 1))
 import sys
 import xml.etree.ElementTree as ET
 
 NS = "{http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles}"
 # Server GUID prefix `fastdds discovery -i 0` announces (server id 0).
 PREFIX_ID0 = "44.53.00.5f.45.50.52.4f.53.49.4d.41"
-udp_path, client_path, port = sys.argv[1:4]
+client_path, port = sys.argv[1:3]
 problems = []
-
-def profiles(path):
-    return ET.parse(path).getroot().find(NS + "profiles")
-
-def endpoints(prof):
-    return {(e.tag.replace(NS, ""), e.get("profile_name")):
-            ET.canonicalize(ET.tostring(e, encoding="unicode"), strip_text=True)
-            for e in prof if e.tag in (NS + "data_writer", NS + "data_reader")}
-
-udp, client = profiles(udp_path), profiles(client_path)
-eu, ec = endpoints(udp), endpoints(client)
-if not eu:
-    problems.append("no endpoint profile in " + udp_path)
-for key in sorted(set(eu) | set(ec)):
-    if key not in ec:
-        problems.append("%s %s missing from discovery_client.xml" % key)
-    elif key not in eu:
-        problems.append("%s %s in discovery_client.xml but not in udp.xml" % key)
-    elif eu[key] != ec[key]:
-        problems.append("%s %s differs from udp.xml" % key)
-
-def participant(prof):
-    parts = prof.findall(NS + "participant")
-    return parts[0] if len(parts) == 1 else None
-
-pu, pc = participant(udp), participant(client)
-if pc is None or pu is None:
-    problems.append("expected exactly one participant profile in each file")
+client = ET.parse(client_path).getroot().find(NS + "profiles")
+if [e for e in client if e.tag in (NS + "data_writer", NS + "data_reader")]:
+    problems.append("endpoint profiles in discovery_client.xml (they belong in endpoints.xml)")
+parts = client.findall(NS + "participant")
+if len(parts) != 1:
+    problems.append("expected exactly one participant profile")
 else:
-    for attr in ("profile_name", "is_default_profile"):
-        if pu.get(attr) != pc.get(attr):
-            problems.append("participant %s: %r, udp.xml has %r" % (attr, pc.get(attr), pu.get(attr)))
+    pc = parts[0]
+    if pc.get("profile_name") != "uvms.participant" or pc.get("is_default_profile") != "true":
+        problems.append("the participant profile is not the default uvms.participant")
     text = lambda path: (pc.findtext(path, namespaces={"": NS[1:-1]}) or "").strip()
     if text("rtps/useBuiltinTransports") != "false":
         problems.append("useBuiltinTransports is not false (shared memory would be used)")
@@ -273,19 +251,16 @@ for p in problems:
     print("FAIL: " + p)
 sys.exit(1 if problems else 0)
 EOF
-    # Fast DDS itself parses the file to the same endpoint QoS as udp.xml (the host name is
-    # swapped for localhost: Fast DDS rejects the whole file when a name does not resolve).
+    # Fast DDS itself loads it with endpoints.xml (the host name is swapped for localhost:
+    # Fast DDS rejects the whole file when a name does not resolve).
     dump=${3:-}
     if [ -n "$dump" ]; then
       tmp=$(mktemp -d)
       trap 'rm -rf "$tmp"' EXIT
       sed 's#<address>discovery</address>#<address>localhost</address>#' "$client" >"$tmp/client.xml"
-      "$dump" --qos "$udp" >"$tmp/udp.txt" 2>"$tmp/udp.err" || fail "qos dump of udp.xml failed: $(head -c 300 "$tmp/udp.err")"
-      "$dump" --qos "$tmp/client.xml" >"$tmp/client.txt" 2>"$tmp/client.err" ||
+      "$dump" --qos "$repo/config/qos/endpoints.xml,$tmp/client.xml" >"$tmp/client.txt" 2>"$tmp/client.err" ||
         fail "Fast DDS could not use discovery_client.xml: $(head -c 300 "$tmp/client.err")"
-      [ -s "$tmp/udp.txt" ] || fail "qos dump printed nothing"
-      diff "$tmp/udp.txt" "$tmp/client.txt" || fail "Fast DDS parses discovery_client.xml to other QoS than udp.xml"
-      printf 'Fast DDS parsed both files to %d identical lines\n' "$(wc -l <"$tmp/client.txt")"
+      grep -q 'participant discovery=CLIENT servers=1' "$tmp/client.txt" || fail "not a discovery client once parsed"
     fi
     ;;
 

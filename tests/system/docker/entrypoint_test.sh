@@ -36,8 +36,8 @@ expect_eq() {  # expect_eq WHAT EXPECTED ACTUAL
 # A sandbox config dir and stand-in executables that record their arguments and the
 # DDS environment, one item a line, and exit with $FAKE_EXIT.
 mkdir -p "$tmp/bin" "$tmp/config/qos"
-cp "$repo/config/qos/udp.xml" "$repo/config/qos/profiles.xml" "$tmp/config/qos/"
-cp "$repo/docker/qos/discovery_client.xml" "$tmp/config/qos/"
+cp "$repo/config/qos/endpoints.xml" "$repo/config/qos/udp.xml" "$repo/config/qos/shm_udp.xml" \
+  "$repo/config/qos/discovery_client.xml" "$tmp/config/qos/"
 for exe in uvms-plant uvms-reference uvms-disturbance uvms-mpc uvms-fuzzy uvms-supervisor \
   uvmsctl uvms-launch uvms-sim; do
   cat >"$tmp/bin/$exe" <<'EOF'
@@ -45,7 +45,7 @@ for exe in uvms-plant uvms-reference uvms-disturbance uvms-mpc uvms-fuzzy uvms-s
 {
   echo "argv0=${0##*/}"
   for a in "$@"; do echo "arg=$a"; done
-  echo "env FASTRTPS_DEFAULT_PROFILES_FILE=${FASTRTPS_DEFAULT_PROFILES_FILE:-}"
+  echo "env UVMS_QOS_FILES=${UVMS_QOS_FILES:-}"
   echo "env UVMS_DDS_DOMAIN=${UVMS_DDS_DOMAIN:-}"
   echo "env UVMS_LOG_LEVEL=${UVMS_LOG_LEVEL:-}"
 } >"$FAKE_RECORD"
@@ -54,7 +54,7 @@ EOF
   chmod +x "$tmp/bin/$exe"
 done
 export UVMS_BIN_DIR=$tmp/bin UVMS_CONFIG_DIR=$tmp/config FAKE_RECORD=$tmp/record
-unset UVMS_DOMAIN_ID UVMS_DDS_DOMAIN UVMS_QOS FASTRTPS_DEFAULT_PROFILES_FILE UVMS_SCENARIO \
+unset UVMS_DOMAIN_ID UVMS_DDS_DOMAIN UVMS_QOS UVMS_QOS_FILES FASTRTPS_DEFAULT_PROFILES_FILE UVMS_SCENARIO \
   UVMS_OUT UVMS_CLOCK UVMS_VEHICLE_ID UVMS_LOG_LEVEL UVMS_ENTRYPOINT_DRY_RUN
 
 run() {  # run ARGS...: entrypoint under sh (dash on Debian); sets rc, out, err
@@ -121,8 +121,8 @@ if [ -e "$tmp/record" ]; then bad "a rejected call ran an executable"; else ok; 
 # --- Dry run: defaults, nothing executed.
 UVMS_ENTRYPOINT_DRY_RUN=1 run plant
 expect_eq "dry run exit" 0 "$rc"
-expect_eq "dry run profiles" "env FASTRTPS_DEFAULT_PROFILES_FILE=$tmp/config/qos/udp.xml" \
-  "$(printf '%s\n' "$out" | grep '^env FASTRTPS')"
+expect_eq "dry run QoS" "env UVMS_QOS_FILES=$tmp/config/qos/endpoints.xml,$tmp/config/qos/udp.xml" \
+  "$(printf '%s\n' "$out" | grep '^env UVMS_QOS_FILES')"
 expect_eq "dry run command" \
   "exec '$tmp/bin/uvms-plant' '--scenario' '$tmp/config/paper.json' '--out' '/var/lib/uvms/out'" \
   "$(printf '%s\n' "$out" | grep '^exec ')"
@@ -138,7 +138,7 @@ for s in plant reference disturbance mpc fuzzy supervisor; do
   expect_eq "$s: args" "arg=--scenario|arg=$tmp/config/paper.json|arg=--out|arg=$tmp/out|arg=--rate-hz|arg=500|arg=two words" \
     "$(grep '^arg=' "$tmp/record" | paste -sd'|')"
   expect_eq "$s: domain" 1 "$(recorded "env UVMS_DDS_DOMAIN=7")"
-  expect_eq "$s: profiles" 1 "$(recorded "env FASTRTPS_DEFAULT_PROFILES_FILE=$tmp/config/qos/udp.xml")"
+  expect_eq "$s: QoS" 1 "$(recorded "env UVMS_QOS_FILES=$tmp/config/qos/endpoints.xml,$tmp/config/qos/udp.xml")"
   expect_eq "$s: log level" 1 "$(recorded "env UVMS_LOG_LEVEL=debug")"
 done
 
@@ -147,16 +147,16 @@ done
 UVMS_VEHICLE_ID=3 UVMS_CLOCK=realtime UVMS_QOS=default run mpc --scenario=/s.json --out /o
 expect_eq "explicit options" "arg=--vehicle-id|arg=3|arg=--clock|arg=realtime|arg=--scenario=/s.json|arg=--out|arg=/o" \
   "$(grep '^arg=' "$tmp/record" | paste -sd'|')"
-expect_eq "UVMS_QOS=default" 1 "$(recorded "env FASTRTPS_DEFAULT_PROFILES_FILE=$tmp/config/qos/profiles.xml")"
+expect_eq "UVMS_QOS=default" 1 "$(recorded "env UVMS_QOS_FILES=$tmp/config/qos/endpoints.xml,$tmp/config/qos/shm_udp.xml")"
 UVMS_VEHICLE_ID=3 run mpc --vehicle-id 4
 expect_eq "explicit --vehicle-id wins" "arg=--scenario|arg=$tmp/config/paper.json|arg=--out|arg=/var/lib/uvms/out|arg=--vehicle-id|arg=4" \
   "$(grep '^arg=' "$tmp/record" | paste -sd'|')"
-UVMS_DOMAIN_ID=7 UVMS_DDS_DOMAIN=9 FASTRTPS_DEFAULT_PROFILES_FILE=$tmp/config/qos/profiles.xml run fuzzy
+UVMS_DOMAIN_ID=7 UVMS_DDS_DOMAIN=9 UVMS_QOS_FILES=$tmp/config/qos/shm_udp.xml run fuzzy
 expect_eq "explicit UVMS_DDS_DOMAIN wins" 1 "$(recorded "env UVMS_DDS_DOMAIN=9")"
-expect_eq "explicit profiles file wins" 1 "$(recorded "env FASTRTPS_DEFAULT_PROFILES_FILE=$tmp/config/qos/profiles.xml")"
+expect_eq "explicit QoS files win" 1 "$(recorded "env UVMS_QOS_FILES=$tmp/config/qos/shm_udp.xml")"
 UVMS_QOS=discovery UVMS_DISCOVERY_HOST=localhost run supervisor
 expect_eq "UVMS_QOS=discovery (server host resolves)" 0 "$rc"
-expect_eq "UVMS_QOS=discovery profiles" 1 "$(recorded "env FASTRTPS_DEFAULT_PROFILES_FILE=$tmp/config/qos/discovery_client.xml")"
+expect_eq "UVMS_QOS=discovery QoS" 1 "$(recorded "env UVMS_QOS_FILES=$tmp/config/qos/endpoints.xml,$tmp/config/qos/discovery_client.xml")"
 
 # Tools: arguments unchanged; bare `sim` runs the paper comparison into $UVMS_OUT/paper.
 run uvmsctl inject --axis x "a b"
@@ -169,14 +169,14 @@ expect_eq "bare sim" "arg=paper|arg=--scenario|arg=$tmp/config/paper.json|arg=--
 run sim paper --no-robustness
 expect_eq "sim with args" "arg=paper|arg=--no-robustness" "$(grep '^arg=' "$tmp/record" | paste -sd'|')"
 
-# Missing executable or profiles file: one line, no exec.
+# Missing executable or QoS file: one line, no exec.
 rm "$tmp/bin/uvms-plant"
 run plant
 expect_eq "missing executable: exit" 127 "$rc"
 case $err in *"uvms-plant not found"*) ok ;; *) bad "missing executable: message '$err'" ;; esac
 rm "$tmp/config/qos/udp.xml"
 run mpc
-expect_eq "missing profiles file: exit" 2 "$rc"
+expect_eq "missing QoS file: exit" 2 "$rc"
 
 printf '%d passed, %d failed\n' "$passed" "$failed"
 [ "$failed" -eq 0 ]

@@ -339,7 +339,7 @@ TEST(LockstepSystem, LateMpcStillGivesTheInProcessResult) {
   // --progress always: the status line, ending at 100 % (the log is no terminal, so the
   // other tests' default "auto" shows none: see (1)).
   EXPECT_NE(slurp(dir / "launch.log").find("t 3.00 / 3.00 s (100%)"), std::string::npos);
-  EXPECT_NE(slurp(dir / "launch.log").find("removed 1 stale Fast DDS SHM port file"),
+  EXPECT_NE(slurp(dir / "launch.log").find("removed 1 file(s) of dead processes of domain 177"),
             std::string::npos);
   const json report = readJson(out / "launch.json");
   expectCleanReport(report);
@@ -562,7 +562,7 @@ TEST(LockstepSystem, PaceReachesThePlantUnrounded) {
   EXPECT_EQ(run({kLaunch, "run", "--scenario", scenario, "--out", out.string(), "--pace",
                  "1e-7", "--domain", "179", "--timeout", "10"},
                 (dir / "launch.log").string(), 120s),
-            4)
+            7)  // --timeout: the one exit-code table's 7
       << slurp(dir / "launch.log");
   EXPECT_NE(slurp(out / "logs" / "plant.log").find("paced at 1e-07 x real time"),
             std::string::npos)

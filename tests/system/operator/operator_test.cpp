@@ -25,8 +25,8 @@
 #include <nlohmann/json.hpp>
 
 #include <uvms/app/io.hpp>
-#include <uvms/dds/participant.hpp>
-#include <uvms/dds/topics.hpp>
+#include <uvms/runtime/endpoints.hpp>
+#include <uvms/runtime/topics.hpp>
 #include <uvms/sim/disturbance.hpp>
 
 #include "process_util.hpp"
@@ -164,15 +164,15 @@ TEST_F(Operator, BadInputIsRefusedAndChangesNothing) {
 
   // This process is "any other participant": a reader of the applied forces (the injector
   // serves requests once one matched) and a raw request writer that skips uvmsctl's checks.
-  uvms::dds::ParticipantOptions po;
+  uvms::runtime::ParticipantOptions po;
   po.domain_id = static_cast<std::uint32_t>(domain);
   po.name = "operator_test";
-  uvms::dds::Participant participant(po);
-  uvms::dds::Waker waker;
-  uvms::dds::Reader<uvms::DisturbanceApplied> applied(participant, uvms::dds::kDisturbanceAppliedTopic,
+  uvms::runtime::Participant participant(po);
+  uvms::runtime::Waker waker;
+  uvms::runtime::Reader<uvms::DisturbanceApplied> applied(participant, uvms::runtime::kDisturbanceAppliedTopic,
                                                       {256, &waker});
-  uvms::dds::Reader<uvms::RequestAck> acks(participant, uvms::dds::kRequestAckTopic, {64, &waker});
-  uvms::dds::Writer<uvms::DisturbanceRequest> requests(participant, uvms::dds::kDisturbanceRequestTopic);
+  uvms::runtime::Reader<uvms::RequestAck> acks(participant, uvms::runtime::kRequestAckTopic, {64, &waker});
+  uvms::runtime::Writer<uvms::DisturbanceRequest> requests(participant, uvms::runtime::kDisturbanceRequestTopic);
 
   const json before = ctlJson({"list", "--json", "--timeout", "20"});
   ASSERT_TRUE(before.is_object()) << slurp((dir_ / "disturbance.log").string());
@@ -231,8 +231,8 @@ TEST_F(Operator, BadInputIsRefusedAndChangesNothing) {
   EXPECT_FALSE(fs::exists(dir_ / "r.csv"));
 
   // Service side: the same kinds of bad request, written directly.
-  ASSERT_TRUE(requests.wait_for_matched(1, 20s));
-  ASSERT_TRUE(acks.wait_for_matched(1, 20s));
+  ASSERT_TRUE(requests.waitForMatched(1, 20s));
+  ASSERT_TRUE(acks.waitForMatched(1, 20s));
   auto good = [] {
     uvms::DisturbanceRequest r;
     r.op(uvms::DISTURBANCE_ADD);
@@ -278,7 +278,7 @@ TEST_F(Operator, BadInputIsRefusedAndChangesNothing) {
     bool got = false;
     const auto until = std::chrono::steady_clock::now() + 20s;
     while (!got && std::chrono::steady_clock::now() < until) {
-      waker.wait_for(100ms, [&] { return acks.queued() > 0; });
+      waker.waitFor(100ms, [&] { return acks.queued() > 0; });
       while (acks.pop(ack)) got = got || ack.request_id() == id;
     }
     ASSERT_TRUE(got) << "no ack for the bad " << r.field;

@@ -3,9 +3,11 @@
 // between SIGUSR1 (arm) and SIGUSR2 (disarm), so a test can open the window while a run is
 // in its steady state (past start-up, before shutdown). At exit the process writes
 // $UVMS_ALLOC_REPORT_DIR/<comm>.<pid>.json: per thread its name, allocations and bytes in
-// the window, split into those made inside Fast DDS / Fast CDR (a frame of the call stack in
-// libfastrtps or libfastcdr: the middleware's own, e.g. its write path) and the rest (the
-// product's), and the call stacks of the first allocations of each kind (module+offset and
+// the window, split into those Fast DDS / Fast CDR made (the innermost frame that is either
+// the middleware's or the executable's is in libfastrtps or libfastcdr: its write path, its
+// receive path) and the product's (that frame is the executable's: the service's own code,
+// which since the steps run in the middleware's receive threads may lie under a Fast DDS
+// frame), and the call stacks of the first allocations of each kind (module+offset and
 // symbol, for addr2line). Forwarding goes to glibc's __libc_* entry points, so nothing
 // is looked up with dlsym (which itself allocates).
 #include <dlfcn.h>
@@ -60,26 +62,39 @@ struct Range {
 };
 Range g_dds[8];
 int g_dds_count = 0;
+Range g_exe[8];  // the executable (the product's code: its libraries are static)
+int g_exe_count = 0;
 
 int collectDds(dl_phdr_info* info, size_t, void*) {
   const char* n = info->dlpi_name;
-  if (n == nullptr || (std::strstr(n, "libfastrtps") == nullptr && std::strstr(n, "libfastcdr") == nullptr))
-    return 0;
-  for (int i = 0; i < info->dlpi_phnum && g_dds_count < 8; ++i) {
+  const bool exe = n == nullptr || n[0] == '\0';
+  const bool dds = !exe && (std::strstr(n, "libfastrtps") != nullptr || std::strstr(n, "libfastcdr") != nullptr);
+  if (!exe && !dds) return 0;
+  Range* ranges = exe ? g_exe : g_dds;
+  int& count = exe ? g_exe_count : g_dds_count;
+  for (int i = 0; i < info->dlpi_phnum && count < 8; ++i) {
     const auto& ph = info->dlpi_phdr[i];
     if (ph.p_type != PT_LOAD || (ph.p_flags & PF_X) == 0) continue;
-    g_dds[g_dds_count].lo = info->dlpi_addr + ph.p_vaddr;
-    g_dds[g_dds_count].hi = info->dlpi_addr + ph.p_vaddr + ph.p_memsz;
-    ++g_dds_count;
+    ranges[count].lo = info->dlpi_addr + ph.p_vaddr;
+    ranges[count].hi = info->dlpi_addr + ph.p_vaddr + ph.p_memsz;
+    ++count;
   }
   return 0;
 }
 
+bool within(std::uintptr_t a, const Range* r, int n) {
+  for (int i = 0; i < n; ++i)
+    if (a >= r[i].lo && a < r[i].hi) return true;
+  return false;
+}
+
+// Fast DDS's allocation: the innermost frame that is the executable's or the middleware's is
+// the middleware's (frames of libc, libstdc++ and this counter are skipped).
 bool inDds(void* const* frames, int depth) {
   for (int d = 0; d < depth; ++d) {
     const auto a = reinterpret_cast<std::uintptr_t>(frames[d]);
-    for (int i = 0; i < g_dds_count; ++i)
-      if (a >= g_dds[i].lo && a < g_dds[i].hi) return true;
+    if (within(a, g_exe, g_exe_count)) return false;
+    if (within(a, g_dds, g_dds_count)) return true;
   }
   return false;
 }

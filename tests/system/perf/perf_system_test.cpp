@@ -250,31 +250,25 @@ TEST(PerfSystem, ServiceLoopsAllocateNothingOnceRunning) {
     const json& r = by_service[s];
     EXPECT_EQ(r.at("armed").get<int>(), 1);
     EXPECT_EQ(r.at("disarmed").get<int>(), 1);
+    // The steps run where the samples arrive (the participant's receive threads) and the
+    // loop thread does the timed work: the product's own code allocates nothing on any
+    // thread. What Fast DDS allocates (its write and receive paths) is reported.
     std::uint64_t other = 0;
     for (const auto& t : r.at("threads")) {
-      if (t.at("main").get<bool>()) {
-        // The product's own code allocates nothing; what Fast DDS allocates inside
-        // DataWriter::write on this thread is reported (docs/performance.md).
-        EXPECT_EQ(t.at("product_allocations").get<std::uint64_t>(), 0u)
-            << "uvms-" << s << " main thread allocated " << t.at("product_allocations")
-            << " times outside Fast DDS during steps " << armed_at << ".." << disarmed_at
-            << "; first stacks: " << t.at("stacks").dump(1);
-        std::printf("[ info ] uvms-%s main thread: %llu allocations inside Fast DDS in the window"
-                    " (%ld recorded steps)\n", s.c_str(),
+      EXPECT_EQ(t.at("product_allocations").get<std::uint64_t>(), 0u)
+          << "uvms-" << s << " thread '" << t.at("name").get<std::string>() << "' allocated "
+          << t.at("product_allocations") << " times outside Fast DDS during steps " << armed_at << ".."
+          << disarmed_at << "; first stacks: " << t.at("stacks").dump(1);
+      other += t.at("dds_allocations").get<std::uint64_t>();
+      if (t.at("allocations").get<std::uint64_t>() > 0)
+        std::printf("[ info ] uvms-%s thread '%s': %llu allocations (%llu inside Fast DDS) in the window (%ld "
+                    "recorded steps)\n",
+                    s.c_str(), t.at("name").get<std::string>().c_str(),
+                    static_cast<unsigned long long>(t.at("allocations").get<std::uint64_t>()),
                     static_cast<unsigned long long>(t.at("dds_allocations").get<std::uint64_t>()),
                     disarmed_at - armed_at);
-        RecordProperty("main_thread_dds_allocations_" + s,
-                       std::to_string(t.at("dds_allocations").get<std::uint64_t>()));
-      } else {
-        other += t.at("allocations").get<std::uint64_t>();
-        if (t.at("allocations").get<std::uint64_t>() > 0)
-          std::printf("[ info ] uvms-%s thread '%s': %llu allocations (%llu bytes) in the window\n",
-                      s.c_str(), t.at("name").get<std::string>().c_str(),
-                      static_cast<unsigned long long>(t.at("allocations").get<std::uint64_t>()),
-                      static_cast<unsigned long long>(t.at("bytes").get<std::uint64_t>()));
-      }
     }
-    RecordProperty("other_threads_allocations_" + s, std::to_string(other));
+    RecordProperty("dds_allocations_" + s, std::to_string(other));
   }
 }
 
@@ -287,8 +281,8 @@ TEST(PerfSystem, TwoVehiclesInOneDomainEachEqualTheirInProcessRun) {
   const std::string scenario = shortScenario(dir, 2.0);
   const fs::path out = dir / "run";
   const pid_t launcher = start({kLaunch, "run", "--scenario", scenario, "--out", out.string(),
-                                "--vehicles", "2", "--vehicle-id", "3", "--mode-plan", "0:rmpf",
-                                "--domain", "141", "--timeout", "150"},
+                                "--vehicles", "2", "--vehicle-id", "3", "--hosting", "per-vehicle",
+                                "--mode-plan", "0:rmpf", "--domain", "141", "--timeout", "150"},
                                (dir / "launch.log").string());
   const int code = waitExit(launcher, 200s);
   ASSERT_EQ(code, 0) << slurp(dir / "launch.log");
@@ -378,14 +372,14 @@ TEST(PerfSystem, SharedHostingBadArgumentsExitTwoNamingTheOption) {
   const std::vector<Case> cases = {
       {{bin + "/uvms-mpc", "--scenario", scenario, "--vehicles", "2", "--out", dir.string()},
        "--out: must contain {id}"},
-      {{bin + "/uvms-plant", "--scenario", scenario, "--vehicles", "0"}, "--vehicles: must be 1..256"},
+      {{bin + "/uvms-plant", "--scenario", scenario, "--vehicles", "0"}, "--vehicles: must be a whole number 1..256"},
       {{bin + "/uvms-supervisor", "--scenario", scenario, "--vehicles", "300", "--out", "x-{id}"},
-       "--vehicles: must be 1..256"},
+       "--vehicles: must be a whole number 1..256"},
       {{bin + "/uvms-recorder", "--scenario", scenario, "--vehicles", "2", "--out", "s-{id}",
         "--csv", (dir / "run.csv").string()},
        "--csv: must contain {id}"},
       {{kLaunch, "run", "--scenario", scenario, "--out", (dir / "r").string(), "--vehicles", "2",
-        "--vehicles-per-process", "1"},
+        "--hosting", "per-vehicle", "--vehicles-per-process", "1"},
        "--vehicles-per-process: only with --hosting shared"},
       {{kLaunch, "run", "--scenario", scenario, "--out", (dir / "r").string(), "--hosting", "all"},
        "--hosting"}};

@@ -1,7 +1,7 @@
 # Reliability: fail-safe hold, restarts and hostile input (docs/reliability.md). Domains
 # 120-139. The multi-process tests share the CPU lock with the other whole-loop tests.
 add_executable(uvms_reliability_safety_test safety_test.cpp)
-target_link_libraries(uvms_reliability_safety_test PRIVATE uvms::plant_safety GTest::gtest_main)
+target_link_libraries(uvms_reliability_safety_test PRIVATE uvms::plant_step GTest::gtest_main)
 uvms_set_warnings(uvms_reliability_safety_test)
 gtest_discover_tests(uvms_reliability_safety_test PROPERTIES TIMEOUT 30 LABELS "unit;reliability")
 
@@ -11,7 +11,7 @@ uvms_set_warnings(uvms_reliability_health_test)
 gtest_discover_tests(uvms_reliability_health_test PROPERTIES TIMEOUT 30 LABELS "unit;reliability")
 
 add_executable(uvms_reliability_test reliability_test.cpp restart_test.cpp)
-target_link_libraries(uvms_reliability_test PRIVATE uvms::dds nlohmann_json::nlohmann_json
+target_link_libraries(uvms_reliability_test PRIVATE uvms::runtime uvms::conversions nlohmann_json::nlohmann_json
   GTest::gtest_main)
 target_compile_definitions(uvms_reliability_test PRIVATE
   UVMS_BIN_DIR="$<TARGET_FILE_DIR:uvms-plant>"
@@ -36,5 +36,5 @@ gtest_discover_tests(uvms_reliability_test TEST_FILTER "*HostileFlood*" PROPERTI
 # instance must take a fresh participant id (harness.hpp, shortLeaseQos; the runs above
 # use UDP only).
 gtest_discover_tests(uvms_reliability_test TEST_FILTER "*SupervisorRestart*" TEST_PREFIX "shm."
-  PROPERTIES ENVIRONMENT "UVMS_TEST_RESTART_QOS=profiles.xml" TIMEOUT 120
+  PROPERTIES ENVIRONMENT "UVMS_TEST_RESTART_QOS=shm_udp.xml" TIMEOUT 120
   RESOURCE_LOCK uvms_cpu LABELS "system;reliability")

@@ -27,9 +27,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include <uvms/dds/conversions.hpp>
-#include <uvms/dds/lifecycle.hpp>
-#include <uvms/dds/participant.hpp>
+#include <uvms/conversions/conversions.hpp>
+#include <uvms/runtime/signals.hpp>
+#include <uvms/runtime/endpoints.hpp>
 
 namespace uvms::reliability_test {
 
@@ -159,23 +159,23 @@ class Observer {
 
   Observer(std::uint32_t domain, std::uint32_t vehicle, const std::string& qos = "")
       : vehicle_(vehicle) {
-    dds::ParticipantOptions o;
+    runtime::ParticipantOptions o;
     o.domain_id = domain;
-    o.qos_file = qos;
+    if (!qos.empty()) o.qos = runtime::splitQosList(qos, "qos");
     o.name = "reliability_observer";
-    participant_ = std::make_unique<dds::Participant>(o);
-    states_ = std::make_unique<dds::Reader<::uvms::PlantState>>(
-        *participant_, dds::kPlantStateTopic, dds::ReaderOptions{256, &waker_});
-    refs_ = std::make_unique<dds::Reader<::uvms::Reference>>(
-        *participant_, dds::kReferenceTopic, dds::ReaderOptions{256, &waker_});
-    cmds_ = std::make_unique<dds::Reader<::uvms::ActuatorCommand>>(
-        *participant_, dds::kActuatorCommandTopic, dds::ReaderOptions{256, &waker_});
-    status_ = std::make_unique<dds::Reader<::uvms::SupervisorStatus>>(
-        *participant_, dds::kSupervisorStatusTopic, dds::ReaderOptions{64, &waker_});
-    dist_ = std::make_unique<dds::Reader<::uvms::DisturbanceApplied>>(
-        *participant_, dds::kDisturbanceAppliedTopic, dds::ReaderOptions{256, &waker_});
-    health_ = std::make_unique<dds::Reader<::uvms::HealthStatus>>(
-        *participant_, dds::kHealthStatusTopic, dds::ReaderOptions{0, nullptr});
+    participant_ = std::make_unique<runtime::Participant>(o);
+    states_ = std::make_unique<runtime::Reader<::uvms::PlantState>>(
+        *participant_, runtime::kPlantStateTopic, runtime::ReaderOptions{256, &waker_});
+    refs_ = std::make_unique<runtime::Reader<::uvms::Reference>>(
+        *participant_, runtime::kReferenceTopic, runtime::ReaderOptions{256, &waker_});
+    cmds_ = std::make_unique<runtime::Reader<::uvms::ActuatorCommand>>(
+        *participant_, runtime::kActuatorCommandTopic, runtime::ReaderOptions{256, &waker_});
+    status_ = std::make_unique<runtime::Reader<::uvms::SupervisorStatus>>(
+        *participant_, runtime::kSupervisorStatusTopic, runtime::ReaderOptions{64, &waker_});
+    dist_ = std::make_unique<runtime::Reader<::uvms::DisturbanceApplied>>(
+        *participant_, runtime::kDisturbanceAppliedTopic, runtime::ReaderOptions{256, &waker_});
+    health_ = std::make_unique<runtime::Reader<::uvms::HealthStatus>>(
+        *participant_, runtime::kHealthStatusTopic, runtime::ReaderOptions{0, nullptr});
     thread_ = std::thread([this] { loop(); });
   }
   ~Observer() {
@@ -186,7 +186,7 @@ class Observer {
   Observer(const Observer&) = delete;
   Observer& operator=(const Observer&) = delete;
 
-  dds::Participant& participant() { return *participant_; }
+  runtime::Participant& participant() { return *participant_; }
 
   std::vector<StateRow> states() const {
     std::lock_guard<std::mutex> l(m_);
@@ -263,7 +263,7 @@ class Observer {
     ::uvms::SupervisorStatus st;
     ::uvms::DisturbanceApplied d;
     while (!stop_) {
-      waker_.wait_for(20ms, [&] {
+      waker_.waitFor(20ms, [&] {
         return stop_ || states_->queued() > 0 || refs_->queued() > 0 || cmds_->queued() > 0 ||
                dist_->queued() > 0;
       });
@@ -306,14 +306,14 @@ class Observer {
   }
 
   std::uint32_t vehicle_;
-  dds::Waker waker_;
-  std::unique_ptr<dds::Participant> participant_;
-  std::unique_ptr<dds::Reader<::uvms::PlantState>> states_;
-  std::unique_ptr<dds::Reader<::uvms::Reference>> refs_;
-  std::unique_ptr<dds::Reader<::uvms::ActuatorCommand>> cmds_;
-  std::unique_ptr<dds::Reader<::uvms::SupervisorStatus>> status_;
-  std::unique_ptr<dds::Reader<::uvms::DisturbanceApplied>> dist_;
-  std::unique_ptr<dds::Reader<::uvms::HealthStatus>> health_;
+  runtime::Waker waker_;
+  std::unique_ptr<runtime::Participant> participant_;
+  std::unique_ptr<runtime::Reader<::uvms::PlantState>> states_;
+  std::unique_ptr<runtime::Reader<::uvms::Reference>> refs_;
+  std::unique_ptr<runtime::Reader<::uvms::ActuatorCommand>> cmds_;
+  std::unique_ptr<runtime::Reader<::uvms::SupervisorStatus>> status_;
+  std::unique_ptr<runtime::Reader<::uvms::DisturbanceApplied>> dist_;
+  std::unique_ptr<runtime::Reader<::uvms::HealthStatus>> health_;
   mutable std::mutex m_;
   std::vector<StateRow> state_rows_;
   std::map<std::uint64_t, std::array<double, 4>> ref_q_;
@@ -399,19 +399,19 @@ inline LoopRun makeRun(const std::string& name, std::uint32_t domain, const std:
   return r;
 }
 
-/// A copy of a QoS profiles file (config/qos/udp.xml unless UVMS_TEST_RESTART_QOS names
-/// another) whose participants announce themselves every 0.5 s and are dropped 2 s after
+/// A copy of a transport choice (config/qos/udp.xml unless UVMS_TEST_RESTART_QOS names
+/// another; the endpoint profiles come from config/qos/endpoints.xml) whose participants announce themselves every 0.5 s and are dropped 2 s after
 /// falling silent (Fast DDS default: 20 s). A reliable KEEP_ALL writer keeps a killed reader matched until its
 /// participant's lease ends and blocks once 256 samples are unacknowledged: with the default
 /// lease a kill -9 throttles the whole realtime loop for ~20 s (docs/reliability.md).
-/// Built from udp.xml by default; UVMS_TEST_RESTART_QOS=profiles.xml builds it from the
-/// SHM + UDP profile (ctest runs the supervisor restart that way too, as shm.*). Over
+/// Built from udp.xml by default; UVMS_TEST_RESTART_QOS=shm_udp.xml builds it from the
+/// SHM + UDP choice (ctest runs the supervisor restart that way too, as shm.*). Over
 /// shared memory a restarted process used to take its dead predecessor's participant id and
 /// SHM ports and was not heard for about 2 s, sometimes more than 15 s; since session 7 the
-/// participant takes an id no live peer still maps (uvms/dds/participant_slot.hpp). The
+/// participant takes an id no live peer still maps (runtime/participant_slot.hpp). The
 /// other kill tests stay on UDP: over SHM a fuzzy kill once stalled mpc for 1 s (ci26,
 /// docs/reliability.md).
-/// Written once per suite and base (not per test): Fast DDS loads one profiles file per
+/// Written once per suite and base (not per test): Fast DDS loads its profiles once per
 /// process, so tests run in one process (a gtest filter) must name the same file.
 inline std::string shortLeaseQos(const std::string& /*run_dir*/) {
   const std::string dir = UVMS_TEST_WORK_DIR;
@@ -437,7 +437,7 @@ inline std::string shortLeaseQos(const std::string& /*run_dir*/) {
 }
 
 /// The RTPS participant ids a service's log names, one per instance in start order
-/// ("participant id N" from uvms::dds; -1 for "automatic").
+/// ("participant id N" from the runtime; -1 for "automatic").
 inline std::vector<int> participantIds(const std::string& log) {
   std::vector<int> ids;
   std::ifstream in(log);
@@ -454,13 +454,13 @@ inline std::vector<int> participantIds(const std::string& log) {
 
 /// Over shared memory a restarted instance must not take its killed predecessor's
 /// participant id: its peers still map that id's SHM ports and would not hear it for ~2 s
-/// (uvms/dds/participant_slot.hpp). Over UDP the id may be reused (nothing is mapped).
+/// (runtime/participant_slot.hpp). Over UDP the id may be reused (nothing is mapped).
 inline void expectFreshParticipantId(const std::string& log) {
   const std::vector<int> ids = participantIds(log);
   ASSERT_EQ(ids.size(), 2u) << "expected two instances' participant lines in " << log;
   std::printf("REPORT participant ids: killed instance %d, restarted %d\n", ids[0], ids[1]);
   const char* env = std::getenv("UVMS_TEST_RESTART_QOS");
-  if (env == nullptr || std::string(env) != "profiles.xml") return;  // UDP: ids may repeat
+  if (env == nullptr || std::string(env) != "shm_udp.xml") return;  // UDP: ids may repeat
   EXPECT_GE(ids[1], 0) << "the restarted instance left the id to Fast DDS (" << log << ")";
   EXPECT_NE(ids[1], ids[0]) << "the restarted instance took its dead predecessor's id";
 }

@@ -144,13 +144,13 @@ TEST(Reliability, RealtimeSupervisorRestartRecoversMode) {
   run.qos = shortLeaseQos(run.dir);
   ASSERT_FALSE(run.qos.empty());
   Observer observer(run.domain, kVehicle, run.qos);
-  dds::Writer<::uvms::ModeRequest> requests(observer.participant(), dds::kModeRequestTopic);
+  runtime::Writer<::uvms::ModeRequest> requests(observer.participant(), runtime::kModeRequestTopic);
   std::map<std::string, std::unique_ptr<Child>> kids;
   for (const char* s : {"reference", "disturbance", "supervisor", "fuzzy", "mpc"})
     kids[s] = run.start(s);
   kids["plant"] = run.start("plant");
   ASSERT_TRUE(waitStep(observer, 150, 40s));
-  ASSERT_TRUE(requests.wait_for_matched(1, 5000ms));
+  ASSERT_TRUE(requests.waitForMatched(1, 5000ms));
   ::uvms::ModeRequest req;
   req.vehicle_id(kVehicle);
   req.request_id(7);
@@ -186,7 +186,7 @@ TEST(Reliability, RealtimeSupervisorRestartRecoversMode) {
   std::printf("REPORT supervisor_restart: killed at step %llu, first status of the new instance "
               "%.0f ms after its start, mode %s, switches %u (before the crash %u)\n",
               static_cast<unsigned long long>(crash_step), recover_ms,
-              dds::to_string(st.mode()), st.switch_count(), count_before);
+              conversions::toString(st.mode()), st.switch_count(), count_before);
   EXPECT_EQ(st.mode(), ::uvms::MODE_MPC) << "restarted supervisor lost the requested mode";
   EXPECT_EQ(st.switch_count(), count_before);
   EXPECT_EQ(st.switch_step(), switch_step);

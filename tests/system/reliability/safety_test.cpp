@@ -11,7 +11,7 @@
 
 #include "safety.hpp"
 
-namespace uvms::services {
+namespace uvms::plant_service {
 namespace {
 
 using plant::Vec4;
@@ -96,4 +96,4 @@ TEST(HoldLaw, SaturatesAndStaysFiniteForAHugeError) {
 }
 
 }  // namespace
-}  // namespace uvms::services
+}  // namespace uvms::plant_service

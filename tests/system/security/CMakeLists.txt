@@ -3,7 +3,7 @@
 # refused, and no plaintext payload on the wire. Domains 100-119. Shell-level test driven by
 # ctest; the intruder is a test-only participant, not part of the product.
 add_executable(uvms_security_intruder intruder.cpp)
-target_link_libraries(uvms_security_intruder PRIVATE uvms::dds CLI11::CLI11)
+target_link_libraries(uvms_security_intruder PRIVATE uvms::runtime CLI11::CLI11)
 uvms_set_warnings(uvms_security_intruder)
 
 set(_uvms_security_env

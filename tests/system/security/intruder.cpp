@@ -18,12 +18,12 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
-#include <uvms/dds/lifecycle.hpp>
-#include <uvms/dds/participant.hpp>
+#include <uvms/runtime/signals.hpp>
+#include <uvms/runtime/endpoints.hpp>
 
 namespace {
 using namespace std::chrono;
-namespace d = uvms::dds;
+namespace d = uvms::runtime;
 
 std::string quoted(const std::string& s) {
   std::string out = "\"";
@@ -40,7 +40,7 @@ std::string attack(d::Participant& p, const d::TopicSpec& spec, milliseconds wai
   } catch (const d::DdsError&) {
     return "refused";
   }
-  if (!w->wait_for_matched(1, wait)) return "unmatched";
+  if (!w->waitForMatched(1, wait)) return "unmatched";
   for (int i = 0; i < 20; ++i) w->write(make(i));
   return "matched";
 }
@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
     o.name = "uvms_intruder";
     // In the vehicle's stream partition, like a real attacker would be: only DDS Security
     // may keep its command from the plant.
-    o.stream_vehicle = vehicle;
+    o.vehicles = {vehicle};
     p = std::make_unique<d::Participant>(o);
   } catch (const std::exception& e) {
     std::printf("{\"participant\":\"refused\",\"error\":%s}\n", quoted(e.what()).c_str());

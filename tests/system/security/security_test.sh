@@ -157,14 +157,14 @@ test_secured_run() {
   python3 -c 'import json,sys; s=json.load(open(sys.argv[1])); s["duration"]=1.0; s["link_switch_time"]=0.5
 json.dump(s,open(sys.argv[2],"w"))' \
     "$UVMS_ROOT/config/paper.json" "$run/short.json"
-  export FASTRTPS_DEFAULT_PROFILES_FILE="$UDP_XML"  # UDP only: every byte goes over a socket
+  export UVMS_QOS_FILES="$UDP_XML"  # UDP only: every byte goes over a socket
   local plain_domain=$domain_base secure_domain=$((domain_base + 1))
   unset UVMS_DDS_SECURITY_DIR UVMS_DDS_IDENTITY
   # Each run gets a private /dev/shm (mount namespace): the launcher counts Fast DDS SHM
   # files that appear during the run, and other tests on the machine make some.
   local launch=(unshare -m sh -c 'mount -t tmpfs -o size=64m uvms-shm /dev/shm && exec "$0" "$@"'
                 "$UVMS_BIN_DIR/uvms-launch" run --scenario "$run/short.json" --mode-plan 0:mpc,0.5:rmpf
-                --profile "$UDP_XML" --clock lockstep --timeout 150)
+                --qos "$UDP_XML" --clock lockstep --timeout 150)
 
   # 1. Open run, captured.
   start_capture "$plain_domain" "$run/plain.pcap"
@@ -205,7 +205,7 @@ EOF
   openssl smime -sign -in "$forged/mpc/permissions.xml" -text -out "$forged/mpc/permissions.p7s" \
     -signer "$forged/permissions_ca.pem" -inkey "$forged/ca/permissions_ca.key"
 
-  # 3. Secured run, captured; the plant starts 12 s late so the intruders act while every
+  # 3. Secured run, captured; the plant starts 16 s late so the intruders act while every
   #    other service is up and would apply a request. The unauthenticated ones (none,
   #    forged) go on trying into the loop (each writer waits its own window); the
   #    authenticated ones (mpc identity, tools) are gone before the loop starts:
@@ -217,7 +217,7 @@ EOF
   # --retries: Fast DDS 2.9.1 sometimes never connects one pair of secured participants
   # (docs/security.md, "Known issues"); a lockstep attempt that stalls 20 s is stopped and
   # the whole run started again, which gives the same result. The attempts are reported.
-  "${launch[@]}" --security "$CREDS" --out "$run/secure" --domain "$secure_domain" --late plant:12 \
+  "${launch[@]}" --security "$CREDS" --out "$run/secure" --domain "$secure_domain" --late plant:16 \
     --stall-timeout 20 --retries 7 >"$run/secure.log" 2>&1 &
   local launch_pid=$!
   local i

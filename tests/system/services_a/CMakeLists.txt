@@ -1,7 +1,7 @@
 # Smoke tests of uvms-plant, uvms-reference and uvms-disturbance as real processes, with a
 # small command/request peer standing in for the MPC service and uvmsctl.
 add_executable(uvms_services_a_peer peer.cpp)
-target_link_libraries(uvms_services_a_peer PRIVATE uvms::dds CLI11::CLI11)
+target_link_libraries(uvms_services_a_peer PRIVATE uvms::runtime uvms::conversions CLI11::CLI11)
 uvms_set_warnings(uvms_services_a_peer)
 
 add_executable(uvms_services_a_test services_a_test.cpp)

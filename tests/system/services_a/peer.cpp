@@ -19,13 +19,14 @@
 
 #include <CLI/CLI.hpp>
 
-#include <uvms/dds/conversions.hpp>
-#include <uvms/dds/lifecycle.hpp>
-#include <uvms/dds/participant.hpp>
+#include <uvms/conversions/conversions.hpp>
+#include <uvms/runtime/signals.hpp>
+#include <uvms/runtime/endpoints.hpp>
 
 namespace {
 using namespace std::chrono_literals;
-namespace d = uvms::dds;
+namespace d = uvms::runtime;
+namespace conv = uvms::conversions;
 
 int runCommand(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::uint64_t steps,
                int delay_us, bool duplicate) {
@@ -37,8 +38,8 @@ int runCommand(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::u
   uvms::ActuatorCommand previous;
   bool have_previous = false;
   const auto deadline = std::chrono::steady_clock::now() + 60s;
-  while (!waker.stop_requested() && std::chrono::steady_clock::now() < deadline) {
-    if (!waker.wait_for(100ms, [&] { return states.queued() > 0; })) continue;
+  while (!waker.stopRequested() && std::chrono::steady_clock::now() < deadline) {
+    if (!waker.waitFor(100ms, [&] { return states.queued() > 0; })) continue;
     while (states.pop(s)) {
       if (s.vehicle_id() != vehicle) continue;
       if (s.step() >= steps) {
@@ -48,11 +49,11 @@ int runCommand(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::u
       if (delay_us > 0) std::this_thread::sleep_for(std::chrono::microseconds(delay_us));
       // Damping only: keeps the free plant tame over a short run.
       uvms::rmpf::ControlOutput out;
-      const uvms::plant::Vec4 qd = d::to_vec4(s.qd());
+      const uvms::plant::Vec4 qd = conv::toVec4(s.qd());
       out.tau = -20.0 * qd;
       out.tau_mpc = out.tau;
       out.weight = 0.0;
-      d::to_idl(out, uvms::MODE_MPC, "test_peer", d::Stamp{vehicle, s.step(), s.t()}, c);
+      conv::toIdl(out, uvms::MODE_MPC, "test_peer", conv::Stamp{vehicle, s.step(), s.t()}, c);
       if (have_previous && s.step() % 100 == 50) commands.write(previous);  // stale
       commands.write(c);
       if (duplicate) commands.write(c);
@@ -155,8 +156,8 @@ int runFlood(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::uin
   bool seen = false;
   auto next_requests = std::chrono::steady_clock::now();
   const auto deadline = std::chrono::steady_clock::now() + 90s;
-  while (!waker.stop_requested() && std::chrono::steady_clock::now() < deadline) {
-    waker.wait_for(1ms, [&] { return states.queued() > 0; });
+  while (!waker.stopRequested() && std::chrono::steady_clock::now() < deadline) {
+    waker.waitFor(1ms, [&] { return states.queued() > 0; });
     bool advanced = false;
     while (states.pop(s)) {
       if (s.vehicle_id() != vehicle) continue;
@@ -212,7 +213,7 @@ int runFlood(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::uin
 int runRequests(d::Participant& p, d::Waker& waker, std::uint32_t vehicle) {
   d::Writer<uvms::DisturbanceRequest> requests(p, d::kDisturbanceRequestTopic);
   d::Reader<uvms::RequestAck> acks(p, d::kRequestAckTopic, d::ReaderOptions{64, &waker});
-  if (!requests.wait_for_matched(1, 10000ms, &waker) || !acks.wait_for_matched(1, 10000ms, &waker)) {
+  if (!requests.waitForMatched(1, 10000ms, &waker) || !acks.waitForMatched(1, 10000ms, &waker)) {
     std::printf("NO MATCH\n");
     return 1;
   }
@@ -242,8 +243,8 @@ int runRequests(d::Participant& p, d::Waker& waker, std::uint32_t vehicle) {
   int answered = 0;
   uvms::RequestAck a;
   const auto deadline = std::chrono::steady_clock::now() + 10s;
-  while (answered < 4 && !waker.stop_requested() && std::chrono::steady_clock::now() < deadline) {
-    waker.wait_for(100ms, [&] { return acks.queued() > 0; });
+  while (answered < 4 && !waker.stopRequested() && std::chrono::steady_clock::now() < deadline) {
+    waker.waitFor(100ms, [&] { return acks.queued() > 0; });
     while (acks.pop(a)) {
       std::printf("ACK id=%llu service=%s accepted=%d assigned=%u reason=%s\n",
                   static_cast<unsigned long long>(a.request_id()), a.service().c_str(),
@@ -258,7 +259,7 @@ int runRequests(d::Participant& p, d::Waker& waker, std::uint32_t vehicle) {
 
 int main(int argc, char** argv) {
   d::Waker waker;
-  d::SignalWatcher signals(waker);
+  d::SignalWatcher signals([&waker] { waker.requestStop(); });
   std::string mode = "command";
   std::uint32_t domain = 0;
   std::uint32_t vehicle = 0;
@@ -281,8 +282,8 @@ int main(int argc, char** argv) {
   d::ParticipantOptions popts;
   popts.domain_id = domain;
   popts.name = "services_a_peer";
-  popts.qos_file = qos;
-  popts.stream_vehicle = vehicle;  // inside the vehicle's partition, where its services listen
+  if (!qos.empty()) popts.qos = d::splitQosList(qos, "--qos");
+  popts.vehicles = {vehicle};  // inside the vehicle's partition, where its services listen
   d::Participant participant(popts);
   if (mode == "flood") return runFlood(participant, waker, vehicle, steps, report);
   return mode == "command" ? runCommand(participant, waker, vehicle, steps, delay_us, duplicate)

@@ -102,27 +102,6 @@ class Child {
 // Domains 30..44 belong to this suite (docs/testing.md); the index keeps its tests apart.
 std::string domainFor(int index) { return std::to_string(30 + (getpid() % 5) * 3 + index); }
 
-/// The repository's default profiles, except that the uvms.request resource limits are made
-/// consistent when they are not (64 samples < 8 instances x 64 per instance makes Fast DDS
-/// refuse every request/ack reader). A no-op once config/qos/profiles.xml is fixed.
-std::string requestQosFixed() {
-  std::ifstream in(std::string(UVMS_QOS_DIR) + "/profiles.xml");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  std::string xml = buffer.str();
-  for (const char* kind : {"<data_writer profile_name=\"uvms.request\">",
-                           "<data_reader profile_name=\"uvms.request\">"}) {
-    const auto at = xml.find(kind);
-    if (at == std::string::npos) continue;
-    const std::string bad = "<max_samples>64</max_samples>";
-    const auto limit = xml.find("</data_", at);
-    const auto pos = xml.find(bad, at);
-    if (pos != std::string::npos && pos < limit)
-      xml.replace(pos, bad.size(), "<max_samples>512</max_samples>");
-  }
-  return xml;
-}
-
 /// A fresh folder with a short scenario (duration s at dt 1 ms, one sine disturbance).
 struct Workdir {
   fs::path dir;
@@ -146,8 +125,7 @@ struct Workdir {
          {{{"id", "x_sine"}, {"axis", "x"}, {"shape", "sine"}, {"amplitude", 2.0},
            {"frequency", 1.0}}}}};
     std::ofstream(scenario) << j.dump(2);
-    qos = dir / "profiles.xml";
-    std::ofstream(qos) << requestQosFixed();
+    qos = fs::path(UVMS_QOS_DIR) / "shm_udp.xml";  // endpoints.xml comes from its folder
   }
   ~Workdir() { fs::remove_all(dir); }
   nlohmann::json stats(const std::string& service) const {
@@ -250,7 +228,7 @@ TEST(ServicesA, PlantWithoutPeersFailsNamingThem) {
   const Workdir w("nopeers", 0.1);
   Child plant(UVMS_PLANT_EXE, plus(common(w, domainFor(2)), {"--ready-timeout", "1"}));
   ASSERT_TRUE(plant.started());
-  EXPECT_EQ(plant.waitExit(10s), 1) << plant.output();
+  EXPECT_EQ(plant.waitExit(10s), 3) << plant.output();  // exit 3: peers missing (no answer)
   EXPECT_NE(plant.output().find("uvms-mpc"), std::string::npos) << plant.output();
   EXPECT_NE(plant.output().find("uvms-disturbance"), std::string::npos) << plant.output();
 }

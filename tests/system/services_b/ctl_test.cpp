@@ -21,8 +21,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <uvms/dds/participant.hpp>
-#include <uvms/dds/topics.hpp>
+#include <uvms/runtime/endpoints.hpp>
+#include <uvms/runtime/topics.hpp>
 
 extern char** environ;
 
@@ -85,7 +85,7 @@ class SupervisorCtl : public ::testing::Test {
     const int slot = name == "NoSupervisorGivesExit3" ? 0 : name == "RequestIsAckedAndChangesTheStatus" ? 1 : 2;
     setenv("UVMS_DDS_DOMAIN", std::to_string(45 + (getpid() % 5) * 3 + slot).c_str(), 1);
     setenv("UVMS_LOG_LEVEL", "info", 1);
-    setenv("FASTRTPS_DEFAULT_PROFILES_FILE", UVMS_B_QOS_FILE, 1);
+    setenv("UVMS_QOS_FILES", UVMS_B_QOS_FILE, 1);
   }
   void TearDown() override { fs::remove_all(dir_); }
 
@@ -160,15 +160,15 @@ TEST_F(SupervisorCtl, RequestIsAckedAndChangesTheStatus) {
   // A requester retrying (its ack lost) sends the same request id again: each copy is
   // answered with the same ack, and the switch is scheduled once.
   {
-    uvms::dds::ParticipantOptions po;
+    uvms::runtime::ParticipantOptions po;
     po.domain_id = static_cast<std::uint32_t>(std::atoi(std::getenv("UVMS_DDS_DOMAIN")));
     po.name = "ctl_test_peer";
-    uvms::dds::Participant peer(po);
-    uvms::dds::Waker waker;
-    uvms::dds::Reader<::uvms::RequestAck> acks(peer, uvms::dds::kRequestAckTopic, {16, &waker});
-    uvms::dds::Writer<::uvms::ModeRequest> requests(peer, uvms::dds::kModeRequestTopic);
-    ASSERT_TRUE(requests.wait_for_matched(1, std::chrono::milliseconds(10000)));
-    ASSERT_TRUE(acks.wait_for_matched(1, std::chrono::milliseconds(10000)));
+    uvms::runtime::Participant peer(po);
+    uvms::runtime::Waker waker;
+    uvms::runtime::Reader<::uvms::RequestAck> acks(peer, uvms::runtime::kRequestAckTopic, {16, &waker});
+    uvms::runtime::Writer<::uvms::ModeRequest> requests(peer, uvms::runtime::kModeRequestTopic);
+    ASSERT_TRUE(requests.waitForMatched(1, std::chrono::milliseconds(10000)));
+    ASSERT_TRUE(acks.waitForMatched(1, std::chrono::milliseconds(10000)));
     ::uvms::ModeRequest req;
     req.vehicle_id(0);
     req.request_id(4242);
@@ -190,7 +190,7 @@ TEST_F(SupervisorCtl, RequestIsAckedAndChangesTheStatus) {
           ASSERT_TRUE(requests.write(req));
           resend_at += std::chrono::seconds(1);
         }
-        waker.wait_for(std::chrono::milliseconds(100), [&] { return acks.queued() > 0; });
+        waker.waitFor(std::chrono::milliseconds(100), [&] { return acks.queued() > 0; });
         while (!got && acks.pop(ack))
           if (ack.request_id() == 4242) {
             got = true;

@@ -9,7 +9,7 @@
 #include <uvms/app/config.hpp>
 #include <uvms/sim/mode_schedule.hpp>
 #include <uvms/sim/runner.hpp>
-#include <uvms/svc/kit.hpp>
+#include <uvms/conversions/status.hpp>
 
 #include "planner.hpp"
 
@@ -54,7 +54,7 @@ std::vector<PlannedSwitch> toPlanned(const uvms::sim::ModePlan& plan, double dt)
 std::vector<double> distributedWeights(const uvms::sim::Scenario& sc, const uvms::sim::ModePlan& plan,
                                        std::uint64_t lookahead, int every) {
   Planner planner(toPlanned(plan, sc.dt), uvms::sim::blendSteps(sc.blend_time, sc.dt), lookahead, true);
-  uvms::svc::StatusTracker tracker;
+  uvms::conversions::StatusTracker tracker;
   ::uvms::SupervisorStatus st;
   planner.advance(0);
   planner.fill(0, 0, sc.dt, st);
@@ -64,9 +64,9 @@ std::vector<double> distributedWeights(const uvms::sim::Scenario& sc, const uvms
   for (std::uint64_t k = 0; k < n; ++k) {
     planner.advance(k);  // the supervisor saw PlantState(k)
     planner.fill(0, k, sc.dt, st);
-    if (static_cast<int>(k % static_cast<std::uint64_t>(every)) == every - 1 || !tracker.validThrough(k))
+    if (static_cast<int>(k % static_cast<std::uint64_t>(every)) == every - 1 || !tracker.has(k))
       tracker.absorb(st);
-    EXPECT_TRUE(tracker.validThrough(k)) << "step " << k;
+    EXPECT_TRUE(tracker.has(k)) << "step " << k;
     EXPECT_EQ(planner.weight(k), tracker.weight(k)) << "step " << k;
     w.push_back(tracker.weight(k));
     tracker.prune(k);
@@ -148,22 +148,3 @@ TEST(SupervisorPlanner, ModePlanText) {
 }
 
 }  // namespace
-
-// The "still waiting" report of a lockstep step that cannot be done: armed by the first
-// check after progress, due once per period after that, re-armed by progress.
-TEST(SvcStuckReport, DueOncePerPeriodAndReArmedByProgress) {
-  using namespace std::chrono_literals;
-  using Clock = uvms::svc::SteadyClock;
-  uvms::svc::StuckReport report(5s);
-  const Clock::time_point t0 = Clock::now();
-  EXPECT_FALSE(report.due(t0));  // arms
-  EXPECT_FALSE(report.due(t0 + 4999ms));
-  EXPECT_TRUE(report.due(t0 + 5s));
-  EXPECT_FALSE(report.due(t0 + 6s));
-  EXPECT_FALSE(report.due(t0 + 9999ms));
-  EXPECT_TRUE(report.due(t0 + 10s));
-  report.progressed();
-  EXPECT_FALSE(report.due(t0 + 11s));  // re-armed from here
-  EXPECT_FALSE(report.due(t0 + 15s));
-  EXPECT_TRUE(report.due(t0 + 16s));
-}

@@ -73,11 +73,9 @@ t_setup=$SECONDS
 rm -rf "$work"
 mkdir -p "$work/logs" "$work/stats" "$work/out"
 
-# --- The image's file layout: config/ with docker/qos/discovery_client.xml in config/qos
-# (the Dockerfile's COPY lines), the scenario shortened.
+# --- The image's file layout: config/ (the Dockerfile's COPY line), the scenario shortened.
 mkdir -p "$work/image"
 cp -r "$repo/config" "$work/image/config"
-cp "$repo/docker/qos/discovery_client.xml" "$work/image/config/qos/discovery_client.xml"
 plan='[{"time": 0.0, "mode": "rmpf"}]'
 [ -n "$ctl" ] && plan='[{"time": 0.0, "mode": "mpc"}]'
 clock=${UVMS_TEST_CLOCK:-lockstep}
@@ -202,7 +200,7 @@ show_logs() {
 }
 
 # --- The profile is UDP-only: no shared memory could be what makes this work.
-if [ "$(in_ns plant env UVMS_ENTRYPOINT_DRY_RUN=1 sh "$entrypoint" plant | sed -n 's/^env FASTRTPS_DEFAULT_PROFILES_FILE=//p')" != "$profile" ]; then
+if [ "$(in_ns plant env UVMS_ENTRYPOINT_DRY_RUN=1 sh "$entrypoint" plant | sed -n 's/^env UVMS_QOS_FILES=//p')" != "$work/image/config/qos/endpoints.xml,$profile" ]; then
   fail "the entry point does not select $profile for UVMS_QOS=$qos"
 fi
 grep -q '<useBuiltinTransports>false</useBuiltinTransports>' "$profile" ||
@@ -218,7 +216,7 @@ if [ "$discovery" = server ]; then
 fi
 # The recorder first, its readers ready before any writer exists (as uvms-launch does).
 ready=$work/stats/recorder.ready
-start recorder env FASTRTPS_DEFAULT_PROFILES_FILE="$profile" "$bin/uvms-recorder" \
+start recorder env UVMS_QOS_FILES="$profile" "$bin/uvms-recorder" \
   --scenario "$work/scenario.json" --domain "$domain" --csv "$work/run.csv" --clock "$clock" \
   --ready-file "$ready" --out "$work/stats"
 wait_file "$ready" 30 "${pid_of[recorder]}" || { fail "recorder not ready"; show_logs; exit 1; }

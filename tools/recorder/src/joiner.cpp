@@ -1,10 +1,10 @@
 #include <uvms/recording/joiner.hpp>
 
-#include <uvms/dds/conversions.hpp>
+#include <uvms/conversions/conversions.hpp>
 
 namespace uvms::recording {
 
-using dds::to_vec4;
+using conversions::toVec4;
 
 sim::Mode toSimMode(::uvms::Mode mode) {
   return mode == ::uvms::MODE_RMPF ? sim::Mode::kRmpf : sim::Mode::kMpc;
@@ -66,8 +66,8 @@ bool StepJoiner::add(const ::uvms::PlantState& s) {
   if (k > newest_state_) newest_state_ = k;
   if (Slot* slot = open(s.step(), kState)) {
     slot->sample.t = s.t();
-    slot->sample.q = to_vec4(s.q());
-    slot->sample.qd = to_vec4(s.qd());
+    slot->sample.q = toVec4(s.q());
+    slot->sample.qd = toVec4(s.qd());
   }
   drain();
   return true;
@@ -77,8 +77,8 @@ bool StepJoiner::add(const ::uvms::Reference& s) {
   if (!accepts(s.step())) return false;
   if (options_.final_step > 0 && static_cast<long>(s.step()) >= options_.final_step) return true;
   if (Slot* slot = open(s.step(), kRef)) {
-    slot->sample.q_d = to_vec4(s.q());
-    slot->sample.qd_d = to_vec4(s.qd());
+    slot->sample.q_d = toVec4(s.q());
+    slot->sample.qd_d = toVec4(s.qd());
     if ((slot->have & kState) == 0) slot->sample.t = s.t();
   }
   drain();
@@ -89,8 +89,8 @@ bool StepJoiner::add(const ::uvms::ActuatorCommand& s) {
   if (!accepts(s.step())) return false;
   if (options_.final_step > 0 && static_cast<long>(s.step()) >= options_.final_step) return true;
   if (Slot* slot = open(s.step(), kCmd)) {
-    slot->sample.tau = to_vec4(s.tau());
-    slot->sample.tau_mpc = to_vec4(s.tau_mpc());
+    slot->sample.tau = toVec4(s.tau());
+    slot->sample.tau_mpc = toVec4(s.tau_mpc());
     slot->sample.weight = s.weight();
     slot->sample.mode = toSimMode(s.mode());
   }
@@ -102,9 +102,9 @@ bool StepJoiner::add(const ::uvms::Compensation& s) {
   if (!accepts(s.step())) return false;
   if (options_.final_step > 0 && static_cast<long>(s.step()) >= options_.final_step) return true;
   if (Slot* slot = open(s.step(), kComp)) {
-    slot->sample.delta_est = to_vec4(s.delta_est());
-    slot->sample.rho = to_vec4(s.rho());
-    slot->sample.u_fuzzy = to_vec4(s.u_fuzzy());
+    slot->sample.delta_est = toVec4(s.delta_est());
+    slot->sample.rho = toVec4(s.rho());
+    slot->sample.u_fuzzy = toVec4(s.u_fuzzy());
   }
   drain();
   return true;
@@ -113,7 +113,7 @@ bool StepJoiner::add(const ::uvms::Compensation& s) {
 bool StepJoiner::add(const ::uvms::DisturbanceApplied& s) {
   if (!accepts(s.step())) return false;
   if (options_.final_step > 0 && static_cast<long>(s.step()) >= options_.final_step) return true;
-  if (Slot* slot = open(s.step(), kDist)) slot->sample.disturbance = to_vec4(s.force());
+  if (Slot* slot = open(s.step(), kDist)) slot->sample.disturbance = toVec4(s.force());
   drain();
   return true;
 }

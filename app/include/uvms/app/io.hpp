@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <uvms/app/files.hpp>
 #include <uvms/sim/paper.hpp>
 
 namespace uvms::io {
@@ -46,9 +47,6 @@ class CsvWriter final : public sim::SampleSink {
 
 /// Reads a CSV written by CsvWriter back. Throws std::runtime_error on a malformed file.
 std::vector<sim::Sample> readCsv(const std::string& path);
-
-/// Writes text to "<path>.tmp" and renames it to path. Throws std::runtime_error.
-void writeFileAtomic(const std::string& path, const std::string& text);
 
 /// An output folder filled in a temp sibling ("<path>.tmp-<pid>") and swapped in by
 /// commit(): an existing folder at path is replaced only then. Destroyed without commit,

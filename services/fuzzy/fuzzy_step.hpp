@@ -1,0 +1,32 @@
+#pragma once
+/// @file The compensator's step (paper: Lyapunov perturbation estimator + 49-rule fuzzy
+/// compensator): state k, reference k and the mode in force at k -> Compensation(k). No DDS,
+/// no clock, no logging: the same arithmetic as the in-process runner.
+#include <cstdint>
+
+#include <uvms/control/rmpf.hpp>
+#include <uvms/conversions/status.hpp>
+#include <uvms/sim/scenario.hpp>
+
+#include "uvms.h"
+
+namespace uvms::fuzzy {
+
+class CompensatorStep {
+ public:
+  /// Throws std::invalid_argument (one line) for a controller configuration it cannot run.
+  explicit CompensatorStep(const sim::Scenario& scenario);
+  /// weight, mode and hold_start: the supervisor's ramp in force at the state's step.
+  void step(const ::uvms::PlantState& state, const ::uvms::Reference& reference, double weight,
+            ::uvms::Mode mode, std::uint64_t hold_start, ::uvms::Compensation& out);
+
+ private:
+  double dt_;
+  rmpf::Compensator compensator_;
+  conversions::HoldReference hold_;
+  plant::State x_;
+  control::Reference r_;
+  rmpf::Compensation c_;
+};
+
+}  // namespace uvms::fuzzy

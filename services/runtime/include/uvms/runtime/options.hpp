@@ -1,0 +1,101 @@
+#pragma once
+/// @file The command line and environment of every service, the recorder and uvmsctl,
+/// parsed once, strictly: numbers are whole decimal strings within their range, names are
+/// from their list, and anything else is one line naming the option, what is allowed and
+/// what was given (exit 2, nothing started).
+#include <cstdint>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include <uvms/runtime/scheduling.hpp>
+
+namespace uvms::runtime {
+
+/// Bad argument, environment or configuration: what() is one line naming it.
+class UsageError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+enum class ClockMode { kLockstep, kRealtime };
+const char* clockName(ClockMode mode);
+
+/// Largest --vehicles of one process.
+inline constexpr int kMaxHostedVehicles = 256;
+/// Largest DDS domain id the RTPS port formula allows with the default port parameters.
+inline constexpr std::uint32_t kMaxDomain = 232;
+
+/// Options every service and the recorder take (docs/launch.md, "Service options").
+struct Options {
+  std::string scenario;             ///< --scenario FILE (required)
+  std::uint32_t vehicle_id = 0;     ///< --vehicle-id: the first vehicle served
+  int vehicles = 1;                 ///< --vehicles: ids vehicle_id .. + N - 1, one process
+  ClockMode clock = ClockMode::kLockstep;  ///< --clock lockstep|realtime
+  double rate_hz = 1000.0;          ///< --rate-hz: real-time step rate
+  std::string log_level;            ///< --log-level (else $UVMS_LOG_LEVEL, else info)
+  std::string out = ".";            ///< --out: folder of the service's files ({id}: per vehicle)
+  std::string run_id;               ///< --run-id: tag written into logs and stats
+  std::vector<std::string> qos;     ///< --qos FILE[,FILE] (else $UVMS_QOS, else the default)
+  std::uint32_t domain = 0;         ///< --domain (else $UVMS_DDS_DOMAIN, else 0)
+  double ready_timeout_s = 30.0;    ///< --ready-timeout: bounded wait for the peers [s]
+  SchedulingOptions scheduling;     ///< --rt-priority, --cpu-affinity, --offpath-nice
+};
+
+/// Options of a tool (uvmsctl): QoS, domain and logging only.
+struct ToolOptions {
+  std::vector<std::string> qos;
+  std::uint32_t domain = 0;
+  std::string log_level = "warn";
+};
+
+/// pattern with every "{id}" replaced by id (per-vehicle files of a process serving several).
+std::string forVehicle(const std::string& pattern, std::uint32_t id);
+
+/// Strict numbers: decimal digits only (a leading '-' for signed), the whole string, within
+/// [min, max]. Throw UsageError "<name>: must be ... (got '<text>')".
+std::uint64_t parseUnsigned(const std::string& name, const std::string& text, std::uint64_t min,
+                            std::uint64_t max);
+/// Decimal notation only (digits, one '.', an exponent), finite, within [min, max]
+/// (min excluded when min_open).
+double parseNumber(const std::string& name, const std::string& text, double min, double max,
+                   bool min_open = false);
+
+/// Domain id: the option text if given, else $UVMS_DDS_DOMAIN, else 0 (0..232 either way).
+std::uint32_t resolveDomain(const std::string& option_text);
+/// The QoS files: --qos (a comma-separated list) if given, else $UVMS_QOS (the same), else
+/// the repository's defaults (qos.hpp). Checks that each file exists.
+std::vector<std::string> resolveQos(const std::string& option_text);
+
+/// A program's command line: CLI11 with the common options of a service or a tool; the
+/// program adds its own to app() before parse().
+class CommandLine {
+ public:
+  CommandLine(std::string program, const std::string& description);
+  CLI::App& app() { return app_; }
+  /// Adds the options of Options (all services and the recorder).
+  void addServiceOptions(Options& options);
+  /// Adds the options of ToolOptions (uvmsctl).
+  void addToolOptions(ToolOptions& options);
+  /// A check run after the common options are converted (service-specific rules); throws
+  /// UsageError.
+  void check(std::function<void()> fn) { checks_.push_back(std::move(fn)); }
+  /// Parses argv and the environment, sets up logging. Returns -1 to go on, otherwise the
+  /// exit code (0 after --help, 2 after one line on stderr).
+  int parse(int argc, char** argv);
+  const std::string& program() const { return program_; }
+
+ private:
+  std::string program_;
+  CLI::App app_;
+  Options* service_ = nullptr;
+  ToolOptions* tool_ = nullptr;
+  // The raw text of the options converted strictly after parsing.
+  std::string vehicle_id_, vehicles_, clock_, rate_, domain_, qos_, ready_, priority_, nice_;
+  std::vector<std::function<void()>> checks_;
+};
+
+}  // namespace uvms::runtime
