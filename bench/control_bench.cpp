@@ -29,7 +29,7 @@ Reference sampleReference() {
 
 uvms::rmpf::CompensationConfig sampleConfig() {
   uvms::rmpf::CompensationConfig c;
-  c.estimator.xi = uvms::estimator::designXi(c.nominal);
+  c.estimator.gain = uvms::plant::Vec4::Constant(640.0);  // about 20 rad/s (docs/control.md)
   return c;
 }
 
@@ -51,7 +51,9 @@ BENCHMARK(BM_MpcLaw);
 void BM_EstimatorUpdate(benchmark::State& st) {
   const auto config = sampleConfig();
   const uvms::mpc::MpcLaw law(config.nominal, config.prediction_time);
-  uvms::estimator::PerturbationEstimator est(config.estimator, law.k1(), law.k2());
+  uvms::plant::Mat4 M0;
+  law.model().massMatrix(Vec4::Zero(), config.nominal.params.link_mass, M0);
+  uvms::estimator::PerturbationEstimator est(config.estimator, law.k1(), law.k2(), M0);
   uvms::mpc::Workspace ws;
   const State x = sampleState();
   const Reference r = sampleReference();
@@ -61,8 +63,11 @@ void BM_EstimatorUpdate(benchmark::State& st) {
   const Vec4 ed = x.qd - r.qd;
   for (auto _ : st) {
     benchmark::DoNotOptimize(e.data());
-    est.update(e, ed, ws.model.llt, 0.5, 1e-3);  // w < 1: shadow state active too
-    benchmark::DoNotOptimize(est.estimate().data());
+    // Something unapplied and withheld every step: the shadow error works every time.
+    est.update(e, ed, ws.model.M, ws.model.llt, Vec4::Constant(5.0),
+               uvms::control::Actuation{Vec4::Zero(), Vec4::Constant(1.0), false}, 1e-3);
+    const Vec4 estimate = est.estimate(ws.model.M);
+    benchmark::DoNotOptimize(estimate.data());
   }
 }
 BENCHMARK(BM_EstimatorUpdate);
@@ -80,7 +85,7 @@ void BM_CompensatorStep(benchmark::State& st) {
   uvms::rmpf::Compensation out;
   for (auto _ : st) {
     benchmark::DoNotOptimize(x.q.data());
-    comp.step(x, r, ws.model.llt, 1.0, 1e-3, out);
+    comp.step(x, r, uvms::control::Actuation{}, ws.model, 1.0, 1e-3, out);
     benchmark::DoNotOptimize(out.total.data());
   }
 }
@@ -93,7 +98,7 @@ void BM_ControlStep(benchmark::State& st) {
   uvms::rmpf::ControlOutput out;
   for (auto _ : st) {
     benchmark::DoNotOptimize(x.q.data());
-    controller.step(x, r, 1.0, 1e-3, out);
+    controller.step(x, r, uvms::control::Actuation{}, 1.0, 1e-3, out);
     benchmark::DoNotOptimize(out.tau.data());
   }
 }

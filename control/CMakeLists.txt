@@ -7,7 +7,7 @@ target_include_directories(uvms_mpc PUBLIC ${UVMS_CONTROL_INCLUDE})
 target_link_libraries(uvms_mpc PUBLIC uvms::plant)
 uvms_set_warnings(uvms_mpc)
 
-add_library(uvms_estimator src/estimator.cpp)
+add_library(uvms_estimator src/estimator.cpp src/estimator_design.cpp)
 add_library(uvms::estimator ALIAS uvms_estimator)
 target_include_directories(uvms_estimator PUBLIC ${UVMS_CONTROL_INCLUDE})
 target_link_libraries(uvms_estimator PUBLIC uvms::plant)

@@ -6,7 +6,8 @@ add_library(uvms_sim
   src/runner.cpp
   src/mode_schedule.cpp
   src/metrics.cpp
-  src/paper.cpp)
+  src/paper.cpp
+  src/estimator_choice.cpp)
 add_library(uvms::sim ALIAS uvms_sim)
 target_include_directories(uvms_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(uvms_sim PUBLIC uvms::rmpf uvms::plant)

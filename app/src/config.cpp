@@ -1,4 +1,5 @@
 #include <uvms/app/config.hpp>
+#include <uvms/sim/estimator_choice.hpp>
 
 #include <cmath>
 #include <fstream>
@@ -92,44 +93,6 @@ class Parser {
     return v;
   }
 
-  // xi (eq. 37): a design rule {"rule": "mass_squared" | "mass_squared_diagonal", "gamma": g},
-  // a diagonal [4 numbers > 0], or a full symmetric 4x4 [[...], ...] (checked positive
-  // definite by the estimator itself).
-  Mat4 xi(const json& obj, const std::string& path, const control::NominalModel& nominal) const {
-    const std::string p = join(path, "xi");
-    if (!obj.contains("xi")) return estimator::designXi(nominal, estimator::kDefaultXiGamma);
-    const json& j = obj.at("xi");
-    if (j.is_object()) {
-      object(j, p, {"rule", "gamma"}, {"rule"});
-      const std::string rule = string(j, p, "rule", "", true);
-      const double gamma =
-          number(j, p, "gamma", estimator::kDefaultXiGamma, kPositive, " > 0 [s^-3]");
-      if (rule == "mass_squared") return estimator::designXi(nominal, gamma);
-      if (rule == "mass_squared_diagonal") return estimator::designXiDiagonal(nominal, gamma);
-      fail(join(p, "rule"), "must be one of mass_squared, mass_squared_diagonal", j.at("rule"));
-    }
-    if (j.is_array() && j.size() == 4 && j[0].is_array()) {
-      Mat4 m;
-      for (std::size_t r = 0; r < 4; ++r) {
-        const std::string rp = p + "[" + std::to_string(r) + "]";
-        if (!j[r].is_array() || j[r].size() != 4) fail(rp, "must be an array of 4 numbers", j[r]);
-        for (std::size_t c = 0; c < 4; ++c)
-          m(static_cast<int>(r), static_cast<int>(c)) =
-              number(j[r][c], rp + "[" + std::to_string(c) + "]", kAny, "");
-      }
-      if ((m - m.transpose()).cwiseAbs().maxCoeff() > 1e-12 * m.cwiseAbs().maxCoeff())
-        fail(p, "must be symmetric");
-      if (Eigen::LLT<Mat4>(m).info() != Eigen::Success) fail(p, "must be positive definite");
-      return m;
-    }
-    if (j.is_array() && j.size() == 4) {
-      const Vec4 d = vec4(obj, path, "xi", Vec4::Ones(), kPositive, " > 0");
-      return d.asDiagonal();
-    }
-    fail(p, "must be {\"rule\": \"mass_squared\", \"gamma\": g}, 4 numbers > 0 (diagonal) or a "
-            "symmetric positive definite 4x4 array", j);
-  }
-
   bool boolean(const json& obj, const std::string& path, const char* key, bool def) const {
     if (!obj.contains(key)) return def;
     const json& j = obj.at(key);
@@ -210,8 +173,8 @@ class Parser {
 
   sim::DisturbanceSpec disturbance(const json& j, const std::string& path) const {
     object(j, path,
-           {"id", "axis", "shape", "amplitude", "frequency", "period", "phase", "offset", "start",
-            "duration", "pulse_width", "seed", "sample_rate", "description"},
+           {"id", "axis", "shape", "amplitude", "frequency", "frequency_end", "period", "phase",
+            "offset", "start", "duration", "pulse_width", "seed", "sample_rate", "description"},
            {"id", "axis", "shape"});
     sim::DisturbanceSpec d;
     d.id = string(j, path, "id", "", true);
@@ -220,7 +183,7 @@ class Parser {
     if (!sim::parseAxis(string(j, path, "axis", "", true), d.axis))
       fail(join(path, "axis"), "must be one of x, z, pitch, link", j.at("axis"));
     if (!sim::parseShape(string(j, path, "shape", "", true), d.shape))
-      fail(join(path, "shape"), "must be one of step, sine, square, ramp, pulse, noise",
+      fail(join(path, "shape"), "must be one of step, sine, square, ramp, pulse, noise, chirp",
            j.at("shape"));
     d.amplitude = number(j, path, "amplitude", 0.0);
     if (j.contains("frequency") && j.contains("period"))
@@ -228,6 +191,7 @@ class Parser {
     d.frequency = number(j, path, "frequency", 0.0, kNonNegative, " >= 0 [Hz]");
     if (j.contains("period"))
       d.frequency = 1.0 / number(j, path, "period", 1.0, kPositive, " > 0 [s]");
+    d.frequency_end = number(j, path, "frequency_end", 0.0, kNonNegative, " >= 0 [Hz]");
     d.phase = number(j, path, "phase", 0.0);
     d.offset = number(j, path, "offset", 0.0);
     d.start = number(j, path, "start", 0.0, kNonNegative, " >= 0 [s]");
@@ -274,7 +238,8 @@ class Parser {
     return table;
   }
 
-  rmpf::CompensationConfig controller(const json& j, const std::string& path) const {
+  rmpf::CompensationConfig controller(const json& j, const std::string& path,
+                                      sim::EstimatorDesign& design) const {
     object(j, path, {"prediction_time", "nominal", "estimator", "fuzzy"});
     rmpf::CompensationConfig c;
     c.prediction_time = number(j, path, "prediction_time", 1.0, kPositive, " > 0 [s]");
@@ -289,13 +254,35 @@ class Parser {
 
     const std::string ep = join(path, "estimator");
     const json& ej = child(j, "estimator");
-    object(ej, ep, {"phi_e", "phi_ed", "xi", "limit", "shadow_error"});
+    object(ej, ep,
+           {"phi_e", "phi_ed", "bandwidth", "gain", "form", "limit", "shadow_error",
+            "free_response"});
     const estimator::Config ed;
     c.estimator.phi_e = vec4(ej, ep, "phi_e", ed.phi_e, kPositive, " > 0");
     c.estimator.phi_ed = vec4(ej, ep, "phi_ed", ed.phi_ed, kPositive, " > 0");
-    c.estimator.xi = xi(ej, ep, c.nominal);
+    // The gains follow from the bandwidth once dt is known (sim::chooseEstimatorGains).
+    if (ej.contains("bandwidth") && ej.contains("gain"))
+      fail(join(ep, "gain"), "give either bandwidth or gain, not both");
+    if (ej.contains("gain")) {
+      design.source = sim::EstimatorDesign::Source::kGain;
+      c.estimator.gain = vec4(ej, ep, "gain", ed.gain, kPositive, " > 0 [s^-3]");
+    } else if (ej.contains("bandwidth") &&
+               !(ej.at("bandwidth").is_string() && ej.at("bandwidth") == "auto")) {
+      design.source = sim::EstimatorDesign::Source::kBandwidth;
+      design.requested = number(ej, ep, "bandwidth", 0.0,
+                                 [](double v) { return v > 0.0 && v <= 1e6; },
+                                 " > 0 [rad/s] or \"auto\"");
+    }
+    const std::string form = string(ej, ep, "form", "acceleration");
+    if (form == "acceleration")
+      c.estimator.form = estimator::Form::kAcceleration;
+    else if (form == "paper")
+      c.estimator.form = estimator::Form::kPaper;
+    else
+      fail(join(ep, "form"), "must be acceleration or paper", ej.at("form"));
     c.estimator.limit = vec4(ej, ep, "limit", ed.limit, kPositive, " > 0");
     c.estimator.shadow_error = boolean(ej, ep, "shadow_error", ed.shadow_error);
+    c.estimator.free_response = boolean(ej, ep, "free_response", ed.free_response);
 
     const std::string fp = join(path, "fuzzy");
     const json& fj = child(j, "fuzzy");
@@ -355,7 +342,7 @@ class Parser {
     s.plant_options.drag = boolean(po, "plant.options", "drag", true);
     s.plant_options.gravity = boolean(po, "plant.options", "gravity", true);
 
-    s.controller = controller(child(j, "controller"), "controller");
+    s.controller = controller(child(j, "controller"), "controller", s.estimator_design);
     s.blend_time = number(j, "", "blend_time", 0.5, kNonNegative, " >= 0 [s]");
 
     if (j.contains("disturbances")) {
@@ -408,18 +395,20 @@ class Parser {
     s.safety.hold_kd = vec4(sj, "safety", "hold_kd", sd.hold_kd, kNonNegative, " >= 0");
 
     const json& cj = child(j, "claims");
-    object(cj, "claims",
-           {"c1_rmpf_link_rmse_max", "c1_mpc_link_rmse_min", "c2_rmpf_peak_ratio_max",
-            "c2_mpc_peak_ratio_min"});
+    object(cj, "claims", {"c1_rmpf_link_rmse_max", "c1_mpc_link_rmse_min", "c2_band"});
     const sim::ClaimThresholds ct;
     s.claims.c1_rmpf_link_rmse_max =
         number(cj, "claims", "c1_rmpf_link_rmse_max", ct.c1_rmpf_link_rmse_max, kNonNegative, " >= 0");
     s.claims.c1_mpc_link_rmse_min =
         number(cj, "claims", "c1_mpc_link_rmse_min", ct.c1_mpc_link_rmse_min, kNonNegative, " >= 0");
-    s.claims.c2_rmpf_peak_ratio_max = number(cj, "claims", "c2_rmpf_peak_ratio_max",
-                                             ct.c2_rmpf_peak_ratio_max, kNonNegative, " >= 0");
-    s.claims.c2_mpc_peak_ratio_min = number(cj, "claims", "c2_mpc_peak_ratio_min",
-                                            ct.c2_mpc_peak_ratio_min, kNonNegative, " >= 0");
+    s.claims.c2_band = number(cj, "claims", "c2_band", ct.c2_band,
+                              [](double v) { return v > 0.0 && v < 1.0; },
+                              " > 0 and < 1 (a fraction of the reference's travel)");
+
+    // Last: the default bandwidth depends on dt, the gains and everything declared above.
+    if (std::string err = sim::chooseEstimatorGains(s, s.estimator_design); !err.empty())
+      fail("controller.estimator.bandwidth", err,
+           child(child(j, "controller"), "estimator").at("bandwidth"));
     return s;
   }
 

@@ -4,9 +4,11 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 
@@ -16,9 +18,9 @@ namespace fs = std::filesystem;
 
 namespace {
 constexpr const char* kGroups[] = {"q", "qd", "ref", "refd", "tau", "tau_mpc",
-                                   "dest", "rho", "ufz", "dist"};
-constexpr int kGroupCount = 10;
-constexpr int kColumns = 4 + kGroupCount * plant::kDof;
+                                   "dest", "rho", "ufz", "dist", "taua"};
+constexpr int kGroupCount = 11;
+constexpr int kColumns = 4 + kGroupCount * plant::kDof + 1;  // + held
 
 std::string errnoText() { return std::strerror(errno); }
 
@@ -33,7 +35,8 @@ const Vec4* groupsOf(const sim::Sample& s, int g) {
     case 6: return &s.delta_est;
     case 7: return &s.rho;
     case 8: return &s.u_fuzzy;
-    default: return &s.disturbance;
+    case 9: return &s.disturbance;
+    default: return &s.tau_applied;
   }
 }
 Vec4* groupsOf(sim::Sample& s, int g) {
@@ -45,7 +48,7 @@ std::string csvHeader() {
   std::string h = "step,t,mode,weight";
   for (const char* g : kGroups)
     for (const char* axis : plant::kAxisNames) h += std::string(",") + g + "_" + axis;
-  return h;
+  return h + ",held";
 }
 
 CsvWriter::CsvWriter(std::string path)
@@ -70,6 +73,7 @@ void CsvWriter::consume(const sim::Sample& s) {
     const Vec4& v = *groupsOf(s, g);
     n = std::fprintf(file_, ",%.17g,%.17g,%.17g,%.17g", v[0], v[1], v[2], v[3]);
   }
+  if (n >= 0) n = std::fprintf(file_, ",%d", s.held ? 1 : 0);
   if (n < 0 || std::fputc('\n', file_) == EOF) ok_ = false;
   ++rows_;
 }
@@ -122,6 +126,9 @@ std::vector<sim::Sample> readCsv(const std::string& path) {
       for (int g = 0; g < kGroupCount; ++g)
         for (int i = 0; i < plant::kDof; ++i)
           (*groupsOf(s, g))[i] = std::stod(cells[static_cast<std::size_t>(4 + g * 4 + i)]);
+      const std::string& held = cells[static_cast<std::size_t>(kColumns - 1)];
+      if (held != "0" && held != "1") throw std::invalid_argument("held");
+      s.held = held == "1";
       out.push_back(s);
     } catch (const std::exception&) {
       throw std::runtime_error(path + ": line " + std::to_string(line_no) + ": bad value");
@@ -189,23 +196,45 @@ void OutputDir::commit() {
   if (existed) fs::remove_all(old, ec);
 }
 
+namespace {
+nlohmann::json perAxis(const std::function<double(int)>& value) {
+  nlohmann::json out = nlohmann::json::object();
+  for (int i = 0; i < plant::kDof; ++i) out[plant::kAxisNames[i]] = value(i);
+  return out;
+}
+nlohmann::json vec(const Vec4& v) { return {v[0], v[1], v[2], v[3]}; }
+// A ratio of two finite figures, or null (JSON has no infinity).
+nlohmann::json ratio(double a, double b) {
+  const double r = a / b;
+  return std::isfinite(r) ? nlohmann::json(r) : nlohmann::json(nullptr);
+}
+}  // namespace
+
 nlohmann::json metricsJson(const sim::RunMetrics& m) {
   nlohmann::json axes = nlohmann::json::object();
   for (int i = 0; i < plant::kDof; ++i) {
     const sim::AxisMetrics& a = m.axes[i];
-    axes[plant::kAxisNames[i]] = {{"rmse", a.rmse},
-                                  {"iae", a.iae},
-                                  {"itae", a.itae},
-                                  {"max_abs_error", a.max_abs_error},
-                                  {"overshoot", a.overshoot},
-                                  {"energy", a.energy},
-                                  {"total_variation", a.total_variation}};
+    axes[plant::kAxisNames[i]] = {
+        {"rmse", a.rmse},
+        {"iae", a.iae},
+        {"itae", a.itae},
+        {"max_abs_error", a.max_abs_error},
+        {"overshoot", a.overshoot},
+        {"energy", a.energy},
+        {"total_variation", a.total_variation},
+        {"peak_command", a.peak_command},
+        {"saturated_time", a.saturated_time},
+        {"damping_ratio", a.damping_identified ? nlohmann::json(a.damping_ratio) : nlohmann::json()},
+        {"natural_frequency",
+         a.damping_identified ? nlohmann::json(a.natural_frequency) : nlohmann::json()}};
   }
   return {{"axes", axes},
           {"link_rmse_after_switch", m.link_rmse_after_switch},
-          {"pitch_peak_ratio", m.pitch_peak_ratio},
-          {"pitch_first_peak", m.pitch_first_peak},
-          {"pitch_second_peak", m.pitch_second_peak},
+          {"pitch",
+           {{"travel", m.pitch.travel},
+            {"band", m.pitch.band},
+            {"overshoot", m.pitch.overshoot},
+            {"reversals", m.pitch.reversals}}},
           {"samples", m.samples}};
 }
 
@@ -223,37 +252,177 @@ nlohmann::json claimsJson(const std::vector<sim::ClaimResult>& claims) {
   return out;
 }
 
+nlohmann::json comparisonJson(const sim::RunMetrics& mpc, const sim::RunMetrics& rmpf,
+                              bool mpc_finite, bool rmpf_finite) {
+  bool every_axis = mpc_finite && rmpf_finite;
+  for (int i = 0; i < plant::kDof; ++i)
+    every_axis = every_axis && rmpf.axes[i].rmse <= mpc.axes[i].rmse;
+  return {{"rmse_ratio", perAxis([&](int i) { return rmpf.axes[i].rmse / mpc.axes[i].rmse; })},
+          {"peak_command_ratio",
+           perAxis([&](int i) { return rmpf.axes[i].peak_command / mpc.axes[i].peak_command; })},
+          {"link_rmse_after_switch_ratio",
+           ratio(rmpf.link_rmse_after_switch, mpc.link_rmse_after_switch)},
+          {"rmpf_rmse_at_most_mpc_every_axis", every_axis}};
+}
+
 namespace {
-nlohmann::json keyNumbers(const sim::RunMetrics& m, bool finite) {
-  return {{"link_rmse_after_switch", m.link_rmse_after_switch},
-          {"pitch_peak_ratio", m.pitch_peak_ratio},
-          {"finite", finite}};
+const char* sourceName(sim::EstimatorDesign::Source s) {
+  switch (s) {
+    case sim::EstimatorDesign::Source::kAuto: return "auto";
+    case sim::EstimatorDesign::Source::kBandwidth: return "bandwidth";
+    case sim::EstimatorDesign::Source::kGain: return "gain";
+  }
+  return "?";
+}
+
+nlohmann::json brief(const sim::RunOutcome& o) {
+  return {{"finite", o.finite},
+          {"rmse", perAxis([&](int i) { return o.metrics.axes[i].rmse; })},
+          {"peak_command", perAxis([&](int i) { return o.metrics.axes[i].peak_command; })},
+          {"link_rmse_after_switch", o.metrics.link_rmse_after_switch},
+          {"pitch_reversals", o.metrics.pitch.reversals},
+          {"pitch_overshoot", o.metrics.pitch.overshoot}};
+}
+
+nlohmann::json monteCarloJson(const sim::MonteCarloResult& r) {
+  const double n = r.profiles > 0 ? r.profiles : 1;
+  return {{"profiles", r.profiles},
+          {"seed", r.spec.seed},
+          {"amplitude_scale", r.spec.amplitude_scale},
+          {"frequency_range_hz", {r.spec.min_frequency, r.spec.max_frequency}},
+          {"all_axes_better", r.all_axes_better},
+          {"fraction_all_axes_better", r.all_axes_better / n},
+          {"fraction_better", perAxis([&](int i) { return r.axis_better[i] / n; })},
+          {"median_rmse_ratio", perAxis([&](int i) { return r.median_ratio[i]; })},
+          {"worst_rmse_ratio", perAxis([&](int i) { return r.worst_ratio[i]; })},
+          {"worst_profile", {{"x", r.worst_profile[0]}, {"z", r.worst_profile[1]},
+                             {"pitch", r.worst_profile[2]}, {"link", r.worst_profile[3]}}},
+          {"mass_variation", r.spec.mass_variation},
+          {"not_finite", r.not_finite}};
 }
 }  // namespace
 
-nlohmann::json summaryJson(const sim::Scenario& scenario, const sim::ComparisonResult& result,
-                           const std::vector<sim::RobustnessResult>& robustness) {
+nlohmann::json summaryJson(const sim::Scenario& scenario, const sim::PaperReport& report) {
+  const sim::ComparisonResult& result = report.comparison;
   nlohmann::json mpc = metricsJson(result.mpc);
   mpc["finite"] = result.mpc_finite;
   nlohmann::json rmpf = metricsJson(result.rmpf);
   rmpf["finite"] = result.rmpf_finite;
+  const sim::EstimatorDesign& d = scenario.estimator_design;
+  nlohmann::json out = {
+      {"scenario", scenario.name},
+      {"dt", scenario.dt},
+      {"duration", scenario.duration},
+      {"estimator",
+       {{"source", sourceName(d.source)},
+        {"form", scenario.controller.estimator.form == estimator::Form::kPaper ? "paper"
+                                                                                : "acceleration"},
+        {"perturbation_frequency", d.perturbation_frequency},
+        {"bandwidth", d.bandwidth},
+        {"rule_limit", d.rule_limit},
+        {"stable_limit", d.stable_limit},
+        {"damping_ratio", d.damping_ratio},
+        {"phase_margin_deg", d.phase_margin * 180.0 / 3.14159265358979323846},
+        {"delay_margin", d.delay_margin},
+        {"residual_share", d.residual_share},
+        {"rejection_crossover", d.rejection_crossover},
+        {"amplification_peak", d.amplification_peak},
+        {"gain", vec(scenario.controller.estimator.gain)}}},
+      {"actuator_limit", vec(scenario.safety.actuator_limit)},
+      {"runs", {{"mpc", mpc}, {"rmpf", rmpf}}},
+      {"comparison",
+       comparisonJson(result.mpc, result.rmpf, result.mpc_finite, result.rmpf_finite)},
+      {"claims", claimsJson(result.claims)}};
+
+  nlohmann::json ablation = nlohmann::json::array();
+  for (const auto& a : report.ablation) {
+    nlohmann::json m = metricsJson(a.outcome.metrics);
+    m["finite"] = a.outcome.finite;
+    ablation.push_back({{"name", a.name}, {"description", a.description}, {"metrics", m}});
+  }
+  out["ablation"] = ablation;
+
+  if (report.has_sweep) {
+    nlohmann::json points = nlohmann::json::array();
+    for (const auto& p : report.sweep.points) {
+      nlohmann::json b = brief(p.rmpf);
+      b["bandwidth"] = p.bandwidth;
+      b["within_rule"] = p.within_rule;
+      points.push_back(b);
+    }
+    out["sweep"] = {{"default_bandwidth", report.sweep.default_bandwidth},
+                    {"rule_limit", report.sweep.rule_limit},
+                    {"stable_limit", report.sweep.stable_limit},
+                    {"mpc", brief(report.sweep.mpc)},
+                    {"points", points}};
+  }
+
   nlohmann::json rob = nlohmann::json::array();
-  for (const auto& r : robustness) {
+  for (const auto& r : report.robustness) {
     nlohmann::json claims = nlohmann::json::array();
     for (const auto& c : r.result.claims) claims.push_back({{"id", c.id}, {"reproduced", c.reproduced}});
-    rob.push_back({{"variant", r.variant.name},
-                   {"disturbance_scale", r.variant.disturbance_scale},
-                   {"nominal_scale", r.variant.nominal_scale},
+    rob.push_back({{"group", r.group},
+                   {"name", r.name},
                    {"claims", claims},
-                   {"mpc", keyNumbers(r.result.mpc, r.result.mpc_finite)},
-                   {"rmpf", keyNumbers(r.result.rmpf, r.result.rmpf_finite)}});
+                   {"mpc", brief({r.result.mpc, r.result.mpc_finite})},
+                   {"rmpf", brief({r.result.rmpf, r.result.rmpf_finite})},
+                   {"comparison", comparisonJson(r.result.mpc, r.result.rmpf, r.result.mpc_finite,
+                                                 r.result.rmpf_finite)}});
   }
-  return {{"scenario", scenario.name},
-          {"dt", scenario.dt},
-          {"duration", scenario.duration},
-          {"runs", {{"mpc", mpc}, {"rmpf", rmpf}}},
-          {"claims", claimsJson(result.claims)},
-          {"robustness", rob}};
+  out["robustness"] = rob;
+  nlohmann::json mc = nlohmann::json::array();
+  for (const auto& m : report.monte_carlo) mc.push_back(monteCarloJson(m));
+  out["monte_carlo"] = mc;
+  return out;
+}
+
+namespace {
+std::string fixed(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+std::string rmseLine(const sim::RunMetrics& m) {
+  std::string out;
+  for (int i = 0; i < plant::kDof; ++i)
+    out += std::string(i ? ", " : "") + plant::kAxisNames[i] + " " + fixed(m.axes[i].rmse);
+  return out;
+}
+}  // namespace
+
+std::vector<std::string> reportLines(const sim::Scenario& scenario, const sim::PaperReport& report) {
+  std::vector<std::string> lines;
+  const sim::EstimatorDesign& d = scenario.estimator_design;
+  lines.push_back("estimator bandwidth " + fixed(d.bandwidth) + " rad/s (" +
+                  (d.source == sim::EstimatorDesign::Source::kAuto
+                       ? "a decade above " + fixed(d.perturbation_frequency) + " rad/s"
+                       : std::string("from the file")) +
+                  "; sampling rule limit " + fixed(d.rule_limit) + ", stable below " +
+                  fixed(d.stable_limit) + "); least pole damping " + fixed(d.damping_ratio) +
+                  ", delay margin " + fixed(d.delay_margin * 1e3) + " ms");
+  const sim::ComparisonResult& c = report.comparison;
+  lines.push_back("RMSE mpc:  " + rmseLine(c.mpc) + (c.mpc_finite ? "" : " (diverged)"));
+  lines.push_back("RMSE rmpf: " + rmseLine(c.rmpf) + (c.rmpf_finite ? "" : " (diverged)"));
+  for (const auto& claim : c.claims)
+    lines.push_back("claim " + claim.id + ": " + (claim.reproduced ? "REPRODUCED" : "NOT reproduced"));
+  for (const auto& a : report.ablation)
+    lines.push_back("ablation " + a.name + ": " + rmseLine(a.outcome.metrics) +
+                    (a.outcome.finite ? "" : " (diverged)"));
+  long worse = 0;
+  for (const auto& r : report.robustness)
+    for (int i = 0; i < plant::kDof; ++i) worse += r.result.rmpf.axes[i].rmse > r.result.mpc.axes[i].rmse;
+  if (!report.robustness.empty())
+    lines.push_back("robustness: " + std::to_string(report.robustness.size()) + " cases, RMPF RMSE " +
+                    "above MPC's on " + std::to_string(worse) + " axis-cases");
+  for (const auto& m : report.monte_carlo)
+    lines.push_back("monte carlo up to " + fixed(m.spec.max_frequency) + " Hz" +
+                    (m.spec.mass_variation ? "" : ", constant link mass") +
+                    ": RMPF <= MPC on every axis in " +
+                    std::to_string(m.all_axes_better) + " of " + std::to_string(m.profiles) +
+                    " profiles; worst RMPF/MPC x " + fixed(m.worst_ratio[0]) + ", z " +
+                    fixed(m.worst_ratio[1]) + ", pitch " + fixed(m.worst_ratio[2]) + ", link " +
+                    fixed(m.worst_ratio[3]));
+  return lines;
 }
 
 }  // namespace uvms::io

@@ -80,46 +80,15 @@ Mat8 solveLyapunov(const Mat8& alpha, const Mat8& phi) {
 
 }  // namespace
 
-namespace {
-Mat4 nominalMassAtZero(const control::NominalModel& nominal, double gamma) {
-  if (!std::isfinite(gamma) || gamma <= 0.0) {
-    throw std::invalid_argument("designXi: gamma must be finite and > 0");
-  }
-  const plant::Model model(nominal.params);
-  Mat4 M;
-  model.massMatrix(Vec4::Zero(), nominal.params.link_mass, M);
-  return M;
-}
-}  // namespace
-
-Mat4 designXi(const control::NominalModel& nominal, double gamma) {
-  const Mat4 M = nominalMassAtZero(nominal, gamma);
-  const Mat4 xi_inverse = gamma * M * M;
-  Mat4 xi = xi_inverse.inverse();
-  return 0.5 * (xi + xi.transpose());
-}
-
-Mat4 designXiDiagonal(const control::NominalModel& nominal, double gamma) {
-  const Mat4 M = nominalMassAtZero(nominal, gamma);
-  const Vec4 m = M.diagonal();
-  return (gamma * m.array().square()).inverse().matrix().asDiagonal();
-}
-
-PerturbationEstimator::PerturbationEstimator(const Config& config, double k1, double k2)
-    : config_(config), alpha_(makeAlpha(k1, k2)) {
+PerturbationEstimator::PerturbationEstimator(const Config& config, double k1, double k2,
+                                             const Mat4& M0)
+    : config_(config), k1_(k1), k2_(k2), alpha_(makeAlpha(k1, k2)) {
   requirePositive(config_.phi_e, "phi_e", false);
   requirePositive(config_.phi_ed, "phi_ed", false);
-  if (!config_.xi.allFinite() ||
-      (config_.xi - config_.xi.transpose()).cwiseAbs().maxCoeff() >
-          1e-12 * config_.xi.cwiseAbs().maxCoeff()) {
-    throw std::invalid_argument("PerturbationEstimator: xi must be finite and symmetric");
-  }
-  const Eigen::LLT<Mat4> xi_llt(config_.xi);
-  if (xi_llt.info() != Eigen::Success) {
-    throw std::invalid_argument("PerturbationEstimator: xi must be positive definite");
-  }
-  xi_inverse_ = xi_llt.solve(Mat4::Identity());
+  requirePositive(config_.gain, "gain", false);
   requirePositive(config_.limit, "limit", true);
+  if (!M0.allFinite() || Eigen::LLT<Mat4>(M0).info() != Eigen::Success)
+    throw std::invalid_argument("PerturbationEstimator: M0 must be symmetric positive definite");
   requireHurwitz(alpha_);
 
   phi_.setZero();
@@ -138,40 +107,77 @@ PerturbationEstimator::PerturbationEstimator(const Config& config, double k1, do
   }
   // beta = [0; I], so beta^T psi is psi's lower block row.
   beta_t_psi_ = psi_.bottomRows<4>();
+  xi_inverse_paper_ = M0 * config_.gain.asDiagonal() * M0;
+  previous_llt_.compute(M0);
 }
 
 double PerturbationEstimator::lyapunovResidual() const {
   return (alpha_.transpose() * psi_ + psi_ * alpha_ + phi_).cwiseAbs().maxCoeff();
 }
 
-void PerturbationEstimator::reset(const Vec4& initial) {
-  delta_est_ = initial.cwiseMax(-config_.limit).cwiseMin(config_.limit);
+void PerturbationEstimator::reset() {
+  state_.setZero();
   shadow_.setZero();
+  armed_ = false;
 }
 
-void PerturbationEstimator::update(const Vec4& e, const Vec4& ed, const Eigen::LLT<Mat4>& M_hat,
-                                   double weight, double dt) {
-  const double w = std::clamp(weight, 0.0, 1.0);
+Vec4 PerturbationEstimator::estimate(const Mat4& M_hat) const {
+  if (config_.form == Form::kPaper) return state_;
+  return M_hat * state_;
+}
+
+void PerturbationEstimator::advanceShadow(const Eigen::LLT<Mat4>& M_llt, const Vec4& force,
+                                          double dt) {
+  // The nominal loop over one period with the command held, as the plant integrates it
+  // (exact for e'' = const): e_c += dt ed_c + dt^2/2 a, ed_c += dt a, a = -K1 e_c - K2 ed_c
+  // + M^-1 force.
+  Vec4 a = M_llt.solve(force);
+  a.noalias() -= k1_ * shadow_.head<4>();
+  a.noalias() -= k2_ * shadow_.tail<4>();
+  shadow_.head<4>() += dt * shadow_.tail<4>() + (0.5 * dt * dt) * a;
+  shadow_.tail<4>() += dt * a;
+}
+
+void PerturbationEstimator::update(const Vec4& e, const Vec4& ed, const Mat4& M_hat,
+                                   const Eigen::LLT<Mat4>& M_llt, const Vec4& unapplied,
+                                   const control::Actuation& previous, double dt) {
+  if (previous.held) {
+    // The plant's own law drove the last step: nothing of it is the controller's, so the
+    // estimate stands still and the error after the hold starts a new free response.
+    armed_ = false;
+    return;
+  }
+  const bool shadowed = config_.shadow_error || config_.free_response;
+  if (!armed_) {
+    shadow_.setZero();
+    if (config_.free_response) shadow_ << -e, -ed;
+    armed_ = true;
+  } else if (config_.shadow_error && !previous.withheld.isZero()) {
+    // The previous step's saturation, known only now: it joins that step's shadow input.
+    const Vec4 a = previous_llt_.solve(previous.withheld);
+    shadow_.head<4>() += (0.5 * dt * dt) * a;
+    shadow_.tail<4>() += dt * a;
+  }
+
   Vec8 z;
   z << e, ed;
-  if (config_.shadow_error) z += shadow_;
+  if (shadowed) z += shadow_;
+  const Vec4 bz = beta_t_psi_ * z;
 
-  // Eq. 40: xi^-1 M^-T beta^T psi z (M^ symmetric, so M^-T = M^-1).
-  Vec4 rate = beta_t_psi_ * z;
-  M_hat.solveInPlace(rate);
-  rate = xi_inverse_ * rate;
+  if (shadowed) advanceShadow(M_llt, config_.shadow_error ? unapplied : Vec4::Zero(), dt);
+  previous_llt_ = M_llt;
 
-  if (config_.shadow_error) {
-    // e~_c' = alpha e~_c + beta M^-1 (-(1 - w) delta_est), with this step's estimate.
-    Vec4 unapplied = -(1.0 - w) * delta_est_;
-    M_hat.solveInPlace(unapplied);
-    Vec8 shadow_rate;
-    shadow_rate.noalias() = alpha_ * shadow_;
-    shadow_rate.tail<4>() += unapplied;
-    shadow_ += dt * shadow_rate;
+  if (config_.form == Form::kAcceleration) {
+    state_ += dt * config_.gain.cwiseProduct(bz);
+    // Clamp in force units at this configuration, then back to acceleration.
+    const Vec4 force = M_hat * state_;
+    const Vec4 clamped = force.cwiseMax(-config_.limit).cwiseMin(config_.limit);
+    if (clamped != force) state_ = M_llt.solve(clamped);
+  } else {
+    // Eq. 40: xi^-1 M^-T beta^T psi z (M^ symmetric, so M^-T = M^-1).
+    state_ += dt * (xi_inverse_paper_ * M_llt.solve(bz));
+    state_ = state_.cwiseMax(-config_.limit).cwiseMin(config_.limit);
   }
-  delta_est_ += dt * rate;
-  delta_est_ = delta_est_.cwiseMax(-config_.limit).cwiseMin(config_.limit);
 }
 
 }  // namespace uvms::estimator

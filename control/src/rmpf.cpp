@@ -1,5 +1,7 @@
 #include <uvms/control/rmpf.hpp>
 
+#include <algorithm>
+
 namespace uvms::rmpf {
 
 namespace {
@@ -8,7 +10,9 @@ namespace {
 // loop it estimates for (and t_d is validated in one place).
 estimator::PerturbationEstimator makeEstimator(const CompensationConfig& config) {
   const mpc::MpcLaw law(config.nominal, config.prediction_time);
-  return estimator::PerturbationEstimator(config.estimator, law.k1(), law.k2());
+  control::Mat4 M0;
+  law.model().massMatrix(control::Vec4::Zero(), config.nominal.params.link_mass, M0);
+  return estimator::PerturbationEstimator(config.estimator, law.k1(), law.k2(), M0);
 }
 
 }  // namespace
@@ -22,23 +26,30 @@ Compensator::Compensator(const CompensationConfig& config)
 void Compensator::reset() { estimator_.reset(); }
 
 void Compensator::step(const plant::State& x, const Reference& r,
-                       const Eigen::LLT<control::Mat4>& M_hat, double weight, double dt,
-                       Compensation& out) {
+                       const control::Actuation& previous, const plant::Workspace& nominal,
+                       double weight, double dt, Compensation& out) {
   const Vec4 e = x.q - r.q;
   const Vec4 ed = x.qd - r.qd;
-  // Step k's output uses delta_est,k; the update below produces delta_est,k+1.
-  out.delta_est = estimator_.estimate();
+  // Step k's output uses the estimate before this step's update.
+  out.delta_est = estimator_.estimate(nominal.M);
   fuzzy_.compute(e, ed, out.delta_est, out.rho, out.u_fuzzy);
   out.total = out.delta_est + out.u_fuzzy;
-  estimator_.update(e, ed, M_hat, weight, dt);
+  // How this step's command departs from eq. 29's tau_MPC - delta_est, the loop the estimator
+  // is designed in: (1 - w) of the estimate left out, w of the fuzzy term added. Both go to
+  // the shadow error, so the estimate converges to the perturbation whatever the blend and
+  // the fuzzy term do (docs/control.md §4).
+  const double w = std::clamp(weight, 0.0, 1.0);
+  const Vec4 unapplied = -(1.0 - w) * out.delta_est + w * out.u_fuzzy;
+  estimator_.update(e, ed, nominal.M, nominal.llt, unapplied, previous, dt);
 }
 
-void Compensator::step(const plant::State& x, const Reference& r, double weight, double dt,
+void Compensator::step(const plant::State& x, const Reference& r,
+                       const control::Actuation& previous, double weight, double dt,
                        Compensation& out) {
   // Same call as MpcLaw::compute makes, so M^ (and its factor) is bitwise the one the
   // in-process controller would hand over.
   model_.evaluate(x.q, x.qd, config_.nominal.params.link_mass, ws_);
-  step(x, r, ws_.llt, weight, dt, out);
+  step(x, r, previous, ws_, weight, dt, out);
 }
 
 Vec4 combine(const Vec4& tau_mpc, const Compensation& compensation, double weight) {
@@ -58,10 +69,11 @@ Controller::Controller(const CompensationConfig& config)
 
 void Controller::reset() { compensator_.reset(); }
 
-void Controller::step(const plant::State& x, const Reference& r, double weight, double dt,
+void Controller::step(const plant::State& x, const Reference& r,
+                      const control::Actuation& previous, double weight, double dt,
                       ControlOutput& out) {
   mpc_.compute(x, r, out.tau_mpc, mpc_ws_);
-  compensator_.step(x, r, mpc_ws_.model.llt, weight, dt, out.compensation);
+  compensator_.step(x, r, previous, mpc_ws_.model, weight, dt, out.compensation);
   out.tau = combine(out.tau_mpc, out.compensation, weight);
   out.weight = weight;
 }

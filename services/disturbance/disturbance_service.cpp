@@ -60,6 +60,7 @@ void DisturbanceService::publishList() {
       list.shape().push_back(static_cast<std::uint32_t>(shapeToIdl(d.shape)));
       list.amplitude().push_back(d.amplitude);
       list.frequency_hz().push_back(d.frequency);
+      list.frequency_end_hz().push_back(d.frequency_end);
       list.phase().push_back(d.phase);
       list.offset().push_back(d.offset);
       list.start().push_back(d.start);

@@ -37,6 +37,7 @@ bool shapeFromIdl(std::int64_t shape, sim::DisturbanceShape& out) {
     case ::uvms::SHAPE_RAMP: out = sim::DisturbanceShape::kRamp; return true;
     case ::uvms::SHAPE_PULSE: out = sim::DisturbanceShape::kPulse; return true;
     case ::uvms::SHAPE_NOISE: out = sim::DisturbanceShape::kNoise; return true;
+    case ::uvms::SHAPE_CHIRP: out = sim::DisturbanceShape::kChirp; return true;
     default: return false;
   }
 }
@@ -49,6 +50,7 @@ bool shapeFromIdl(std::int64_t shape, sim::DisturbanceShape& out) {
     case sim::DisturbanceShape::kRamp: return ::uvms::SHAPE_RAMP;
     case sim::DisturbanceShape::kPulse: return ::uvms::SHAPE_PULSE;
     case sim::DisturbanceShape::kNoise: return ::uvms::SHAPE_NOISE;
+    case sim::DisturbanceShape::kChirp: return ::uvms::SHAPE_CHIRP;
   }
   return ::uvms::SHAPE_STEP;
 }
@@ -58,7 +60,7 @@ std::string checkAdd(const ::uvms::DisturbanceRequest& r, const DisturbanceLimit
     return "axis: must be 0..3 (x, z, pitch, link) (got " + std::to_string(r.axis()) + ")";
   sim::DisturbanceShape shape;
   if (!shapeFromIdl(static_cast<std::int64_t>(r.shape()), shape))
-    return "shape: must be one of step, sine, square, ramp, pulse, noise (got " +
+    return "shape: must be one of step, sine, square, ramp, pulse, noise, chirp (got " +
            std::to_string(static_cast<std::int64_t>(r.shape())) + ")";
   const std::string within =
       std::isfinite(l.max_amplitude)
@@ -93,6 +95,13 @@ std::string checkAdd(const ::uvms::DisturbanceRequest& r, const DisturbanceLimit
                               num(1.0 / r.frequency_hz()) + " [s]",
                  r.width());
   }
+  if (!(std::isfinite(r.frequency_end_hz()) && r.frequency_end_hz() >= 0.0 &&
+        r.frequency_end_hz() <= l.max_frequency_hz))
+    return bad("frequency_end_hz", "must be in [0, " + fmax + "] [Hz]", r.frequency_end_hz());
+  if (shape == sim::DisturbanceShape::kChirp &&
+      !(r.duration() > 0.0 && std::isfinite(r.duration())))
+    return bad("duration", "must be a finite number > 0 [s] for chirp (the sweep time)",
+               r.duration());
   if (shape == sim::DisturbanceShape::kRamp) {
     // amplitude is the slope: bounded only over a finite duration.
     const bool finite_duration = r.duration() > 0.0 && std::isfinite(r.duration());
@@ -115,6 +124,7 @@ sim::DisturbanceSpec toSpec(const ::uvms::DisturbanceRequest& r, double start_no
   shapeFromIdl(static_cast<std::int64_t>(r.shape()), s.shape);
   s.amplitude = r.amplitude();
   s.frequency = r.frequency_hz();
+  s.frequency_end = r.frequency_end_hz();
   s.phase = r.phase();
   s.offset = r.offset();
   s.start = r.start() < 0.0 ? start_now : r.start();

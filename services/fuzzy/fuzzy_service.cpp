@@ -73,8 +73,10 @@ void FuzzyService::computeAndPublish(svc::Context& ctx, const ::uvms::PlantState
   control::Reference r;
   dds::from_idl(ref, r);
   const control::Reference& used = hold_.apply(mode, hold_start, r, held_ref_);
+  control::Actuation previous;  // what the plant did with the last command
+  dds::from_idl(s, previous);
   rmpf::Compensation c;
-  comp_->step(x, used, w, ctx.scenario.dt, c);
+  comp_->step(x, used, previous, w, ctx.scenario.dt, c);
   const auto t1 = svc::SteadyClock::now();
   dds::to_idl(c, w, dds::Stamp{ctx.options.vehicle_id, s.step(), s.t()}, sample_);
   if (!out_->write(sample_)) ++write_failures_;

@@ -64,6 +64,10 @@ double DisturbanceSpec::at(double t) const {
       const auto counter = static_cast<std::int64_t>(std::floor(t * sample_rate));
       return offset + amplitude * gaussianHash(seed, counter);
     }
+    case DisturbanceShape::kChirp: {
+      const double sweep = (frequency_end - frequency) / (2.0 * duration);
+      return offset + amplitude * std::sin(kTwoPi * (frequency + sweep * tau) * tau + phase);
+    }
   }
   return 0.0;
 }
@@ -76,6 +80,7 @@ const char* shapeName(DisturbanceShape shape) {
     case DisturbanceShape::kRamp: return "ramp";
     case DisturbanceShape::kPulse: return "pulse";
     case DisturbanceShape::kNoise: return "noise";
+    case DisturbanceShape::kChirp: return "chirp";
   }
   return "?";
 }
@@ -83,7 +88,8 @@ const char* shapeName(DisturbanceShape shape) {
 bool parseShape(std::string_view name, DisturbanceShape& shape) {
   for (DisturbanceShape s : {DisturbanceShape::kStep, DisturbanceShape::kSine,
                              DisturbanceShape::kSquare, DisturbanceShape::kRamp,
-                             DisturbanceShape::kPulse, DisturbanceShape::kNoise}) {
+                             DisturbanceShape::kPulse, DisturbanceShape::kNoise,
+                             DisturbanceShape::kChirp}) {
     if (name == shapeName(s)) {
       shape = s;
       return true;
@@ -112,9 +118,10 @@ std::string validate(const DisturbanceSpec& s) {
   switch (s.shape) {
     case DisturbanceShape::kStep: case DisturbanceShape::kSine: case DisturbanceShape::kSquare:
     case DisturbanceShape::kRamp: case DisturbanceShape::kPulse: case DisturbanceShape::kNoise:
+    case DisturbanceShape::kChirp:
       break;
     default:
-      return "shape: must be one of step, sine, square, ramp, pulse, noise";
+      return "shape: must be one of step, sine, square, ramp, pulse, noise, chirp";
   }
   if (!std::isfinite(s.amplitude)) return bad("amplitude", "must be a finite number", s.amplitude);
   if (!std::isfinite(s.offset)) return bad("offset", "must be a finite number", s.offset);
@@ -132,6 +139,15 @@ std::string validate(const DisturbanceSpec& s) {
       return bad("pulse_width", "must be a finite number > 0 [s] for pulse", s.pulse_width);
     if (s.frequency > 0.0 && s.pulse_width > 1.0 / s.frequency)
       return bad("pulse_width", "must not exceed the period 1/frequency [s]", s.pulse_width);
+  }
+  if (!(std::isfinite(s.frequency_end) && s.frequency_end >= 0.0))
+    return bad("frequency_end", "must be a finite number >= 0 [Hz]", s.frequency_end);
+  if (s.shape == DisturbanceShape::kChirp) {
+    if (!std::isfinite(s.duration))
+      return bad("duration", "must be finite for chirp (the sweep time) [s]", s.duration);
+    if (!(s.frequency_end > 0.0 || s.frequency > 0.0))
+      return bad("frequency_end", "must be > 0 [Hz] for chirp when frequency is 0",
+                 s.frequency_end);
   }
   if (s.shape == DisturbanceShape::kNoise &&
       !(std::isfinite(s.sample_rate) && s.sample_rate > 0.0))

@@ -11,6 +11,13 @@ namespace {
 bool finite(const Vec4& v) { return v.allFinite(); }
 }  // namespace
 
+Vec4 saturate(const Vec4& tau, const Vec4& limit) {
+  return tau.cwiseMax(-limit).cwiseMin(limit);
+}
+
+namespace {
+}  // namespace
+
 RunResult runInProcess(const Scenario& scenario, const ModePlan& plan, SampleSink& sink) {
   const double dt = scenario.dt;
   const long n = scenario.steps();
@@ -30,6 +37,8 @@ RunResult runInProcess(const Scenario& scenario, const ModePlan& plan, SampleSin
   plant::State x = scenario.initial;
   control::Reference r;
   rmpf::ControlOutput out;
+  control::Actuation actuation;  // what the plant did with the previous command
+  const Vec4& limit = scenario.safety.actuator_limit;
   rmpf::BlendRamp ramp;  // weight 0 (MPC) until the first switch
   Mode mode = Mode::kMpc;
   std::size_t next = 0;
@@ -46,7 +55,8 @@ RunResult runInProcess(const Scenario& scenario, const ModePlan& plan, SampleSin
     const double w = ramp.at(k);
     scenario.reference.evaluate(t, r);
     const Vec4 d = schedule.at(t);
-    controller.step(x, r, w, dt, out);
+    controller.step(x, r, actuation, w, dt, out);
+    const Vec4 applied = saturate(out.tau, limit);
 
     s.step = k;
     s.t = t;
@@ -55,6 +65,8 @@ RunResult runInProcess(const Scenario& scenario, const ModePlan& plan, SampleSin
     s.q_d = r.q;
     s.qd_d = r.qd;
     s.tau = out.tau;
+    s.tau_applied = applied;
+    s.held = false;
     s.tau_mpc = out.tau_mpc;
     s.delta_est = out.compensation.delta_est;
     s.rho = out.compensation.rho;
@@ -69,7 +81,8 @@ RunResult runInProcess(const Scenario& scenario, const ModePlan& plan, SampleSin
       result.finite = false;
       break;
     }
-    plant.step(x, t, dt, out.tau, d);
+    plant.step(x, t, dt, applied, d);
+    actuation = control::Actuation{applied, out.tau - applied, false};
     if (!finite(x.q) || !finite(x.qd)) {
       result.finite = false;
       break;

@@ -29,21 +29,5 @@ std::string Scenario::buildSchedule(DisturbanceSchedule& schedule) const {
   return {};
 }
 
-Scenario scaledVariant(const Scenario& base, double disturbance_scale, double nominal_scale) {
-  Scenario s = base;
-  for (auto& d : s.disturbances) {
-    d.amplitude *= disturbance_scale;
-    d.offset *= disturbance_scale;
-  }
-  plant::Params& p = s.controller.nominal.params;
-  p.vehicle_mass *= nominal_scale;
-  p.vehicle_inertia *= nominal_scale;
-  p.vehicle_displaced_mass *= nominal_scale;
-  p.link_mass *= nominal_scale;
-  p.link_displaced_mass *= nominal_scale;
-  p.added_mass *= nominal_scale;
-  p.drag *= nominal_scale;
-  return s;
-}
 
 }  // namespace uvms::sim

@@ -19,7 +19,8 @@ constexpr Signal kSignals[] = {
     {"ref", &sim::Sample::q_d},       {"refd", &sim::Sample::qd_d},
     {"tau", &sim::Sample::tau},       {"tau_mpc", &sim::Sample::tau_mpc},
     {"dest", &sim::Sample::delta_est}, {"rho", &sim::Sample::rho},
-    {"ufz", &sim::Sample::u_fuzzy},   {"dist", &sim::Sample::disturbance}};
+    {"ufz", &sim::Sample::u_fuzzy},   {"dist", &sim::Sample::disturbance},
+    {"taua", &sim::Sample::tau_applied}};
 constexpr const char* kAxes[] = {"x", "z", "pitch", "link"};
 
 double absDiff(double a, double b) {

@@ -70,23 +70,21 @@ int runPaper(const PaperConfig& cfg) {
   // --- in-process: exactly as uvms-sim paper, plus the switch run.
   const sim::ModePlan switch_plan{{sim::ModeSwitch{0.0, sim::Mode::kMpc},
                                    sim::ModeSwitch{cfg.switch_time, sim::Mode::kRmpf}}};
-  sim::ComparisonResult result;
-  std::vector<sim::RobustnessResult> robustness;
+  sim::PaperReport report;
   try {
     io::CsvWriter mpc_csv((tmp / "inprocess/mpc.csv").string());
     io::CsvWriter rmpf_csv((tmp / "inprocess/rmpf.csv").string());
-    result = sim::runComparison(scenario, &mpc_csv, &rmpf_csv);
+    report = sim::runPaperReport(scenario, !cfg.no_robustness, &mpc_csv, &rmpf_csv);
     mpc_csv.commit();
     rmpf_csv.commit();
     io::CsvWriter switch_csv((tmp / "inprocess/switch.csv").string());
     sim::runInProcess(scenario, switch_plan, switch_csv);
     switch_csv.commit();
-    if (!cfg.no_robustness)
-      robustness = sim::runRobustness(scenario, sim::standardRobustnessVariants());
   } catch (const std::exception& e) {
     spdlog::error("in-process runs: {}", e.what());
     return fail(kServiceFailed);
   }
+  for (const std::string& line : io::reportLines(scenario, report)) spdlog::info("{}", line);
   spdlog::info("in-process runs done in {:.1f} s", since(t0));
 
   // --- distributed lockstep runs, one domain each so nothing from one run reaches the next.
@@ -152,8 +150,8 @@ int runPaper(const PaperConfig& cfg) {
   }
 
   // --- summary: the in-process summary, plus the switch run and the comparison.
-  json summary = io::summaryJson(scenario, result, robustness);
-  sim::MetricsAccumulator acc(scenario.dt, scenario.link_switch_time, scenario.pitch_window);
+  json summary = io::summaryJson(scenario, report);
+  sim::MetricsAccumulator acc(sim::metricsWindows(scenario));
   for (const auto& s : switch_rows) acc.consume(s);
   summary["runs"]["switch"] = io::metricsJson(acc.result());
   summary["runs"]["switch"]["mode_plan"] = plans[2].plan;

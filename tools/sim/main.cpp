@@ -38,40 +38,13 @@ int runPaper(const PaperOptions& opt) {
   uvms::io::OutputDir dir(opt.out);
   uvms::io::CsvWriter mpc_csv(dir.file("mpc.csv"));
   uvms::io::CsvWriter rmpf_csv(dir.file("rmpf.csv"));
-  const uvms::sim::ComparisonResult result =
-      uvms::sim::runComparison(scenario, &mpc_csv, &rmpf_csv);
+  const uvms::sim::PaperReport report =
+      uvms::sim::runPaperReport(scenario, !opt.no_robustness, &mpc_csv, &rmpf_csv);
   mpc_csv.commit();
   rmpf_csv.commit();
-  spdlog::info("MPC and RMPF runs done in {:.2f} s ({} rows each)", secondsSince(t0),
-               mpc_csv.rows());
-  if (!result.mpc_finite) spdlog::warn("MPC run diverged (non-finite state); stopped early");
-  if (!result.rmpf_finite) spdlog::warn("RMPF run diverged (non-finite state); stopped early");
-  for (const auto& c : result.claims)
-    spdlog::info("claim {}: {} ({})", c.id, c.reproduced ? "REPRODUCED" : "NOT reproduced",
-                 c.criterion);
-  spdlog::info("link RMSE after switch: mpc {:.4g} rad, rmpf {:.4g} rad",
-               result.mpc.link_rmse_after_switch, result.rmpf.link_rmse_after_switch);
-  spdlog::info("pitch peak ratio: mpc {:.4g}, rmpf {:.4g}", result.mpc.pitch_peak_ratio,
-               result.rmpf.pitch_peak_ratio);
-
-  std::vector<uvms::sim::RobustnessResult> robustness;
-  if (!opt.no_robustness) {
-    robustness = uvms::sim::runRobustness(
-        scenario, uvms::sim::standardRobustnessVariants(),
-        [](const uvms::sim::RobustnessResult& r) {
-          std::string claims;
-          for (const auto& c : r.result.claims)
-            claims += " " + c.id + "=" + (c.reproduced ? "yes" : "no");
-          spdlog::info("robustness {}: link rmse mpc {:.4g} rmpf {:.4g}, pitch ratio mpc {:.4g} "
-                       "rmpf {:.4g};{}",
-                       r.variant.name, r.result.mpc.link_rmse_after_switch,
-                       r.result.rmpf.link_rmse_after_switch, r.result.mpc.pitch_peak_ratio,
-                       r.result.rmpf.pitch_peak_ratio, claims);
-        });
-  }
-
+  for (const std::string& line : uvms::io::reportLines(scenario, report)) spdlog::info("{}", line);
   uvms::io::writeFileAtomic(dir.file("summary.json"),
-                            uvms::io::summaryJson(scenario, result, robustness).dump(2) + "\n");
+                            uvms::io::summaryJson(scenario, report).dump(2) + "\n");
   dir.commit();
   spdlog::info("wrote {}/{{mpc.csv, rmpf.csv, summary.json}} in {:.2f} s", opt.out,
                secondsSince(t0));
@@ -88,7 +61,7 @@ int main(int argc, char** argv) {
   cmd->add_option("--scenario", paper.scenario, "Scenario JSON file")->capture_default_str();
   cmd->add_option("--out", paper.out, "Output folder (replaced only on success)")
       ->capture_default_str();
-  cmd->add_flag("--no-robustness", paper.no_robustness, "Skip the robustness variants");
+  cmd->add_flag("--no-robustness", paper.no_robustness, "Skip the sweep, the robustness table and the Monte-Carlo sets");
   cmd->add_option("--log-level", paper.log_level, "Log level")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}))
       ->capture_default_str();

@@ -31,6 +31,7 @@ const char* shapeName(::uvms::DisturbanceShape s) {
     case ::uvms::SHAPE_RAMP: return "ramp";
     case ::uvms::SHAPE_PULSE: return "pulse";
     case ::uvms::SHAPE_NOISE: return "noise";
+    case ::uvms::SHAPE_CHIRP: return "chirp";
   }
   return "?";
 }
@@ -128,6 +129,7 @@ json toJson(const ::uvms::DisturbanceRequest& s) {
           {"shape", shapeName(s.shape())},
           {"amplitude", s.amplitude()},
           {"frequency_hz", s.frequency_hz()},
+          {"frequency_end_hz", s.frequency_end_hz()},
           {"phase", s.phase()},
           {"offset", s.offset()},
           {"start", s.start()},
@@ -171,6 +173,7 @@ json toJson(const ::uvms::DisturbanceList& s) {
                        {"shape", shapeName(shape)},
                        {"amplitude", s.amplitude().at(i)},
                        {"frequency_hz", s.frequency_hz().at(i)},
+                       {"frequency_end_hz", i < s.frequency_end_hz().size() ? s.frequency_end_hz().at(i) : 0.0},
                        {"phase", s.phase().at(i)},
                        {"offset", s.offset().at(i)},
                        {"start", s.start().at(i)},

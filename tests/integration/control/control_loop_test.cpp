@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <functional>
 #include <vector>
+#include <uvms/control/estimator_design.hpp>
 #include <uvms/control/rmpf.hpp>
 
 namespace {
@@ -20,11 +21,15 @@ using uvms::rmpf::Controller;
 
 constexpr double kDt = 1e-3;
 
-CompensationConfig defaultConfig(bool shadow = true) {
+// The designed estimator at 20 rad/s (the paper scenario's default, docs/control.md §5).
+CompensationConfig defaultConfig(bool shadow = true, bool free_response = true) {
   CompensationConfig config;
   config.prediction_time = 1.0;
-  config.estimator.xi = uvms::estimator::designXi(config.nominal);
+  const uvms::mpc::MpcLaw law(config.nominal, config.prediction_time);
+  config.estimator.gain = Vec4::Constant(uvms::estimator::gainForBandwidth(
+      uvms::estimator::axisLoop(law.k1(), law.k2(), 1.0, 1.0), 20.0));
   config.estimator.shadow_error = shadow;
+  config.estimator.free_response = free_response;
   return config;
 }
 
@@ -34,14 +39,22 @@ struct Loop {
   State x;
   long k = 0;
   ControlOutput out;
+  uvms::control::Actuation actuation;
+  Vec4 limit = Vec4::Constant(1e300);  ///< actuator limit the plant saturates to
+  bool report_withheld = true;         ///< false: the plant does not tell what it withheld
   Loop(const CompensationConfig& config, const uvms::plant::PlantOptions& options)
       : plant(config.nominal.params, options), controller(config) {}
   // One control period: controller at t_k, plant advanced to t_k+1 with the command held.
   void step(const Reference& r, double weight, const Vec4& d) {
     const double t = static_cast<double>(k) * kDt;
-    controller.step(x, r, weight, kDt, out);
-    plant.step(x, t, kDt, out.tau, d);
+    controller.step(x, r, actuation, weight, kDt, out);
+    const Vec4 applied = out.tau.cwiseMax(-limit).cwiseMin(limit);
+    plant.step(x, t, kDt, applied, d);
+    actuation = {applied, report_withheld ? (out.tau - applied).eval() : Vec4::Zero().eval(), false};
     ++k;
+  }
+  const uvms::estimator::PerturbationEstimator& estimator() const {
+    return controller.compensator().estimator();
   }
 };
 
@@ -61,7 +74,7 @@ const Vec4 kDisturbance(20.0, -15.0, 5.0, 3.0);  // [N, N, N m, N m]
 
 TEST(ControlLoop, ConstantDisturbanceRmpfRemovesTheOffsetMpcKeepsTheAnalyticOne) {
   const Reference r = setpoint();
-  const long steps = 60000;  // 60 s: the slowest coupled estimator mode has ~7 s time constant
+  const long steps = 30000;  // 30 s: the estimate's slow real mode has a ~2 s time constant
   Loop rmpf(defaultConfig(), constantMass());
   Loop mpc(defaultConfig(), constantMass());
   for (long k = 0; k < steps; ++k) {
@@ -94,38 +107,43 @@ TEST(ControlLoop, ShadowErrorKeepsTheEstimateRightUnderMpcAndTheBlendIsBumpless)
   const Reference r = setpoint();
   const long half = 20000, steps = 40000;
   Loop shadow(defaultConfig(true), constantMass());
-  Loop paper(defaultConfig(false), constantMass());
-  // Lyapunov bound (eq. 37 in shadow coordinates): with nominal = true model, delta = d is
-  // constant and V = z^T psi z + e_d^T xi e_d never grows in continuous time, even with
-  // M^(q) varying; z starts as e~(0) (zero shadow state), e_d(0) = d.
-  const auto& est = shadow.controller.compensator().estimator();
-  const uvms::control::Mat4 xi = est.config().xi;
-  uvms::estimator::Vec8 z0;
-  z0 << shadow.x.q - r.q, shadow.x.qd - r.qd;
-  const double v0 = z0.dot(est.psi() * z0) + kDisturbance.dot(xi * kDisturbance);
+  Loop paper(defaultConfig(false, false), constantMass());
+  // Lyapunov bound (eq. 37 in shadow and acceleration coordinates): with nominal = true model,
+  // a = M^-1 d and V = z^T psi z + e_a^T G^-1 e_a, e_a = a - a^, never grows while a is
+  // constant; z starts at zero (free-response subtraction), e_a(0) = M^(q0)^-1 d. Here q moves
+  // to the setpoint, so a drifts a little; the bound allows 5 % for it.
+  const auto& est = shadow.estimator();
+  const Vec4 g_inv = est.config().gain.cwiseInverse();
+  auto nominalMass = [&](const Loop& l) {
+    Mat4 M;
+    l.controller.mpc().model().massMatrix(l.x.q, defaultConfig().nominal.params.link_mass, M);
+    return M;
+  };
+  const Vec4 a0 = nominalMass(shadow).llt().solve(kDisturbance);
+  const double v0 = a0.dot(g_inv.cwiseProduct(a0));
   double shadow_max = 0.0, shadow_late_max = 0.0, estimate_energy_max = 0.0;
   Vec4 paper_mid = Vec4::Zero();
   for (long k = 0; k < steps; ++k) {
-    if (k == half) paper_mid = paper.controller.compensator().estimator().estimate();
+    if (k == half) paper_mid = paper.estimator().estimate(nominalMass(paper));
     shadow.step(r, 0.0, kDisturbance);
     paper.step(r, 0.0, kDisturbance);
     const Vec4 est_k = shadow.out.compensation.delta_est;
     shadow_max = std::max(shadow_max, est_k.cwiseAbs().maxCoeff());
     if (k >= half) shadow_late_max = std::max(shadow_late_max, est_k.cwiseAbs().maxCoeff());
-    const Vec4 ed = kDisturbance - est_k;
-    estimate_energy_max = std::max(estimate_energy_max, ed.dot(xi * ed));
+    const Vec4 ea = nominalMass(shadow).llt().solve(kDisturbance - est_k);
+    estimate_energy_max = std::max(estimate_energy_max, ea.dot(g_inv.cwiseProduct(ea)));
   }
-  const Vec4 shadow_end = shadow.controller.compensator().estimator().estimate();
-  const Vec4 paper_end = paper.controller.compensator().estimator().estimate();
+  const Vec4 shadow_end = shadow.estimator().estimate(nominalMass(shadow));
+  const Vec4 paper_end = paper.estimator().estimate(nominalMass(paper));
   std::printf("MPC mode, 40 s: shadow estimate [%.4f %.4f %.4f %.4f] (max |.| %.3f)\n",
               shadow_end(0), shadow_end(1), shadow_end(2), shadow_end(3), shadow_max);
   std::printf("MPC mode: plain estimate at 20 s [%.1f %.1f %.1f %.1f], 40 s [%.1f %.1f %.1f %.1f]\n",
               paper_mid(0), paper_mid(1), paper_mid(2), paper_mid(3), paper_end(0), paper_end(1),
               paper_end(2), paper_end(3));
   EXPECT_LT((shadow_end - kDisturbance).cwiseAbs().maxCoeff(), 1e-3 * kDisturbance.norm());
-  std::printf("max e_d^T xi e_d %.4f <= V(0) %.4f; max |estimate| over 20-40 s %.3f\n",
+  std::printf("max e_a^T G^-1 e_a %.4g <= V(0) %.4g; max |estimate| over 20-40 s %.3f\n",
               estimate_energy_max, v0, shadow_late_max);
-  EXPECT_LE(estimate_energy_max, 1.01 * v0);
+  EXPECT_LE(estimate_energy_max, 1.05 * v0);
   EXPECT_LT(shadow_late_max, 1.05 * kDisturbance.cwiseAbs().maxCoeff());
   // Without the shadow error the estimator integrates the constant MPC offset: it winds up.
   for (int i = 0; i < 4; ++i) {
@@ -216,6 +234,106 @@ TEST(ControlLoop, PaperReferenceStaysFiniteWithMassVariationAndDisturbance) {
     EXPECT_TRUE(finite);
   }
   EXPECT_LT(rms[1], rms[0]);
+}
+
+// The initial error is not a perturbation (docs/control.md §4). Where the sampled loop is
+// exactly the nominal linear one (exact model, no drag, no link added mass, constant mass,
+// pitch and link at rest on their setpoint, so M^ and h are constant and C q' = 0 while X and
+// Z move), the free-response subtraction leaves the estimate at zero to rounding; without it
+// the estimator integrates the transient.
+TEST(ControlLoop, FreeResponseLeavesTheEstimateAtZeroAfterALargeInitialError) {
+  CompensationConfig config = defaultConfig();
+  config.nominal.params.added_mass[uvms::plant::kLink] = 0.0;
+  config.nominal.drag = false;
+  CompensationConfig plain = config;
+  plain.estimator.free_response = false;
+  uvms::plant::PlantOptions options = constantMass();
+  options.drag = false;
+  Loop loop(config, options), unsubtracted(plain, options);
+  const Reference r = setpoint();
+  for (Loop* l : {&loop, &unsubtracted}) {
+    l->x.q = r.q;
+    l->x.q(uvms::plant::kX) += 0.8;  // 0.8 m and 1.2 m off in surge and heave
+    l->x.q(uvms::plant::kZ) -= 1.2;
+  }
+  double worst = 0.0, worst_plain = 0.0;
+  for (long k = 0; k < 10000; ++k) {
+    loop.step(r, 1.0, Vec4::Zero());
+    unsubtracted.step(r, 1.0, Vec4::Zero());
+    worst = std::max(worst, loop.out.compensation.delta_est.cwiseAbs().maxCoeff());
+    worst_plain = std::max(worst_plain, unsubtracted.out.compensation.delta_est.cwiseAbs().maxCoeff());
+  }
+  std::printf("max |delta_est| after a 1.2 m initial error: %.3e N with the free response "
+              "subtracted, %.3f N without\n", worst, worst_plain);
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_GT(worst_plain, 1.0);
+  // And the loop still converges: after 10 s the MPC poles (-1.25 1/s) leave ~1e-5 of 1.2 m.
+  EXPECT_LT((loop.x.q - r.q).cwiseAbs().maxCoeff(), 1e-4);
+}
+
+// The same on the paper's reference with every nonlinearity of the model (drag, Coriolis,
+// M^(q) turning with pitch and link by pi): the sampled loop is no longer exactly the
+// nominal one, so what remains is the sampling residual. Criterion: the subtraction removes
+// at least 99 % of the peak estimate the initial error winds up without it.
+TEST(ControlLoop, FreeResponseRemovesTheStartUpWindUpOnThePaperReference) {
+  Loop loop(defaultConfig(), constantMass());
+  Loop unsubtracted(defaultConfig(true, false), constantMass());
+  double worst = 0.0, worst_plain = 0.0;
+  for (long k = 0; k < 20000; ++k) {
+    const Reference r = paperReference(static_cast<double>(k) * kDt);
+    loop.step(r, 1.0, Vec4::Zero());
+    unsubtracted.step(r, 1.0, Vec4::Zero());
+    worst = std::max(worst, loop.out.compensation.delta_est.cwiseAbs().maxCoeff());
+    worst_plain = std::max(worst_plain, unsubtracted.out.compensation.delta_est.cwiseAbs().maxCoeff());
+  }
+  std::printf("paper reference, exact model, no disturbance: max |delta_est| %.4g N with the "
+              "free response subtracted, %.4g N without\n", worst, worst_plain);
+  EXPECT_LT(worst, 0.01 * worst_plain);
+}
+
+// Saturation (docs/control.md §4): what the actuators withhold joins the shadow error, so the
+// estimator does not integrate it. Criterion: with the withheld force reported, the estimate
+// peaks no higher than in the same run with unlimited actuators (plus 25 %: the trajectories
+// differ) and converges to the disturbance; a plant that does not report it winds the
+// estimate up by orders of magnitude.
+TEST(ControlLoop, SaturationDoesNotWindTheEstimateUp) {
+  const Reference r = setpoint();
+  // Limits above the static loads at the setpoint (Z 98 N, pitch 136 N m, link 45 N m of
+  // link weight) so the setpoint can be held, far below what the initial error asks for.
+  const Vec4 d(8.0, -6.0, 2.0, 1.5);
+  const Vec4 limit(40.0, 150.0, 200.0, 70.0);
+  Loop reported(defaultConfig(), constantMass()), silent(defaultConfig(), constantMass()),
+      unlimited(defaultConfig(), constantMass());
+  silent.report_withheld = false;
+  double saturated_steps = 0.0;
+  Vec4 peak = Vec4::Zero(), peak_silent = Vec4::Zero(), peak_unlimited = Vec4::Zero();
+  for (Loop* l : {&reported, &silent, &unlimited}) {
+    if (l != &unlimited) l->limit = limit;
+    l->x.q = r.q + Vec4(2.0, -2.0, 0.5, 0.5);  // far off: the command saturates for a while
+  }
+  for (long k = 0; k < 30000; ++k) {
+    reported.step(r, 1.0, d);
+    silent.step(r, 1.0, d);
+    unlimited.step(r, 1.0, d);
+    if (!reported.actuation.withheld.isZero()) saturated_steps += 1.0;
+    peak = peak.cwiseMax(reported.out.compensation.delta_est.cwiseAbs());
+    peak_silent = peak_silent.cwiseMax(silent.out.compensation.delta_est.cwiseAbs());
+    peak_unlimited = peak_unlimited.cwiseMax(unlimited.out.compensation.delta_est.cwiseAbs());
+  }
+  std::printf("saturated for %.3f s; peak |delta_est| reported [%.2f %.2f %.2f %.2f], "
+              "unlimited actuators [%.2f %.2f %.2f %.2f], not reported [%.3g %.3g %.3g %.3g], "
+              "|d| [%.1f %.1f %.1f %.1f]\n",
+              saturated_steps * kDt, peak(0), peak(1), peak(2), peak(3), peak_unlimited(0),
+              peak_unlimited(1), peak_unlimited(2), peak_unlimited(3), peak_silent(0),
+              peak_silent(1), peak_silent(2), peak_silent(3), std::abs(d(0)), std::abs(d(1)),
+              std::abs(d(2)), std::abs(d(3)));
+  EXPECT_GT(saturated_steps * kDt, 0.2);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_LE(peak(i), 1.25 * peak_unlimited(i)) << uvms::plant::kAxisNames[i];
+    EXPECT_GT(peak_silent(i), 100.0 * peak(i)) << uvms::plant::kAxisNames[i];
+  }
+  EXPECT_LT((reported.out.compensation.delta_est - d).cwiseAbs().maxCoeff(), 1e-3 * d.norm());
+  EXPECT_LT((reported.x.q - r.q).cwiseAbs().maxCoeff(), 1e-5);
 }
 
 }  // namespace

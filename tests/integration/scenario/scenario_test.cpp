@@ -109,33 +109,102 @@ TEST(ModePlan, MpcToRmpfAtTenSecondsRampsTheWeight) {
 }
 
 TEST(PaperScenario, SummaryHasEveryRequiredKey) {
-  const Scenario s = config::loadScenarioFile(kPaper);
-  const ComparisonResult r = runComparison(s);
-  const auto rob = runRobustness(s, standardRobustnessVariants());
-  const nlohmann::json j = io::summaryJson(s, r, rob);
-  for (const char* k : {"scenario", "dt", "duration", "runs", "claims", "robustness"})
+  Scenario s = config::loadScenarioFile(kPaper);
+  s.duration = 2.0;  // the structure, not the figures
+  PaperReport report;
+  report.comparison = runComparison(s);
+  report.ablation = runAblation(s);
+  report.has_sweep = true;
+  report.sweep = runBandwidthSweep(s, 0.3, 3);
+  const auto cases = robustnessCases(s);
+  report.robustness = runRobustness({cases.front(), cases.back()});
+  MonteCarloSpec mc;
+  mc.profiles = 3;
+  report.monte_carlo.push_back(runMonteCarlo(s, mc));
+  const nlohmann::json j = io::summaryJson(s, report);
+  for (const char* k : {"scenario", "dt", "duration", "estimator", "actuator_limit", "runs",
+                        "comparison", "claims", "ablation", "sweep", "robustness", "monte_carlo"})
     EXPECT_TRUE(j.contains(k)) << k;
   for (const char* run : {"mpc", "rmpf"}) {
     const auto& m = j.at("runs").at(run);
     EXPECT_TRUE(m.contains("link_rmse_after_switch"));
-    EXPECT_TRUE(m.contains("pitch_peak_ratio"));
-    for (const char* axis : {"x", "z", "pitch", "link"})
+    for (const char* key : {"travel", "band", "overshoot", "reversals"})
+      EXPECT_TRUE(m.at("pitch").at(key).is_number()) << key;
+    for (const char* axis : {"x", "z", "pitch", "link"}) {
       for (const char* key : {"rmse", "iae", "itae", "max_abs_error", "overshoot", "energy",
-                              "total_variation"}) {
+                              "total_variation", "peak_command", "saturated_time"}) {
         ASSERT_TRUE(m.at("axes").at(axis).contains(key)) << run << " " << axis << " " << key;
         EXPECT_TRUE(m.at("axes").at(axis).at(key).is_number());
       }
+      const auto& zeta = m.at("axes").at(axis).at("damping_ratio");
+      EXPECT_TRUE(zeta.is_number() || zeta.is_null());
+    }
   }
   ASSERT_EQ(j.at("claims").size(), 2u);
   for (const auto& c : j.at("claims"))
     for (const char* key : {"id", "text", "reproduced", "criterion", "numbers"})
       EXPECT_TRUE(c.contains(key)) << key;
-  ASSERT_EQ(j.at("robustness").size(), 5u);
+  ASSERT_EQ(j.at("ablation").size(), 4u);
+  ASSERT_EQ(j.at("sweep").at("points").size(), 3u);
+  ASSERT_EQ(j.at("robustness").size(), 2u);
   for (const auto& v : j.at("robustness"))
-    for (const char* key : {"variant", "disturbance_scale", "nominal_scale", "claims", "mpc", "rmpf"})
+    for (const char* key : {"group", "name", "claims", "mpc", "rmpf", "comparison"})
       EXPECT_TRUE(v.contains(key)) << key;
-  // The x1 variant is the base scenario: same numbers.
-  EXPECT_EQ(rob[1].result.rmpf.link_rmse_after_switch, r.rmpf.link_rmse_after_switch);
+  EXPECT_EQ(j.at("monte_carlo").at(0).at("profiles"), 3);
+  // The x0.5 disturbance case is its own scenario, not the base.
+  EXPECT_NE(report.robustness[0].result.rmpf.axes[0].rmse, report.comparison.rmpf.axes[0].rmse);
+}
+
+// The ablation (issue: what the estimator and the fuzzy term each contribute): its MPC and
+// RMPF entries are the comparison's runs, bit for bit; the estimator-only entry differs from
+// RMPF only by the fuzzy term, the printed-paper entry by the estimator's form and options.
+TEST(PaperScenario, AblationSeparatesEstimatorAndFuzzyContributions) {
+  const Scenario s = config::loadScenarioFile(kPaper);
+  const ComparisonResult c = runComparison(s);
+  const std::vector<AblationEntry> a = runAblation(s);
+  ASSERT_EQ(a.size(), 4u);
+  EXPECT_EQ(a[0].name, "mpc");
+  EXPECT_EQ(a[1].name, "mpc_estimator");
+  EXPECT_EQ(a[2].name, "rmpf_paper");
+  EXPECT_EQ(a[3].name, "rmpf");
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(a[0].outcome.metrics.axes[i].rmse, c.mpc.axes[i].rmse);
+    EXPECT_EQ(a[3].outcome.metrics.axes[i].rmse, c.rmpf.axes[i].rmse);
+  }
+  EXPECT_TRUE(a[1].outcome.finite && a[3].outcome.finite);
+  const Scenario est = ablationScenario(s, "mpc_estimator");
+  EXPECT_EQ(est.controller.fuzzy.scale_mode, fuzzy::ScaleMode::kFixed);
+  EXPECT_EQ(est.controller.fuzzy.gain, Vec4::Zero());
+  EXPECT_EQ(est.controller.estimator.gain, s.controller.estimator.gain);
+  // No fuzzy term in that run: u_fuzzy is zero at every step.
+  Recorder rec;
+  runInProcess(est, ModePlan::constant(Mode::kRmpf), rec);
+  for (const Sample& x : rec.samples) ASSERT_EQ(x.u_fuzzy, Vec4::Zero()) << x.step;
+  EXPECT_NE(a[1].outcome.metrics.axes[plant::kLink].rmse, a[3].outcome.metrics.axes[plant::kLink].rmse);
+  const Scenario paper = ablationScenario(s, "rmpf_paper");
+  EXPECT_EQ(paper.controller.estimator.form, estimator::Form::kPaper);
+  EXPECT_FALSE(paper.controller.estimator.shadow_error);
+  EXPECT_FALSE(paper.controller.estimator.free_response);
+  EXPECT_EQ(paper.controller.fuzzy.scale_mode, fuzzy::ScaleMode::kEstimate);
+}
+
+// Actuator limits (issue item 3): the in-process plant applies the command saturated to the
+// scenario's limits, as the plant service does, and both controllers obey them.
+TEST(PaperScenario, ThePlantAppliesTheCommandSaturatedToTheActuatorLimits) {
+  Scenario s = config::loadScenarioFile(kPaper);
+  s.duration = 3.0;
+  for (Mode mode : {Mode::kMpc, Mode::kRmpf}) {
+    Recorder rec;
+    runInProcess(s, ModePlan::constant(mode), rec);
+    long saturated = 0;
+    for (const Sample& x : rec.samples) {
+      ASSERT_EQ(x.tau_applied, saturate(x.tau, s.safety.actuator_limit)) << x.step;
+      ASSERT_TRUE((x.tau_applied.cwiseAbs().array() <= s.safety.actuator_limit.array()).all());
+      if (x.tau_applied != x.tau) ++saturated;
+    }
+    // The 1 m heave error at t = 0 asks for more than 400 N: the limit binds at start-up.
+    EXPECT_GT(saturated, 0) << modeName(mode);
+  }
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 add_executable(uvms_test_control
   mpc_test.cpp
   estimator_test.cpp
+  estimator_design_test.cpp
   rmpf_test.cpp
   allocation_test.cpp)
 target_link_libraries(uvms_test_control PRIVATE uvms::rmpf GTest::gtest_main)

@@ -38,7 +38,7 @@ namespace {
 
 TEST(Allocation, ControlStepAndSelfFactorisingCompensatorAllocateNothing) {
   uvms::rmpf::CompensationConfig config;
-  config.estimator.xi = uvms::estimator::designXi(config.nominal);
+  config.estimator.gain = uvms::plant::Vec4::Constant(640.0);  // about 20 rad/s
   uvms::rmpf::Controller controller(config);
   uvms::rmpf::Compensator compensator(config);
   uvms::plant::State x;
@@ -50,8 +50,8 @@ TEST(Allocation, ControlStepAndSelfFactorisingCompensatorAllocateNothing) {
   uvms::rmpf::Compensation c;
   const long before = g_allocations.load();
   for (int k = 0; k < 100; ++k) {
-    controller.step(x, r, 0.5, 1e-3, out);
-    compensator.step(x, r, 0.5, 1e-3, c);
+    controller.step(x, r, uvms::control::Actuation{}, 0.5, 1e-3, out);
+    compensator.step(x, r, uvms::control::Actuation{}, 0.5, 1e-3, c);
   }
   const long after = g_allocations.load();
   EXPECT_EQ(after - before, 0);

@@ -60,9 +60,11 @@ TEST(Combine, SubtractsTheWeightedTotal) {
 
 CompensationConfig testConfig() {
   CompensationConfig config;
-  config.estimator.xi = uvms::estimator::designXi(config.nominal);
+  config.estimator.gain = Vec4::Constant(640.0);  // about 20 rad/s (docs/control.md §5)
   return config;
 }
+
+uvms::control::Actuation withheld(const Vec4& v) { return {Vec4::Zero(), v, false}; }
 
 State randomState(std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -78,26 +80,30 @@ TEST(Compensator, OutputsTheEstimateBeforeTheUpdateAndBothOverloadsAgree) {
   uvms::rmpf::Compensator with_llt(config), self_factorising(config);
   const uvms::mpc::MpcLaw law(config.nominal, config.prediction_time);
   const Reference r;
-  Vec4 previous_estimate = Vec4::Zero();
+  std::uniform_real_distribution<double> u(-50.0, 50.0);
+  Vec4 last = Vec4::Zero();
   for (int k = 0; k < 20; ++k) {
     const State x = randomState(rng);
     uvms::mpc::Workspace ws;
     Vec4 tau_mpc;
     law.compute(x, r, tau_mpc, ws);
+    // The estimate this step would give at this state, before the step updates it.
+    const Vec4 expected = with_llt.estimator().estimate(ws.model.M);
+    const auto previous = withheld(k % 4 == 3 ? Vec4(u(rng), u(rng), u(rng), u(rng)) : Vec4::Zero());
     Compensation a, b;
-    with_llt.step(x, r, ws.model.llt, 0.5, 1e-3, a);
-    self_factorising.step(x, r, 0.5, 1e-3, b);
-    EXPECT_EQ(a.delta_est, previous_estimate) << k;
+    with_llt.step(x, r, previous, ws.model, 0.5, 1e-3, a);
+    self_factorising.step(x, r, previous, 0.5, 1e-3, b);
+    EXPECT_EQ(a.delta_est, expected) << k;
     EXPECT_EQ(a.total, a.delta_est + a.u_fuzzy);
-    // Bitwise: the distributed compensator factorises M^ itself.
+    // Bitwise: the distributed compensator evaluates M^ itself.
     EXPECT_EQ(a.delta_est, b.delta_est);
     EXPECT_EQ(a.u_fuzzy, b.u_fuzzy);
-    EXPECT_EQ(with_llt.estimator().estimate(), self_factorising.estimator().estimate());
-    previous_estimate = with_llt.estimator().estimate();
+    EXPECT_EQ(with_llt.estimator().shadow(), self_factorising.estimator().shadow());
+    last = a.delta_est;
   }
-  EXPECT_GT(previous_estimate.norm(), 0.0);
+  EXPECT_GT(last.norm(), 0.0);
   with_llt.reset();
-  EXPECT_EQ(with_llt.estimator().estimate(), Vec4::Zero());
+  EXPECT_EQ(with_llt.estimator().estimate(uvms::plant::Mat4::Identity()), Vec4::Zero());
 }
 
 TEST(Controller, StepIsMpcThenCompensatorThenCombine) {
@@ -112,12 +118,13 @@ TEST(Controller, StepIsMpcThenCompensatorThenCombine) {
     const State x = randomState(rng);
     const double w = (k % 3) / 2.0;
     uvms::rmpf::ControlOutput out;
-    controller.step(x, r, w, 1e-3, out);
+    const uvms::control::Actuation previous = withheld(Vec4::Constant(0.1 * k));
+    controller.step(x, r, previous, w, 1e-3, out);
     uvms::mpc::Workspace ws;
     Vec4 tau_mpc;
     law.compute(x, r, tau_mpc, ws);
     Compensation c;
-    compensator.step(x, r, ws.model.llt, w, 1e-3, c);
+    compensator.step(x, r, previous, ws.model, w, 1e-3, c);
     EXPECT_EQ(out.tau_mpc, tau_mpc);
     EXPECT_EQ(out.compensation.total, c.total);
     EXPECT_EQ(out.tau, uvms::rmpf::combine(tau_mpc, c, w));

@@ -45,21 +45,37 @@ TEST(Config, PaperFileParses) {
   EXPECT_DOUBLE_EQ(s.claims.c1_mpc_link_rmse_min, 0.10);
 }
 
-// The paper scenario names the documented design rule (docs/control.md, estimator::designXi,
-// gamma = 50) rather than numbers; the other two forms parse as documented.
-TEST(Config, PaperXiFollowsTheDesignRule) {
+// The paper scenario names its estimator by a bandwidth ("auto": a decade above the fastest
+// perturbation it declares, docs/control.md §5); a number or per-axis gains parse too.
+TEST(Config, PaperEstimatorIsChosenFromItsDeclaredContent) {
   const sim::Scenario s = loadScenarioFile(kPaper);
-  const plant::Mat4 xi = estimator::designXi(s.controller.nominal, 50.0);
-  EXPECT_EQ(s.controller.estimator.xi, xi);
-  EXPECT_NE(xi(2, 3), 0.0);
+  const sim::EstimatorDesign& d = s.estimator_design;
+  EXPECT_EQ(d.source, sim::EstimatorDesign::Source::kAuto);
+  EXPECT_NEAR(d.perturbation_frequency, 2.0, 1e-12);  // the 5 sin(2t) pitch and link terms
+  EXPECT_NEAR(d.bandwidth, 20.0, 1e-11);
+  EXPECT_GT(d.rule_limit, d.bandwidth);
+  EXPECT_GT(d.stable_limit, d.rule_limit);
+  EXPECT_EQ(s.controller.estimator.form, estimator::Form::kAcceleration);
+  EXPECT_TRUE(s.controller.estimator.free_response);
+  EXPECT_EQ(s.safety.actuator_limit, plant::Vec4(400.0, 400.0, 600.0, 200.0));
 
   nlohmann::json j = paperJson();
-  j["controller"]["estimator"]["xi"] = {1e-4, 2e-4, 3e-4, 4e-4};
-  const sim::Scenario diag = parseScenario(j.dump(), "test.json");
-  EXPECT_EQ(diag.controller.estimator.xi, plant::Vec4(1e-4, 2e-4, 3e-4, 4e-4).asDiagonal().toDenseMatrix());
-  j["controller"]["estimator"]["xi"] = {{"rule", "mass_squared_diagonal"}, {"gamma", 20.0}};
-  const sim::Scenario approx = parseScenario(j.dump(), "test.json");
-  EXPECT_EQ(approx.controller.estimator.xi, estimator::designXiDiagonal(s.controller.nominal, 20.0));
+  j["controller"]["estimator"]["bandwidth"] = 5.0;
+  const sim::Scenario five = parseScenario(j.dump(), "test.json");
+  EXPECT_EQ(five.estimator_design.source, sim::EstimatorDesign::Source::kBandwidth);
+  EXPECT_DOUBLE_EQ(five.estimator_design.bandwidth, 5.0);
+  EXPECT_LT(five.controller.estimator.gain[0], s.controller.estimator.gain[0]);
+  j["controller"]["estimator"].erase("bandwidth");
+  j["controller"]["estimator"]["gain"] = {50, 60, 70, 80};
+  const sim::Scenario gains = parseScenario(j.dump(), "test.json");
+  EXPECT_EQ(gains.controller.estimator.gain, plant::Vec4(50, 60, 70, 80));
+  EXPECT_EQ(gains.estimator_design.source, sim::EstimatorDesign::Source::kGain);
+  // At 10 ms the sampling rule caps the default below the decade rule.
+  j = paperJson();
+  j["dt"] = 0.01;
+  const sim::Scenario coarse = parseScenario(j.dump(), "test.json");
+  EXPECT_LT(coarse.estimator_design.bandwidth, 20.0);
+  EXPECT_DOUBLE_EQ(coarse.estimator_design.bandwidth, coarse.estimator_design.rule_limit);
 }
 
 TEST(Config, OneLineErrorsNameTheKey) {
@@ -99,24 +115,35 @@ TEST(Config, OneLineErrorsNameTheKey) {
        "test.json: plant.options.drag: must be true or false"},
       {"bad rule term", [](auto& j) { j["controller"]["fuzzy"]["rules"] = "mine"; },
        "test.json: controller.fuzzy.rules: must be \"paper\""},
-      {"bad xi rule", [](auto& j) { j["controller"]["estimator"]["xi"]["rule"] = "fast"; },
-       "test.json: controller.estimator.xi.rule: must be one of mass_squared"},
-      {"bad xi gamma", [](auto& j) { j["controller"]["estimator"]["xi"]["gamma"] = 0; },
-       "test.json: controller.estimator.xi.gamma: must be a number > 0"},
-      {"xi not symmetric",
+      {"bandwidth past the sampling rule",
+       [](auto& j) { j["controller"]["estimator"]["bandwidth"] = 60; },
+       "test.json: controller.estimator.bandwidth: must be at most 48.18 rad/s at dt = 0.001 s"},
+      {"bandwidth inside the jump", [](auto& j) { j["controller"]["estimator"]["bandwidth"] = 1.0; },
+       "test.json: controller.estimator.bandwidth: no estimator gain gives a bandwidth of 1 rad/s: "
+       "it jumps from 0.5"},
+      {"bandwidth not a number", [](auto& j) { j["controller"]["estimator"]["bandwidth"] = "fast"; },
+       "test.json: controller.estimator.bandwidth: must be a number"},
+      {"negative bandwidth", [](auto& j) { j["controller"]["estimator"]["bandwidth"] = -1; },
+       "test.json: controller.estimator.bandwidth: must be a number > 0 [rad/s] or \"auto\""},
+      {"bandwidth and gain",
        [](auto& j) {
-         j["controller"]["estimator"]["xi"] = {
-             {1, 0.5, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}};
+         j["controller"]["estimator"]["bandwidth"] = 5;
+         j["controller"]["estimator"]["gain"] = {1, 1, 1, 1};
        },
-       "test.json: controller.estimator.xi: must be symmetric"},
-      {"xi not positive definite",
-       [](auto& j) {
-         j["controller"]["estimator"]["xi"] = {
-             {1, 2, 0, 0}, {2, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}};
+       "test.json: controller.estimator.gain: give either bandwidth or gain, not both"},
+      {"bad form", [](auto& j) { j["controller"]["estimator"]["form"] = "force"; },
+       "test.json: controller.estimator.form: must be acceleration or paper"},
+      {"the former xi key", [](auto& j) { j["controller"]["estimator"]["xi"] = {1, 1, 1, 1}; },
+       "test.json: controller.estimator.xi: unknown key"},
+      {"bad chirp", [](auto& j) {
+         j["disturbances"][0]["shape"] = "chirp";
+         j["disturbances"][0].erase("duration");
        },
-       "test.json: controller.estimator.xi: must be positive definite"},
-      {"xi diagonal element", [](auto& j) { j["controller"]["estimator"]["xi"] = {1, 1, -1, 1}; },
-       "test.json: controller.estimator.xi[2]: must be a number > 0"},
+       "test.json: disturbances[0].duration: must be finite for chirp"},
+      {"old c2 threshold", [](auto& j) { j["claims"]["c2_rmpf_peak_ratio_max"] = 0.02; },
+       "test.json: claims.c2_rmpf_peak_ratio_max: unknown key"},
+      {"band out of range", [](auto& j) { j["claims"]["c2_band"] = 1.5; },
+       "test.json: claims.c2_band: must be a number > 0 and < 1"},
       {"zero actuator limit", [](auto& j) { j["safety"]["actuator_limit"] = {100, 100, 0, 100}; },
        "test.json: safety.actuator_limit[2]: must be a number > 0"},
       {"short disturbance limit", [](auto& j) { j["safety"]["disturbance_limit"] = {1, 2}; },

@@ -30,8 +30,9 @@ sim::Sample randomSample(std::mt19937_64& rng, long k) {
   s.mode = k % 2 ? sim::Mode::kRmpf : sim::Mode::kMpc;
   s.weight = u(rng) / 1e3;
   for (Vec4* v : {&s.q, &s.qd, &s.q_d, &s.qd_d, &s.tau, &s.tau_mpc, &s.delta_est, &s.rho,
-                  &s.u_fuzzy, &s.disturbance})
+                  &s.u_fuzzy, &s.disturbance, &s.tau_applied})
     for (int i = 0; i < 4; ++i) (*v)[i] = u(rng) * std::pow(10.0, static_cast<double>(i * 5 - 8));
+  s.held = k % 3 == 0;
   return s;
 }
 
@@ -44,7 +45,8 @@ TEST(Csv, HeaderFormat) {
   EXPECT_NE(h.find(",dest_x,"), std::string::npos);
   EXPECT_NE(h.find(",rho_x,"), std::string::npos);
   EXPECT_NE(h.find(",ufz_x,"), std::string::npos);
-  EXPECT_EQ(h.substr(h.size() - 10), ",dist_link");
+  EXPECT_NE(h.find(",dist_link,taua_x,"), std::string::npos);
+  EXPECT_EQ(h.substr(h.size() - 15), ",taua_link,held");
 }
 
 TEST(Csv, RoundTripIsLossless) {
@@ -76,6 +78,8 @@ TEST(Csv, RoundTripIsLossless) {
     EXPECT_EQ(back[k].tau_mpc, written[k].tau_mpc);
     EXPECT_EQ(back[k].u_fuzzy, written[k].u_fuzzy);
     EXPECT_EQ(back[k].disturbance, written[k].disturbance);
+    EXPECT_EQ(back[k].tau_applied, written[k].tau_applied);
+    EXPECT_EQ(back[k].held, written[k].held);
   }
   fs::remove_all(dir);
 }
@@ -135,24 +139,31 @@ TEST(OutputDir, ReplacesOnlyOnCommit) {
   fs::remove_all(out);
 }
 
-TEST(Summary, ContainsRunsClaimsAndRobustness) {
+TEST(Summary, ContainsRunsClaimsComparisonAndRobustness) {
   sim::Scenario s;
   s.name = "unit";
-  sim::ComparisonResult r;
+  sim::PaperReport report;
+  sim::ComparisonResult& r = report.comparison;
   r.mpc.link_rmse_after_switch = 0.2;
+  r.rmpf.link_rmse_after_switch = 0.01;
+  for (int i = 0; i < 4; ++i) {
+    r.mpc.axes[i].rmse = 1.0;
+    r.rmpf.axes[i].rmse = 0.5 + 0.2 * i;  // link: 1.1, worse than MPC
+  }
   r.claims = sim::evaluateClaims(r.mpc, r.rmpf, s.claims);
-  sim::RobustnessResult variant;
-  variant.variant.name = "v";
-  variant.variant.disturbance_scale = 2.0;
-  variant.result = r;
-  const std::vector<sim::RobustnessResult> rob(1, variant);
-  const nlohmann::json j = summaryJson(s, r, rob);
+  report.robustness.push_back({"shape", "step", r});
+  const nlohmann::json j = summaryJson(s, report);
   EXPECT_EQ(j.at("scenario"), "unit");
   EXPECT_EQ(j.at("runs").at("mpc").at("link_rmse_after_switch"), 0.2);
   EXPECT_TRUE(j.at("runs").at("rmpf").at("axes").at("pitch").contains("total_variation"));
+  EXPECT_TRUE(j.at("runs").at("rmpf").at("axes").at("pitch").at("damping_ratio").is_null());
   EXPECT_EQ(j.at("claims").size(), 2u);
-  EXPECT_EQ(j.at("robustness").at(0).at("disturbance_scale"), 2.0);
+  EXPECT_DOUBLE_EQ(j.at("comparison").at("rmse_ratio").at("z").get<double>(), 0.7);
+  EXPECT_DOUBLE_EQ(j.at("comparison").at("link_rmse_after_switch_ratio").get<double>(), 0.05);
+  EXPECT_FALSE(j.at("comparison").at("rmpf_rmse_at_most_mpc_every_axis").get<bool>());
+  EXPECT_EQ(j.at("robustness").at(0).at("name"), "step");
   EXPECT_EQ(j.at("robustness").at(0).at("claims").size(), 2u);
+  EXPECT_FALSE(j.contains("sweep"));  // not run: not reported
 }
 
 }  // namespace

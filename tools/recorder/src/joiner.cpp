@@ -56,9 +56,11 @@ StepJoiner::Slot* StepJoiner::open(std::uint64_t step, unsigned part) {
 bool StepJoiner::add(const ::uvms::PlantState& s) {
   const long k = static_cast<long>(s.step());
   if (options_.final_step > 0 && k >= options_.final_step) {
-    // State N is the state after the last step: it ends the run but has no row.
+    // State N is the state after the last step: it ends the run but has no row; it carries
+    // the last row's applied torque.
     final_seen_ = true;
     if (k > newest_state_) newest_state_ = k;
+    if (k == options_.final_step) addApplied(s);
     drain();
     return true;
   }
@@ -69,8 +71,18 @@ bool StepJoiner::add(const ::uvms::PlantState& s) {
     slot->sample.q = to_vec4(s.q());
     slot->sample.qd = to_vec4(s.qd());
   }
+  addApplied(s);
   drain();
   return true;
+}
+
+void StepJoiner::addApplied(const ::uvms::PlantState& s) {
+  // What acted over step k - 1 comes with state k.
+  if (s.step() == 0 || static_cast<long>(s.step()) - 1 < next_) return;
+  if (Slot* slot = open(s.step() - 1, kApplied)) {
+    slot->sample.tau_applied = to_vec4(s.tau_applied());
+    slot->sample.held = s.held();
+  }
 }
 
 bool StepJoiner::add(const ::uvms::Reference& s) {
@@ -124,7 +136,7 @@ bool StepJoiner::complete(const Slot& slot) const {
   if (options_.clock == Clock::kLockstep) {
     // Everything but the compensation, in a step the MPC did not need it (weight 0):
     // the compensator may lag; wait for it a bounded number of steps.
-    const unsigned rest = kState | kRef | kCmd | kDist;
+    const unsigned rest = kState | kRef | kCmd | kDist | kApplied;
     return (slot.have & rest) == rest && slot.sample.weight == 0.0 &&
            newest_state_ >= next_ + options_.compensation_lag;
   }
@@ -153,6 +165,10 @@ void StepJoiner::emit(Slot& slot) {
         s.u_fuzzy = held_.u_fuzzy;
       }
       if ((slot.have & kDist) == 0) s.disturbance = held_.disturbance;
+      if ((slot.have & kApplied) == 0) {
+        s.tau_applied = held_.tau_applied;
+        s.held = held_.held;
+      }
     }
   }
   sink_.consume(s);

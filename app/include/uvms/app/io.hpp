@@ -12,8 +12,10 @@ namespace uvms::io {
 
 using plant::Vec4;
 
-/// "step,t,mode,weight,q_x,..,q_link,qd_*,ref_*,refd_*,tau_*,tau_mpc_*,dest_*,rho_*,ufz_*,dist_*"
-/// (ref = q_d, refd = qd_d, dest = delta_est, ufz = u_fuzzy, dist = disturbance).
+/// "step,t,mode,weight,q_x,..,q_link,qd_*,ref_*,refd_*,tau_*,tau_mpc_*,dest_*,rho_*,ufz_*,dist_*,
+/// taua_*,held" (ref = q_d, refd = qd_d, tau = the command, dest = delta_est, ufz = u_fuzzy,
+/// dist = disturbance, taua = what the actuators applied, held = 1 when the plant's hold law
+/// drove the step).
 std::string csvHeader();
 
 /// Streaming CSV writer: rows go to "<path>.tmp" (constant memory); commit() renames it to
@@ -70,9 +72,14 @@ class OutputDir {
   bool committed_ = false;
 };
 
-/// summary.json content: {scenario, dt, duration, runs: {mpc, rmpf}, claims, robustness}.
-nlohmann::json summaryJson(const sim::Scenario& scenario, const sim::ComparisonResult& result,
-                           const std::vector<sim::RobustnessResult>& robustness);
+/// summary.json content (docs/scenario.md, "Outputs").
+nlohmann::json summaryJson(const sim::Scenario& scenario, const sim::PaperReport& report);
+/// The report in a few human lines (estimator, RMSE, claims, ablation, Monte-Carlo sets), for
+/// the tools' logs.
+std::vector<std::string> reportLines(const sim::Scenario& scenario, const sim::PaperReport& report);
+/// RMPF vs MPC: per-axis RMSE and peak-command ratios, link ratio after the switch.
+nlohmann::json comparisonJson(const sim::RunMetrics& mpc, const sim::RunMetrics& rmpf,
+                              bool mpc_finite, bool rmpf_finite);
 nlohmann::json metricsJson(const sim::RunMetrics& m);
 nlohmann::json claimsJson(const std::vector<sim::ClaimResult>& claims);
 

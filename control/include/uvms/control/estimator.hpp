@@ -1,5 +1,6 @@
 #pragma once
-/// @file Lyapunov-based perturbation estimator (paper eqs. 32-40).
+/// @file Lyapunov-based perturbation estimator (paper eqs. 32-41), docs/control.md §2-5.
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <uvms/control/types.hpp>
 
@@ -10,40 +11,45 @@ using control::Vec4;
 using Mat8 = Eigen::Matrix<double, 8, 8>;
 using Vec8 = Eigen::Matrix<double, 8, 1>;
 
+/// Which quantity eqs. 37-40 are written in.
+enum class Form {
+  /// The estimate is the perturbation's acceleration a^ = M^-1 delta_est, with a constant
+  /// gain G = xi_a^-1: the loop of every axis is the same at every configuration, so a
+  /// bandwidth means one thing (docs/control.md §5). delta_est = M^(q) a^.
+  kAcceleration,
+  /// Eq. 40 as printed: delta_est' = xi^-1 M^-1 beta^T psi e~ with the constant xi =
+  /// M0^-1 G^-1 M0^-1 (M0 = M^ at q = 0): equal to kAcceleration at q = 0 only; its loop gain
+  /// M^(q)^-1 xi^-1 M^(q)^-1 varies 500-fold along the paper's trajectory.
+  kPaper,
+};
+
 struct Config {
   /// phi of eq. 36 = diag(phi_e, phi_ed), size 4 each, positive (dimensionless weights).
   Vec4 phi_e = Vec4::Ones();
   Vec4 phi_ed = Vec4::Ones();
-  /// xi of eq. 37: 4x4 symmetric positive definite (the paper asks no more); smaller xi =
-  /// faster estimate. [s^3 kg^-2] for the translational block (phi read as plain numbers);
-  /// designXi() gives the documented default (docs/control.md, "Estimator gain design rule").
-  Mat4 xi = 1e-3 * Mat4::Identity();
-  /// |delta_est_i| <= limit_i [N, N, N m, N m]; a safety clamp against wind-up.
+  /// Per-axis loop gain g_i [s^-3] (G = diag(g)): a^_i' = g_i (b_i z_e + c_i z_ed).
+  /// estimator_design.hpp derives it from a bandwidth.
+  Vec4 gain = Vec4::Constant(50.0);
+  Form form = Form::kAcceleration;
+  /// |delta_est_i| <= limit_i [N, N, N m, N m]: a safety clamp, not part of the design.
   Vec4 limit = Vec4::Constant(1e6);
-  /// Integrate against the error the loop would show if the estimate were fully applied,
-  /// so the estimate stays correct (no wind-up) while MPC runs alone (docs/control.md).
+  /// The estimator integrates the error the loop would show if the full compensation were
+  /// applied: what the plant did not get (blend weight < 1, actuator saturation) drives a
+  /// shadow error instead of the estimate (docs/control.md §4).
   bool shadow_error = true;
+  /// The error at the first step (and after a hold) is an initial condition, not a
+  /// perturbation: the nominal loop's free response from it is subtracted (docs/control.md §4).
+  bool free_response = true;
 };
 
-/// gamma [s^-3] of the default xi design rule (docs/control.md).
-inline constexpr double kDefaultXiGamma = 50.0;
-
-/// xi design rule: xi = (gamma M0^2)^-1, M0 = nominal M^(q = 0) with the nominal (constant)
-/// link mass. Then xi^-1 M^-1 = gamma M0 at q = 0, so every axis' estimator loop is
-/// s^3 + K2 s^2 + (K1 + gamma c) s + gamma b (b, c: entries of the axis' 2x2 psi), decoupled
-/// despite the off-diagonal terms of M^. Throws std::invalid_argument unless gamma > 0.
-Mat4 designXi(const control::NominalModel& nominal, double gamma = kDefaultXiGamma);
-/// The diagonal approximation xi_ii = 1 / (gamma M0_ii^2): exact only when M0 is diagonal;
-/// with the UVMS's pitch-link coupling it leaves slow coupled modes (docs/control.md).
-Mat4 designXiDiagonal(const control::NominalModel& nominal, double gamma = kDefaultXiGamma);
-
-/// delta_est' = xi^-1 M^-T beta^T psi e~ (eq. 40), psi from alpha^T psi + psi alpha = -phi
-/// (eq. 36). Integrated with explicit Euler, one step per control period.
+/// delta_est' per eq. 40 in the form of Config::form, psi from alpha^T psi + psi alpha = -phi
+/// (eq. 36), one explicit Euler step per control period. State: the estimate and the shadow
+/// error e~_c (e~ + e~_c is the error the estimate is driven by). Allocates nothing per step.
 class PerturbationEstimator {
  public:
-  /// k1, k2: the MPC gains (define alpha, eq. 35). Throws std::invalid_argument when
-  /// the configuration is not positive or alpha is not Hurwitz.
-  PerturbationEstimator(const Config& config, double k1, double k2);
+  /// k1, k2: the MPC gains (alpha, eq. 35); M0: nominal M^ at q = 0 (kPaper's xi). Throws
+  /// std::invalid_argument when the configuration is not positive or alpha is not Hurwitz.
+  PerturbationEstimator(const Config& config, double k1, double k2, const Mat4& M0);
 
   const Config& config() const { return config_; }
   const Mat8& alpha() const { return alpha_; }
@@ -51,25 +57,35 @@ class PerturbationEstimator {
   /// max |alpha^T psi + psi alpha + phi| of the start-up solve.
   double lyapunovResidual() const;
 
-  void reset(const Vec4& initial = Vec4::Zero());
-  /// delta_est for the current step [N, N, N m, N m].
-  const Vec4& estimate() const { return delta_est_; }
+  /// Back to zero estimate, unarmed: the next update takes its error as the initial one.
+  void reset();
+  /// delta_est [N, N, N m, N m] at the configuration whose nominal inertia is M_hat.
+  Vec4 estimate(const Mat4& M_hat) const;
+  /// The shadow error e~_c = [e_c; ed_c] (zero until armed).
+  const Vec8& shadow() const { return shadow_; }
 
-  /// One Euler step. e = q - q_d, ed = qd - qd_d (size 4); M_hat: factorised nominal M(q);
-  /// weight in [0, 1]: the share of the estimate the loop applies this step; dt [s].
-  /// Allocates nothing.
-  void update(const Vec4& e, const Vec4& ed, const Eigen::LLT<Mat4>& M_hat, double weight,
-              double dt);
+  /// One step. e = q - q_d, ed = qd - qd_d; M_hat and its factor at this state; unapplied:
+  /// eq. 29's command tau_MPC - delta_est minus this step's command, as far as the controller
+  /// knows it [N, ...] (-(1 - w) delta_est + w u_fuzzy); previous: what the plant did with the previous step's command (its withheld
+  /// part joins the shadow error; a held step freezes the estimate and re-arms it).
+  void update(const Vec4& e, const Vec4& ed, const Mat4& M_hat, const Eigen::LLT<Mat4>& M_llt,
+              const Vec4& unapplied, const control::Actuation& previous, double dt);
 
  private:
+  void advanceShadow(const Eigen::LLT<Mat4>& M_llt, const Vec4& force, double dt);
+
   Config config_;
+  double k1_;
+  double k2_;
   Mat8 alpha_;
   Mat8 psi_;
   Mat8 phi_;
   Eigen::Matrix<double, 4, 8> beta_t_psi_;
-  Mat4 xi_inverse_;
-  Vec4 delta_est_ = Vec4::Zero();
-  Vec8 shadow_ = Vec8::Zero();  ///< e~_c: error response to the unapplied share of the estimate
+  Mat4 xi_inverse_paper_;  ///< kPaper: M0 G M0
+  Vec4 state_ = Vec4::Zero();  ///< a^ (kAcceleration) or delta_est (kPaper)
+  Vec8 shadow_ = Vec8::Zero();
+  bool armed_ = false;
+  Eigen::LLT<Mat4> previous_llt_;  ///< M^ of the previous step, for its withheld force
 };
 
 }  // namespace uvms::estimator

@@ -34,13 +34,14 @@ class Compensator {
   void reset();
 
   /// Outputs the compensation for step k (estimate before this step's update), then advances
-  /// the estimator with this step's error. weight in [0, 1]: share applied by the loop;
-  /// M_hat: the nominal M(q) factorised (from the MPC workspace). Allocates nothing.
-  void step(const plant::State& x, const Reference& r, const Eigen::LLT<control::Mat4>& M_hat,
+  /// the estimator with this step's error. previous: what the plant did with step k-1's
+  /// command; weight in [0, 1]: share applied by the loop; nominal: the nominal model's terms
+  /// at x with M^ factorised (the MPC workspace's). Allocates nothing.
+  void step(const plant::State& x, const Reference& r, const control::Actuation& previous,
+            const plant::Workspace& nominal, double weight, double dt, Compensation& out);
+  /// Same, evaluating the nominal model itself (for a process that runs no MPC law).
+  void step(const plant::State& x, const Reference& r, const control::Actuation& previous,
             double weight, double dt, Compensation& out);
-  /// Same, factorising M_hat itself (for a process that runs no MPC law).
-  void step(const plant::State& x, const Reference& r, double weight, double dt,
-            Compensation& out);
 
  private:
   CompensationConfig config_;
@@ -80,8 +81,9 @@ class Controller {
   const mpc::MpcLaw& mpc() const { return mpc_; }
   const Compensator& compensator() const { return compensator_; }
   void reset();
-  void step(const plant::State& x, const Reference& r, double weight, double dt,
-            ControlOutput& out);
+  /// previous: what the plant did with the previous step's command.
+  void step(const plant::State& x, const Reference& r, const control::Actuation& previous,
+            double weight, double dt, ControlOutput& out);
 
  private:
   mpc::MpcLaw mpc_;

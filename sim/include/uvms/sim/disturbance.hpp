@@ -13,7 +13,7 @@ namespace uvms::sim {
 
 using plant::Vec4;
 
-enum class DisturbanceShape { kStep, kSine, kSquare, kRamp, kPulse, kNoise };
+enum class DisturbanceShape { kStep, kSine, kSquare, kRamp, kPulse, kNoise, kChirp };
 
 /// One disturbance on one axis. With tau = t - start (local time) and the window
 /// start <= t < start + duration, the value is offset + shape(tau); outside it, 0:
@@ -27,6 +27,9 @@ enum class DisturbanceShape { kStep, kSine, kSquare, kRamp, kPulse, kNoise };
 /// - noise:  amplitude * n, n ~ N(0, 1) held over each 1/sample_rate interval of absolute
 ///           time: n = gauss(hash(seed, floor(t * sample_rate))), so every process computes
 ///           the same value at the same t, in any call order.
+/// - chirp:  amplitude sin(2 pi (f0 tau + (f1 - f0) tau^2 / (2 duration)) + phase): the
+///           frequency sweeps linearly from f0 = frequency to f1 = frequency_end over the
+///           (finite) duration.
 /// Units of amplitude/offset: [N] for X, Z, [N m] for pitch, link.
 struct DisturbanceSpec {
   std::string id;
@@ -34,6 +37,7 @@ struct DisturbanceSpec {
   DisturbanceShape shape = DisturbanceShape::kStep;
   double amplitude = 0.0;
   double frequency = 0.0;  ///< [Hz]; the period is 1 / frequency
+  double frequency_end = 0.0;  ///< [Hz] (chirp: frequency at the end of the duration)
   double phase = 0.0;      ///< [rad]
   double offset = 0.0;
   double start = 0.0;                                          ///< [s]

@@ -14,7 +14,9 @@ struct Sample {
   Vec4 qd = Vec4::Zero();
   Vec4 q_d = Vec4::Zero();   ///< reference position
   Vec4 qd_d = Vec4::Zero();  ///< reference velocity
-  Vec4 tau = Vec4::Zero();   ///< applied command over [t, t + dt)
+  Vec4 tau = Vec4::Zero();   ///< the controller's command for [t, t + dt)
+  Vec4 tau_applied = Vec4::Zero();  ///< what the actuators applied over [t, t + dt)
+  bool held = false;  ///< the plant's fail-safe hold drove the step, not the command
   Vec4 tau_mpc = Vec4::Zero();
   Vec4 delta_est = Vec4::Zero();
   Vec4 rho = Vec4::Zero();
@@ -55,9 +57,14 @@ struct RunResult {
   plant::State final_state;  ///< state at t = steps * dt
 };
 
+/// tau clamped to +-limit element-wise: what actuators with these limits apply.
+Vec4 saturate(const Vec4& tau, const Vec4& limit);
+
 /// Runs k = 0 .. N-1 (N = scenario.steps()): t_k = k dt, r = reference(t_k),
-/// d = disturbances(t_k), w from the plan, Controller::step, sink.consume(sample k),
-/// Plant::step to t_{k+1}. The state at N dt is returned, not emitted. Throws
+/// d = disturbances(t_k), w from the plan, Controller::step, the command saturated to
+/// scenario.safety.actuator_limit (as the plant service does), sink.consume(sample k),
+/// Plant::step to t_{k+1}; what the saturation withheld goes back to the controller with
+/// the next state, as PlantState carries it. The state at N dt is returned, not emitted. Throws
 /// std::invalid_argument on an invalid disturbance or mode plan. Allocates nothing per step
 /// (beyond what the sink does).
 RunResult runInProcess(const Scenario& scenario, const ModePlan& plan, SampleSink& sink);

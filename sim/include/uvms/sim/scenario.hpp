@@ -28,19 +28,21 @@ struct ModePlan {
   static ModePlan constant(Mode mode) { return ModePlan{{ModeSwitch{0.0, mode}}}; }
 };
 
-/// Pass/fail thresholds of the paper's claims, fixed in the scenario file before results.
+/// Pass/fail thresholds of the paper's claims, fixed in the scenario file before results
+/// (docs/scenario.md, "Claims").
 struct ClaimThresholds {
   double c1_rmpf_link_rmse_max = 0.05;  ///< [rad] C1: RMPF link RMSE after switch <= this
   double c1_mpc_link_rmse_min = 0.10;   ///< [rad] C1: MPC link RMSE after switch >= this
-  double c2_rmpf_peak_ratio_max = 0.02; ///< C2: RMPF pitch peak ratio <= this
-  double c2_mpc_peak_ratio_min = 0.02;  ///< C2: MPC pitch peak ratio > this
+  double c2_band = 0.02;  ///< C2: the settling band as a fraction of the pitch travel
 };
 
 /// What the plant service enforces whatever its inputs say (docs/reliability.md). The
 /// defaults change nothing: no limit binds and the timeout only acts in realtime runs.
 struct SafetyConfig {
-  /// |tau_i| <= actuator_limit[i]: commands are saturated to it [N, N, N m, N m] (> 0).
-  plant::Vec4 actuator_limit = plant::Vec4::Constant(1e6);
+  /// |tau_i| <= actuator_limit[i]: what the actuators can apply [N, N, N m, N m] (> 0); the
+  /// plant (service and in-process loop) saturates every command to it. The default is the
+  /// paper vehicle's, sized at twice the worst static load (docs/model.md, "Actuator limits").
+  plant::Vec4 actuator_limit = plant::Vec4(400.0, 400.0, 600.0, 200.0);
   /// |force_i| <= disturbance_limit[i]: injected forces are saturated to it (> 0).
   plant::Vec4 disturbance_limit = plant::Vec4::Constant(1e6);
   /// Realtime: no fresh command for this long -> the plant's own hold law [s] (> 0).
@@ -48,6 +50,30 @@ struct SafetyConfig {
   /// Hold law tau = h0(q) + kp (q_hold - q) - kd qd (h0: nominal gravity/buoyancy).
   plant::Vec4 hold_kp = plant::Vec4(400.0, 400.0, 200.0, 200.0);
   plant::Vec4 hold_kd = plant::Vec4(200.0, 200.0, 80.0, 80.0);
+};
+
+/// How the estimator bandwidth is chosen and what the sampling limit is at the scenario's dt.
+struct EstimatorDesign {
+  enum class Source { kAuto, kBandwidth, kGain };
+  Source source = Source::kAuto;
+  double requested = 0.0;  ///< kBandwidth: the file's bandwidth [rad/s]
+  /// The faster of the nominal loop's natural frequency sqrt(K1) and the fastest periodic
+  /// content the scenario declares (disturbances except noise, the link-mass variation, the
+  /// reference) [rad/s]: what the default bandwidth is a decade above.
+  double perturbation_frequency = 0.0;
+  double bandwidth = 0.0;  ///< in force [rad/s] (every axis the same; kGain: axis 0's)
+  double rule_limit = 0.0;    ///< largest bandwidth keeping half of every mode's decay [rad/s]
+  double stable_limit = 0.0;  ///< largest stable bandwidth at dt [rad/s]
+  /// Of the chosen loop (axis 0, estimator_design.hpp): least damping ratio of a pole pair,
+  /// phase margin [rad] and delay margin [s] at the plant input.
+  double damping_ratio = 0.0;
+  double phase_margin = 0.0;
+  double delay_margin = 0.0;
+  /// |1 - T| at perturbation_frequency: the share of it left uncancelled; and where RMPF
+  /// stops beating MPC, with how much it loses above that (estimator_design.hpp, Rejection).
+  double residual_share = 0.0;
+  double rejection_crossover = 0.0;
+  double amplification_peak = 0.0;
 };
 
 struct Scenario {
@@ -59,6 +85,7 @@ struct Scenario {
   plant::Params plant;  ///< the true plant
   plant::PlantOptions plant_options;
   rmpf::CompensationConfig controller;
+  EstimatorDesign estimator_design;  ///< how controller.estimator.gain was chosen
   double blend_time = 0.5;  ///< [s] >= 0, mode-switch ramp length
   std::vector<DisturbanceSpec> disturbances;
   ModePlan mode_plan = ModePlan::constant(Mode::kRmpf);
@@ -72,10 +99,5 @@ struct Scenario {
   /// Schedule built from `disturbances`; empty string on success, else the first error.
   std::string buildSchedule(DisturbanceSchedule& schedule) const;
 };
-
-/// Variant for the robustness table: every disturbance amplitude and offset scaled by
-/// disturbance_scale; the nominal masses, inertia, added mass, drag and displaced masses
-/// scaled by nominal_scale (the true plant and the controller gains stay unchanged).
-Scenario scaledVariant(const Scenario& base, double disturbance_scale, double nominal_scale);
 
 }  // namespace uvms::sim

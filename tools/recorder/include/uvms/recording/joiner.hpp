@@ -71,7 +71,11 @@ class StepJoiner {
   const JoinCounters& counters() const { return counters_; }
 
  private:
-  enum Part : unsigned { kState = 1, kRef = 2, kCmd = 4, kComp = 8, kDist = 16, kAll = 31 };
+  /// kApplied: the torque applied over the step, carried by the next step's state.
+  enum Part : unsigned {
+    kState = 1, kRef = 2, kCmd = 4, kComp = 8, kDist = 16, kApplied = 32, kAll = 63
+  };
+  void addApplied(const ::uvms::PlantState& s);
   struct Slot {
     long step = -1;
     unsigned have = 0;
