@@ -5,9 +5,16 @@
 
 namespace uvms::sim {
 
-long stepOfTime(double time, double dt) { return std::lround(time / dt); }
+long stepOfTime(double time, double dt) {
+  const double k = time / dt;
+  // 2^63 is exact in double; lround of anything at or past it is undefined.
+  constexpr double kLimit = 9223372036854775808.0;
+  if (!(k < kLimit)) return kNeverStep;  // also NaN
+  if (!(k > -kLimit)) return std::numeric_limits<long>::min();
+  return std::lround(k);
+}
 
-long blendSteps(double blend_time, double dt) { return std::lround(blend_time / dt); }
+long blendSteps(double blend_time, double dt) { return stepOfTime(blend_time, dt); }
 
 std::vector<long> planSwitchSteps(const ModePlan& plan, double dt) {
   std::vector<long> steps;

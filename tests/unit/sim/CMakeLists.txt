@@ -1,5 +1,6 @@
 add_executable(uvms_test_sim
   reference_test.cpp
+  mode_schedule_test.cpp
   disturbance_test.cpp
   metrics_test.cpp
   config_test.cpp

@@ -4,6 +4,7 @@
 /// the same w(k) sequence (same step rounding, same ramp).
 #include <array>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include <uvms/control/rmpf.hpp>
@@ -11,10 +12,14 @@
 
 namespace uvms::sim {
 
-/// Step index of a simulation time [s]: lround(time / dt).
+/// A step no run reaches: what a time too far in the future (or not finite) maps to.
+inline constexpr long kNeverStep = std::numeric_limits<long>::max();
+
+/// Step index of a simulation time [s]: lround(time / dt), saturated so no time overflows:
+/// beyond the range of long (or NaN, +inf) gives kNeverStep, below it the lowest long.
 long stepOfTime(double time, double dt);
 
-/// Ramp length [steps] of a blend time [s]: lround(blend_time / dt).
+/// Ramp length [steps] of a blend time [s]: lround(blend_time / dt), saturated as stepOfTime.
 long blendSteps(double blend_time, double dt);
 
 /// Weight of a mode: MPC 0, RMPF 1.
