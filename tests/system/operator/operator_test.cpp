@@ -347,7 +347,8 @@ TEST_F(Operator, EachShapeReachesTheAppliedTopicAndThePlant) {
   const std::vector<std::vector<std::string>> shapes{
       // Long enough to be in the list below (the injector removes ended ones).
       // (20 s: the six injections one after the other took up to 9 s in a CI run.)
-      {"--axis", "x", "--shape", "step", "--amplitude", "400", "--duration", "20"},
+      // 100 N: within the 400 N X thrust, so MPC can hold against it and recover after.
+      {"--axis", "x", "--shape", "step", "--amplitude", "100", "--duration", "20"},
       {"--axis", "z", "--shape", "sine", "--amplitude", "50", "--frequency", "2"},
       {"--axis", "pitch", "--shape", "square", "--amplitude", "20", "--period", "0.5"},
       {"--axis", "link", "--shape", "ramp", "--amplitude", "5", "--duration", "10"},
@@ -436,7 +437,7 @@ TEST_F(Operator, EachShapeReachesTheAppliedTopicAndThePlant) {
     EXPECT_TRUE(seen[i]) << specs[i].id << " (" << uvms::sim::shapeName(specs[i].shape)
                          << ") never active in the recording";
 
-  // (3) the plant responds: while the 400 N x step acts, the x tracking error is larger (in
+  // (3) the plant responds: while the 100 N x step acts, the x tracking error is larger (in
   // the force's direction) than in the same span after the step ended (the other x
   // disturbance, the pulses, acts in both spans).
   double t_step = -1.0, step_len = 0.0;
