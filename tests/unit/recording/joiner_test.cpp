@@ -33,8 +33,8 @@ void feed(StepJoiner& j, const Sample& s) {
   j.add(s);
 }
 
-// Session 4: `uvmsctl record` started more than `window` (4096) steps into a real-time run
-// recorded nothing: every sample was beyond the window of a join that began at step 0.
+// A recorder started more than `window` (4096) steps into a real-time run must not record
+// nothing: every sample would be beyond the window of a join that began at step 0.
 TEST(StepJoiner, RealtimeRecorderJoiningARunningLoopStartsAtItsFirstSample) {
   for (std::uint64_t first : {200u, 3000u, 5000u, 100000u}) {
     Rows rows;

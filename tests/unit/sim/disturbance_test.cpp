@@ -170,8 +170,8 @@ TEST(DisturbanceSchedule, AddClearAndSum) {
   EXPECT_EQ(sched.at(0.0), (Vec4() << 1.0, 0.0, 0.0, 0.0).finished());
 }
 
-// The injector drops ended disturbances so its bounded list does not fill with history
-// (session 3's soak: 20 of 47 injections refused after 16 min). Dropping them must not change
+// The injector drops ended disturbances so its bounded list does not fill with history (a
+// long soak would otherwise refuse new injections). Dropping them must not change
 // any future value, bit for bit, and must keep the ones still running or still to come.
 TEST(DisturbanceSchedule, RemoveEndedKeepsEveryFutureValue) {
   DisturbanceSchedule sched;
