@@ -286,7 +286,7 @@ class Parser {
 
     const std::string fp = join(path, "fuzzy");
     const json& fj = child(j, "fuzzy");
-    object(fj, fp, {"rules", "terms", "e_range", "edot_range", "scale_mode", "gain"});
+    object(fj, fp, {"rules", "terms", "input", "e_range", "edot_range", "scale_mode", "gain"});
     const fuzzy::CompensatorConfig fd;
     if (fj.contains("rules")) c.fuzzy.engine.rules = rules(fj.at("rules"), join(fp, "rules"));
     if (string(fj, fp, "terms", "uniform") != "uniform")
@@ -304,6 +304,13 @@ class Parser {
       fail(join(fp, "scale_mode"), "must be one of estimate_magnitude, estimate, fixed",
            fj.at("scale_mode"));
     c.fuzzy.gain = vec4(fj, fp, "gain", fd.gain);
+    const std::string input = string(fj, fp, "input", "error");
+    if (input == "error")
+      c.fuzzy.input = fuzzy::FuzzyInput::kError;
+    else if (input == "perturbation_error")
+      c.fuzzy.input = fuzzy::FuzzyInput::kPerturbationError;
+    else
+      fail(join(fp, "input"), "must be error or perturbation_error", fj.at("input"));
     return c;
   }
 

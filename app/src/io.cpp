@@ -1,5 +1,7 @@
 #include <uvms/app/io.hpp>
 
+#include <uvms/sim/estimator_choice.hpp>
+
 #include <unistd.h>
 
 #include <cerrno>
@@ -298,6 +300,8 @@ nlohmann::json monteCarloJson(const sim::MonteCarloResult& r) {
           {"worst_profile", {{"x", r.worst_profile[0]}, {"z", r.worst_profile[1]},
                              {"pitch", r.worst_profile[2]}, {"link", r.worst_profile[3]}}},
           {"mass_variation", r.spec.mass_variation},
+          {"fraction_fuzzy_not_worse", perAxis([&](int i) { return r.fuzzy_not_worse[i] / n; })},
+          {"median_rmse_ratio_to_no_fuzzy", perAxis([&](int i) { return r.fuzzy_median_ratio[i]; })},
           {"not_finite", r.not_finite}};
 }
 }  // namespace
@@ -319,6 +323,7 @@ nlohmann::json summaryJson(const sim::Scenario& scenario, const sim::PaperReport
                                                                                 : "acceleration"},
         {"perturbation_frequency", d.perturbation_frequency},
         {"bandwidth", d.bandwidth},
+        {"delay_limit", d.delay_limit},
         {"rule_limit", d.rule_limit},
         {"stable_limit", d.stable_limit},
         {"damping_ratio", d.damping_ratio},
@@ -351,6 +356,7 @@ nlohmann::json summaryJson(const sim::Scenario& scenario, const sim::PaperReport
       points.push_back(b);
     }
     out["sweep"] = {{"default_bandwidth", report.sweep.default_bandwidth},
+                    {"delay_limit", report.sweep.delay_limit},
                     {"rule_limit", report.sweep.rule_limit},
                     {"stable_limit", report.sweep.stable_limit},
                     {"mpc", brief(report.sweep.mpc)},
@@ -393,13 +399,23 @@ std::string rmseLine(const sim::RunMetrics& m) {
 std::vector<std::string> reportLines(const sim::Scenario& scenario, const sim::PaperReport& report) {
   std::vector<std::string> lines;
   const sim::EstimatorDesign& d = scenario.estimator_design;
-  lines.push_back("estimator bandwidth " + fixed(d.bandwidth) + " rad/s (" +
-                  (d.source == sim::EstimatorDesign::Source::kAuto
-                       ? "a decade above " + fixed(d.perturbation_frequency) + " rad/s"
-                       : std::string("from the file")) +
+  std::string why = "from the file";
+  if (d.source == sim::EstimatorDesign::Source::kAuto) {
+    const double decade = sim::kDecade * d.perturbation_frequency;
+    why = d.bandwidth >= decade        ? "a decade above " + fixed(d.perturbation_frequency) + " rad/s"
+          : d.bandwidth >= d.delay_limit ? "delay margin = the " + fixed(scenario.safety.command_timeout * 1e3) +
+                                               " ms command timeout; a decade above would be " + fixed(decade)
+                                         : "the sampling rule; a decade above would be " + fixed(decade);
+  }
+  lines.push_back("estimator bandwidth " + fixed(d.bandwidth) + " rad/s (" + why +
                   "; sampling rule limit " + fixed(d.rule_limit) + ", stable below " +
                   fixed(d.stable_limit) + "); least pole damping " + fixed(d.damping_ratio) +
                   ", delay margin " + fixed(d.delay_margin * 1e3) + " ms");
+  if (d.delay_margin < scenario.safety.command_timeout)
+    lines.push_back("warning: the estimator loop's delay margin (" + fixed(d.delay_margin * 1e3) +
+                    " ms) is below the command timeout (" +
+                    fixed(scenario.safety.command_timeout * 1e3) +
+                    " ms): a command late by that much can destabilise it");
   const sim::ComparisonResult& c = report.comparison;
   lines.push_back("RMSE mpc:  " + rmseLine(c.mpc) + (c.mpc_finite ? "" : " (diverged)"));
   lines.push_back("RMSE rmpf: " + rmseLine(c.rmpf) + (c.rmpf_finite ? "" : " (diverged)"));
@@ -421,7 +437,10 @@ std::vector<std::string> reportLines(const sim::Scenario& scenario, const sim::P
                     std::to_string(m.all_axes_better) + " of " + std::to_string(m.profiles) +
                     " profiles; worst RMPF/MPC x " + fixed(m.worst_ratio[0]) + ", z " +
                     fixed(m.worst_ratio[1]) + ", pitch " + fixed(m.worst_ratio[2]) + ", link " +
-                    fixed(m.worst_ratio[3]));
+                    fixed(m.worst_ratio[3]) + "; the fuzzy term not worse in x " +
+                    std::to_string(m.fuzzy_not_worse[0]) + ", z " + std::to_string(m.fuzzy_not_worse[1]) +
+                    ", pitch " + std::to_string(m.fuzzy_not_worse[2]) + ", link " +
+                    std::to_string(m.fuzzy_not_worse[3]));
   return lines;
 }
 

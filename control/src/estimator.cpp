@@ -118,7 +118,9 @@ double PerturbationEstimator::lyapunovResidual() const {
 void PerturbationEstimator::reset() {
   state_.setZero();
   shadow_.setZero();
+  z_.setZero();
   armed_ = false;
+  frozen_ = false;
 }
 
 Vec4 PerturbationEstimator::estimate(const Mat4& M_hat) const {
@@ -138,14 +140,15 @@ void PerturbationEstimator::advanceShadow(const Eigen::LLT<Mat4>& M_llt, const V
   shadow_.tail<4>() += dt * a;
 }
 
-void PerturbationEstimator::update(const Vec4& e, const Vec4& ed, const Mat4& M_hat,
-                                   const Eigen::LLT<Mat4>& M_llt, const Vec4& unapplied,
-                                   const control::Actuation& previous, double dt) {
-  if (previous.held) {
+const Vec8& PerturbationEstimator::observe(const Vec4& e, const Vec4& ed,
+                                           const control::Actuation& previous) {
+  z_ << e, ed;
+  frozen_ = previous.held;
+  if (frozen_) {
     // The plant's own law drove the last step: nothing of it is the controller's, so the
     // estimate stands still and the error after the hold starts a new free response.
     armed_ = false;
-    return;
+    return z_;
   }
   const bool shadowed = config_.shadow_error || config_.free_response;
   if (!armed_) {
@@ -155,17 +158,21 @@ void PerturbationEstimator::update(const Vec4& e, const Vec4& ed, const Mat4& M_
   } else if (config_.shadow_error && !previous.withheld.isZero()) {
     // The previous step's saturation, known only now: it joins that step's shadow input.
     const Vec4 a = previous_llt_.solve(previous.withheld);
-    shadow_.head<4>() += (0.5 * dt * dt) * a;
-    shadow_.tail<4>() += dt * a;
+    shadow_.head<4>() += (0.5 * dt_previous_ * dt_previous_) * a;
+    shadow_.tail<4>() += dt_previous_ * a;
   }
+  if (shadowed) z_ += shadow_;
+  return z_;
+}
 
-  Vec8 z;
-  z << e, ed;
-  if (shadowed) z += shadow_;
-  const Vec4 bz = beta_t_psi_ * z;
-
-  if (shadowed) advanceShadow(M_llt, config_.shadow_error ? unapplied : Vec4::Zero(), dt);
+void PerturbationEstimator::integrate(const Mat4& M_hat, const Eigen::LLT<Mat4>& M_llt,
+                                      const Vec4& unapplied, double dt) {
+  if (frozen_) return;
+  const Vec4 bz = beta_t_psi_ * z_;
+  if (config_.shadow_error || config_.free_response)
+    advanceShadow(M_llt, config_.shadow_error ? unapplied : Vec4::Zero(), dt);
   previous_llt_ = M_llt;
+  dt_previous_ = dt;
 
   if (config_.form == Form::kAcceleration) {
     state_ += dt * config_.gain.cwiseProduct(bz);

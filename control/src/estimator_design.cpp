@@ -137,6 +137,11 @@ LoopMargins loopMargins(const AxisLoop& l, double g) {
   return m;
 }
 
+double delayLimitedBandwidth(const AxisLoop& l, double delay) {
+  return bandwidthOf(
+      l, bisectLogGain([&](double g) { return loopMargins(l, g).delay_margin >= delay; }));
+}
+
 SampledLoop sampledLoop(const AxisLoop& l, double g, double dt) {
   const double h2 = 0.5 * dt * dt;
   Eigen::Matrix3d a;

@@ -30,9 +30,13 @@ void Compensator::step(const plant::State& x, const Reference& r,
                        double weight, double dt, Compensation& out) {
   const Vec4 e = x.q - r.q;
   const Vec4 ed = x.qd - r.qd;
+  const estimator::Vec8& z = estimator_.observe(e, ed, previous);
   // Step k's output uses the estimate before this step's update.
   out.delta_est = estimator_.estimate(nominal.M);
-  fuzzy_.compute(e, ed, out.delta_est, out.rho, out.u_fuzzy);
+  if (config_.fuzzy.input == fuzzy::FuzzyInput::kPerturbationError)
+    fuzzy_.compute(z.head<4>(), z.tail<4>(), out.delta_est, out.rho, out.u_fuzzy);
+  else
+    fuzzy_.compute(e, ed, out.delta_est, out.rho, out.u_fuzzy);
   out.total = out.delta_est + out.u_fuzzy;
   // How this step's command departs from eq. 29's tau_MPC - delta_est, the loop the estimator
   // is designed in: (1 - w) of the estimate left out, w of the fuzzy term added. Both go to
@@ -40,7 +44,7 @@ void Compensator::step(const plant::State& x, const Reference& r,
   // the fuzzy term do (docs/control.md §4).
   const double w = std::clamp(weight, 0.0, 1.0);
   const Vec4 unapplied = -(1.0 - w) * out.delta_est + w * out.u_fuzzy;
-  estimator_.update(e, ed, nominal.M, nominal.llt, unapplied, previous, dt);
+  estimator_.integrate(nominal.M, nominal.llt, unapplied, dt);
 }
 
 void Compensator::step(const plant::State& x, const Reference& r,

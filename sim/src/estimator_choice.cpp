@@ -81,11 +81,14 @@ Vec4 gainsForBandwidth(const Scenario& s, double bandwidth) {
 
 std::string chooseEstimatorGains(Scenario& s, EstimatorDesign& design) {
   const auto loops = axisLoops(s);
-  design.rule_limit = design.stable_limit = std::numeric_limits<double>::infinity();
+  design.rule_limit = design.stable_limit = design.delay_limit =
+      std::numeric_limits<double>::infinity();
   for (const auto& l : loops) {
     const estimator::SamplingLimits lim = estimator::samplingLimits(l, s.dt);
     design.rule_limit = std::min(design.rule_limit, lim.rule_bandwidth);
     design.stable_limit = std::min(design.stable_limit, lim.stable_bandwidth);
+    design.delay_limit = std::min(
+        design.delay_limit, estimator::delayLimitedBandwidth(l, s.safety.command_timeout));
   }
   design.perturbation_frequency = declaredPerturbationFrequency(s);
   switch (design.source) {
@@ -94,7 +97,8 @@ std::string chooseEstimatorGains(Scenario& s, EstimatorDesign& design) {
       fillMargins(loops[0], s.controller.estimator.gain[0], design);
       return {};
     case EstimatorDesign::Source::kAuto:
-      design.bandwidth = std::min(kDecade * design.perturbation_frequency, design.rule_limit);
+      design.bandwidth = std::min({kDecade * design.perturbation_frequency, design.delay_limit,
+                                   design.rule_limit});
       break;
     case EstimatorDesign::Source::kBandwidth:
       if (!(design.requested <= design.rule_limit))

@@ -147,6 +147,7 @@ SweepResult runBandwidthSweep(const Scenario& base, double from, int points) {
   SweepResult out;
   out.mpc = runMetrics(base, Mode::kMpc);
   out.default_bandwidth = base.estimator_design.bandwidth;
+  out.delay_limit = base.estimator_design.delay_limit;
   out.rule_limit = base.estimator_design.rule_limit;
   out.stable_limit = base.estimator_design.stable_limit;
   // Log-spaced in the gain, which the bandwidth follows monotonically but with a jump where
@@ -302,12 +303,18 @@ MonteCarloResult runMonteCarlo(const Scenario& base, const MonteCarloSpec& spec)
   if (out.spec.max_frequency <= 0.0)
     out.spec.max_frequency = base.estimator_design.perturbation_frequency / kTwoPi;
   const std::vector<Scenario> profiles = monteCarloProfiles(base, out.spec);
-  std::array<std::vector<double>, plant::kDof> ratios;
+  std::array<std::vector<double>, plant::kDof> ratios, fuzzy_ratios;
   out.worst_ratio.fill(0.0);
   for (std::size_t p = 0; p < profiles.size(); ++p) {
     const RunOutcome mpc = runMetrics(profiles[p], Mode::kMpc);
     const RunOutcome rmpf = runMetrics(profiles[p], Mode::kRmpf);
+    const RunOutcome no_fuzzy = runMetrics(ablationScenario(profiles[p], "mpc_estimator"), Mode::kRmpf);
     ++out.profiles;
+    for (int i = 0; i < plant::kDof; ++i) {
+      const double r = rmpf.metrics.axes[i].rmse / no_fuzzy.metrics.axes[i].rmse;
+      fuzzy_ratios[static_cast<std::size_t>(i)].push_back(r);
+      if (rmpf.finite && r <= 1.0) ++out.fuzzy_not_worse[i];
+    }
     if (!mpc.finite || !rmpf.finite) ++out.not_finite;
     bool all = rmpf.finite;
     for (int i = 0; i < plant::kDof; ++i) {
@@ -323,11 +330,14 @@ MonteCarloResult runMonteCarlo(const Scenario& base, const MonteCarloSpec& spec)
     }
     if (all) ++out.all_axes_better;
   }
-  for (int i = 0; i < plant::kDof; ++i) {
-    auto& v = ratios[static_cast<std::size_t>(i)];
-    if (v.empty()) continue;
+  auto median = [](std::vector<double>& v) {
+    if (v.empty()) return 0.0;
     std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-    out.median_ratio[i] = v[v.size() / 2];
+    return v[v.size() / 2];
+  };
+  for (int i = 0; i < plant::kDof; ++i) {
+    out.median_ratio[i] = median(ratios[static_cast<std::size_t>(i)]);
+    out.fuzzy_median_ratio[i] = median(fuzzy_ratios[static_cast<std::size_t>(i)]);
   }
   return out;
 }

@@ -97,4 +97,15 @@ TEST(EstimatorDesign, MarginsOfTheMpcAloneAndWithTheEstimate) {
   EXPECT_GT(fast.damping_ratio, 0.0);
 }
 
+TEST(EstimatorDesign, DelayLimitedBandwidthKeepsTheMargin) {
+  const AxisLoop l = axisLoop(kK1, kK2, 1.0, 1.0);
+  double previous = 1e9;
+  for (double delay : {0.005, 0.01, 0.02, 0.05}) {
+    const double bw = delayLimitedBandwidth(l, delay);
+    EXPECT_NEAR(loopMargins(l, gainForBandwidth(l, bw)).delay_margin, delay, 1e-6 * delay) << delay;
+    EXPECT_LT(bw, previous);  // a longer delay to tolerate, a slower estimate
+    previous = bw;
+  }
+}
+
 }  // namespace

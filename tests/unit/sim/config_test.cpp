@@ -52,7 +52,10 @@ TEST(Config, PaperEstimatorIsChosenFromItsDeclaredContent) {
   const sim::EstimatorDesign& d = s.estimator_design;
   EXPECT_EQ(d.source, sim::EstimatorDesign::Source::kAuto);
   EXPECT_NEAR(d.perturbation_frequency, 2.0, 1e-12);  // the 5 sin(2t) pitch and link terms
-  EXPECT_NEAR(d.bandwidth, 20.0, 1e-11);
+  // A decade above would be 20 rad/s; a 20 ms delay margin (the command timeout) allows less.
+  EXPECT_LT(d.delay_limit, 20.0);
+  EXPECT_DOUBLE_EQ(d.bandwidth, d.delay_limit);
+  EXPECT_NEAR(d.delay_margin, s.safety.command_timeout, 1e-6);
   EXPECT_GT(d.rule_limit, d.bandwidth);
   EXPECT_GT(d.stable_limit, d.rule_limit);
   EXPECT_EQ(s.controller.estimator.form, estimator::Form::kAcceleration);
@@ -70,12 +73,17 @@ TEST(Config, PaperEstimatorIsChosenFromItsDeclaredContent) {
   const sim::Scenario gains = parseScenario(j.dump(), "test.json");
   EXPECT_EQ(gains.controller.estimator.gain, plant::Vec4(50, 60, 70, 80));
   EXPECT_EQ(gains.estimator_design.source, sim::EstimatorDesign::Source::kGain);
-  // At 10 ms the sampling rule caps the default below the decade rule.
+  // With a 5 ms command timeout and a 10 ms period the sampling rule is what caps it.
   j = paperJson();
   j["dt"] = 0.01;
+  j["safety"]["command_timeout"] = 0.005;
   const sim::Scenario coarse = parseScenario(j.dump(), "test.json");
-  EXPECT_LT(coarse.estimator_design.bandwidth, 20.0);
+  EXPECT_LT(coarse.estimator_design.rule_limit, coarse.estimator_design.delay_limit);
   EXPECT_DOUBLE_EQ(coarse.estimator_design.bandwidth, coarse.estimator_design.rule_limit);
+  // A longer timeout asks for a slower estimator.
+  j = paperJson();
+  j["safety"]["command_timeout"] = 0.1;
+  EXPECT_LT(parseScenario(j.dump(), "test.json").estimator_design.bandwidth, d.bandwidth);
 }
 
 TEST(Config, OneLineErrorsNameTheKey) {

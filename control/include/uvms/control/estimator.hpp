@@ -64,12 +64,23 @@ class PerturbationEstimator {
   /// The shadow error e~_c = [e_c; ed_c] (zero until armed).
   const Vec8& shadow() const { return shadow_; }
 
-  /// One step. e = q - q_d, ed = qd - qd_d; M_hat and its factor at this state; unapplied:
-  /// eq. 29's command tau_MPC - delta_est minus this step's command, as far as the controller
-  /// knows it [N, ...] (-(1 - w) delta_est + w u_fuzzy); previous: what the plant did with the previous step's command (its withheld
-  /// part joins the shadow error; a held step freezes the estimate and re-arms it).
+  /// One step in two halves. observe: e = q - q_d, ed = qd - qd_d and what the plant did with
+  /// the previous step's command (its withheld part joins the shadow error; a held step
+  /// freezes the estimate and disarms it, the next step arms it with its error). Returns the
+  /// error the estimate is driven by, z = e~ + e~_c (size 8: e then ed).
+  const Vec8& observe(const Vec4& e, const Vec4& ed, const control::Actuation& previous);
+  /// integrate: advances the estimate by one Euler step on the observed z and the shadow
+  /// error by one held-command step; M_hat and its factor at this state; unapplied: eq. 29's
+  /// command tau_MPC - delta_est minus this step's command, as far as the controller knows it
+  /// [N, ...] (-(1 - w) delta_est + w u_fuzzy). Does nothing after a held observation.
+  void integrate(const Mat4& M_hat, const Eigen::LLT<Mat4>& M_llt, const Vec4& unapplied,
+                 double dt);
+  /// observe then integrate.
   void update(const Vec4& e, const Vec4& ed, const Mat4& M_hat, const Eigen::LLT<Mat4>& M_llt,
-              const Vec4& unapplied, const control::Actuation& previous, double dt);
+              const Vec4& unapplied, const control::Actuation& previous, double dt) {
+    observe(e, ed, previous);
+    integrate(M_hat, M_llt, unapplied, dt);
+  }
 
  private:
   void advanceShadow(const Eigen::LLT<Mat4>& M_llt, const Vec4& force, double dt);
@@ -85,7 +96,10 @@ class PerturbationEstimator {
   Vec4 state_ = Vec4::Zero();  ///< a^ (kAcceleration) or delta_est (kPaper)
   Vec8 shadow_ = Vec8::Zero();
   bool armed_ = false;
+  bool frozen_ = false;  ///< the last observation was of a held step
+  Vec8 z_ = Vec8::Zero();
   Eigen::LLT<Mat4> previous_llt_;  ///< M^ of the previous step, for its withheld force
+  double dt_previous_ = 0.0;       ///< and its period
 };
 
 }  // namespace uvms::estimator

@@ -65,6 +65,9 @@ struct LoopMargins {
 };
 LoopMargins loopMargins(const AxisLoop& loop, double gain);
 
+/// The largest bandwidth [rad/s] whose loop keeps a delay margin of at least `delay` [s].
+double delayLimitedBandwidth(const AxisLoop& loop, double delay);
+
 /// The loop as the controller runs it at period dt: the plant integrates a constant command
 /// over the step (exact for e'' = const, as RK4 is), the estimate takes one explicit Euler
 /// step per period.

@@ -116,8 +116,15 @@ enum class ScaleMode {
   kFixed,              ///< u_fuzzy_i = rho_i gain_i
 };
 
+/// What the engine's inputs e and edot are.
+enum class FuzzyInput {
+  kError,              ///< the tracking error e = q - q_d and its rate (the paper's reading)
+  kPerturbationError,  ///< the part of it the perturbation causes: the estimator's z
+};
+
 struct CompensatorConfig {
   EngineConfig engine = EngineConfig::paperDefault();
+  FuzzyInput input = FuzzyInput::kError;
   /// Input scaling: engine input = e_i / e_range_i, size 4 [m, m, rad, rad], > 0.
   Vec4 e_range = Vec4::Constant(0.5);
   /// engine input = edot_i / edot_range_i, size 4 [m/s, m/s, rad/s, rad/s], > 0.

@@ -19,7 +19,8 @@ double declaredPerturbationFrequency(const Scenario& scenario);
 Vec4 gainsForBandwidth(const Scenario& scenario, double bandwidth);
 
 /// Sets scenario.controller.estimator.gain from `design.source`: kAuto -> min(decade rule,
-/// rule limit); kBandwidth -> design.requested, which must be within the rule limit;
+/// delay limit, rule limit); kBandwidth -> design.requested, which must be within the rule
+/// limit (a delay margin below the command timeout is reported, not refused);
 /// kGain -> the gains already set. Fills the rest of design. Returns "" or one line saying
 /// what is allowed, e.g. "must be at most 48.2 rad/s at dt = 0.001 s (...) (got 60)".
 std::string chooseEstimatorGains(Scenario& scenario, EstimatorDesign& design);

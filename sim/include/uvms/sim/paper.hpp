@@ -50,6 +50,7 @@ struct SweepPoint {
 struct SweepResult {
   RunOutcome mpc;
   double default_bandwidth = 0.0;
+  double delay_limit = 0.0;
   double rule_limit = 0.0;
   double stable_limit = 0.0;
   std::vector<SweepPoint> points;
@@ -105,6 +106,10 @@ struct MonteCarloResult {
   std::array<double, plant::kDof> worst_ratio{};  ///< max RMPF/MPC RMSE over profiles
   std::array<int, plant::kDof> worst_profile{};
   std::array<double, plant::kDof> median_ratio{};
+  /// The fuzzy term across the set: profiles where RMPF's RMSE is at most that of the same
+  /// loop without it (ablation "mpc_estimator"), and the median of RMPF / without.
+  std::array<int, plant::kDof> fuzzy_not_worse{};
+  std::array<double, plant::kDof> fuzzy_median_ratio{};
   int not_finite = 0;  ///< profiles where a run did not stay finite
 };
 MonteCarloResult runMonteCarlo(const Scenario& base, const MonteCarloSpec& spec);

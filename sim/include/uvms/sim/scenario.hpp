@@ -62,6 +62,9 @@ struct EstimatorDesign {
   /// reference) [rad/s]: what the default bandwidth is a decade above.
   double perturbation_frequency = 0.0;
   double bandwidth = 0.0;  ///< in force [rad/s] (every axis the same; kGain: axis 0's)
+  /// Largest bandwidth whose loop tolerates an input delay as long as safety.command_timeout,
+  /// the longest the plant applies a stale command before its hold [rad/s].
+  double delay_limit = 0.0;
   double rule_limit = 0.0;    ///< largest bandwidth keeping half of every mode's decay [rad/s]
   double stable_limit = 0.0;  ///< largest stable bandwidth at dt [rad/s]
   /// Of the chosen loop (axis 0, estimator_design.hpp): least damping ratio of a pole pair,
