@@ -23,8 +23,9 @@ void CompensatorStep::step(const ::uvms::PlantState& state, const ::uvms::Refere
                            ::uvms::Mode mode, std::uint64_t hold_start, ::uvms::Compensation& out) {
   conversions::fromIdl(state, x_);
   conversions::fromIdl(reference, r_);
+  conversions::fromIdl(state, previous_);  // what the plant did with the last command
   const control::Reference& used = hold_.apply(mode, hold_start, r_);
-  compensator_.step(x_, used, weight, dt_, c_);
+  compensator_.step(x_, used, previous_, weight, dt_, c_);
   conversions::toIdl(c_, weight, conversions::Stamp{state.vehicle_id(), state.step(), state.t()}, out);
 }
 

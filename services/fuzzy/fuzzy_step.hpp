@@ -26,6 +26,7 @@ class CompensatorStep {
   conversions::HoldReference hold_;
   plant::State x_;
   control::Reference r_;
+  control::Actuation previous_;
   rmpf::Compensation c_;
 };
 
