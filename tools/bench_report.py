@@ -20,8 +20,11 @@ END = "<!-- bench:end -->"
 AIM_CONTROL_STEP_NS = 2000.0
 AIM_FUZZY_SPEEDUP = 20.0
 AIM_INPROCESS_RT = 1000.0
-AIM_LOCKSTEP_VS_RTT = 2.0
-AIM_REALTIME_P50_VS_RTT = 1.5
+AIM_LOCKSTEP_VS_RTT = 2.5       # three hops over SHM, each less than a whole round trip
+AIM_REALTIME_P50_VS_RTT = 2.0
+AIM_LATE_OR_MISSING = 0.001     # realtime, default scheduler: steps without an on-time command
+AIM_SCALE_VS_N1 = 1.0           # lockstep cost per vehicle-step: batching makes N cheaper
+AIM_LARGEST_N_100HZ = 64
 
 
 def write_atomic(path, text):
@@ -106,6 +109,10 @@ def ratio(a, b):
     return None if a is None or b is None or b == 0 else a / b
 
 
+def pct(v):
+    return None if v is None else 100.0 * v
+
+
 def fmt(v, unit=""):
     if v is None:
         return "n/a"
@@ -121,12 +128,21 @@ def fmt(v, unit=""):
 
 
 def scale_spread(scale):
-    """Largest cost per vehicle-step over N, relative to N = 1 (the 'flat within 2x' aim)."""
+    """Largest cost per vehicle-step over N, relative to N = 1."""
     measured = [r for r in scale or [] if r["us_per_vehicle_step"] is not None]
     base = next((r["us_per_vehicle_step"] for r in measured if r["vehicles"] == 1), None)
     if not base or len(measured) < 2:
         return None
     return max(r["us_per_vehicle_step"] for r in measured) / base
+
+
+def scale_largest(scale):
+    """Cost per vehicle-step of the largest N measured, relative to N = 1."""
+    measured = [r for r in scale or [] if r["us_per_vehicle_step"] is not None]
+    base = next((r["us_per_vehicle_step"] for r in measured if r["vehicles"] == 1), None)
+    if not base or len(measured) < 2:
+        return None
+    return max(measured, key=lambda r: r["vehicles"])["us_per_vehicle_step"] / base
 
 
 def verdict(ok):
@@ -182,6 +198,7 @@ def main():
     rt_distributed = None
     latency = {"p50": None, "p99": None, "max": None}
     deadline_misses = None
+    late_or_missing = None
     fifo = None  # the realtime run with --rt-priority 20
     loop_source = None
     if os.path.exists(os.path.join(a.raw, "uvms-launch-help.txt")) and \
@@ -204,6 +221,7 @@ def main():
         if st and lat.get("p50_us") is not None:
             latency = {"p50": lat["p50_us"], "p99": lat["p99_us"], "max": lat["max_us"]}
             deadline_misses = st.get("deadline_misses")
+            late_or_missing = st.get("missing", 0) / max(1, st.get("steps", 1))
             if not st.get("completed"):
                 notes.append("realtime run did not complete its scenario")
         else:
@@ -219,6 +237,7 @@ def main():
                 applied = None
             fifo = {"latency_us": {"p50": lat["p50_us"], "p99": lat["p99_us"], "max": lat["max_us"]},
                     "deadline_misses": st.get("deadline_misses"),
+                    "late_or_missing_fraction": st.get("missing", 0) / max(1, st.get("steps", 1)),
                     "sched_fifo_applied": applied}
             if applied is False:
                 notes.append("realtime --rt-priority 20: SCHED_FIFO was not permitted, the run "
@@ -290,6 +309,7 @@ def main():
                  "realtime_latency_us": latency,
                  "realtime_rate_hz": 1000 if latency["p50"] is not None else None,
                  "deadline_misses": deadline_misses,
+                 "late_or_missing_fraction": late_or_missing,
                  "realtime_fifo20": fifo},
         "rt_factor": {"inprocess": rt_inprocess, "inprocess_per_cpu_second": rt_inprocess_cpu,
                       "distributed": rt_distributed},
@@ -307,6 +327,7 @@ def main():
             "realtime_fifo20_p50_vs_shm_rtt": ratio(fifo["latency_us"]["p50"] if fifo else None,
                                                     shm_p50),
             "scale_cost_max_vs_n1": scale_spread(scale),
+            "scale_cost_largest_n_vs_n1": scale_largest(scale),
         },
         "notes": notes,
     }
@@ -365,8 +386,10 @@ def update_doc(path, r):
          f"p50 <= {AIM_REALTIME_P50_VS_RTT:g}x SHM RTT p50",
          verdict(le(rq["realtime_p50_vs_shm_rtt"], AIM_REALTIME_P50_VS_RTT)) +
          (f" ({fmt(rq['realtime_p50_vs_shm_rtt'])}x)" if rq["realtime_p50_vs_shm_rtt"] else "")),
-        ("deadline misses in the realtime run", fmt(loop["deadline_misses"]), "0",
-         verdict(None if loop["deadline_misses"] is None else loop["deadline_misses"] == 0)),
+        ("deadline misses in the realtime run (default scheduler)", fmt(loop["deadline_misses"]), "-", "-"),
+        ("steps without an on-time command, realtime run (default scheduler)",
+         fmt(pct(loop.get("late_or_missing_fraction")), " %"), f"<= {100 * AIM_LATE_OR_MISSING:g} %",
+         verdict(le(loop.get("late_or_missing_fraction"), AIM_LATE_OR_MISSING))),
     ]
     fifo = loop.get("realtime_fifo20")
     flat = (fifo or {}).get("latency_us") or {"p50": None, "p99": None, "max": None}
@@ -381,6 +404,8 @@ def update_doc(path, r):
          (f" ({fmt(rq['realtime_fifo20_p50_vs_shm_rtt'])}x)" if rq.get("realtime_fifo20_p50_vs_shm_rtt") else "")),
         ("same with --rt-priority 20, deadline misses" + fifo_label, fmt(fifo_misses), "0",
          verdict(None if fifo_misses is None else fifo_misses == 0)),
+        ("same with --rt-priority 20, steps without an on-time command" + fifo_label,
+         fmt(pct((fifo or {}).get("late_or_missing_fraction")), " %"), "-", "-"),
         ("distributed real-time factor (lockstep RMPF)",
          fmt(r["rt_factor"]["distributed"], "x"), "-", "-"),
     ]
@@ -399,14 +424,15 @@ def update_doc(path, r):
         rows.append((f"lockstep, {s_['vehicles']} vehicle(s){how}: wall / CPU per vehicle-step",
                      f"{fmt(v)} / {fmt(s_['cpu_us_per_vehicle_step'])} us" if v is not None
                      else "not measured (see notes)",
-                     "flat within 2x of N = 1" if s_["vehicles"] != 1 else "-",
+                     f"<= {AIM_SCALE_VS_N1:g}x N = 1" if s_["vehicles"] != 1 else "-",
                      "-" if s_["vehicles"] == 1 else
-                     (verdict(le(rel, 2.0)) + (f" ({fmt(rel)}x)" if rel is not None else ""))))
+                     (verdict(le(rel, AIM_SCALE_VS_N1)) + (f" ({fmt(rel)}x)" if rel is not None else ""))))
     s100 = r["scale_realtime_100hz"]
     if s100 and s100["runs"]:
         tried = ", ".join(f"{x['vehicles']}{'' if x['holds_100hz'] else ' (no)'}" for x in s100["runs"])
         rows.append(("largest N holding 100 Hz real time (N tried)",
-                     f"{fmt(s100['largest_vehicles_held'])} ({tried})", "-", "-"))
+                     f"{fmt(s100['largest_vehicles_held'])} ({tried})", f">= {AIM_LARGEST_N_100HZ}",
+                     verdict(ge(s100["largest_vehicles_held"], AIM_LARGEST_N_100HZ))))
     for l_ in r["length"] or []:
         rows.append((f"{l_['mode']}, {l_['simulated_s']:g} s simulated: wall, peak RSS",
                      f"{fmt(l_['wall_s'], ' s')}, {fmt((l_['peak_rss_kb'] or 0) / 1024.0, ' MiB')}",

@@ -179,7 +179,9 @@ def scale(args, scn, clock):
             worst = 0.0
             misses = 0
             for s in done:
-                bad = (s.get("late", 0) + s.get("missing", 0)) / max(1, s.get("steps", 1))
+                # missing: steps whose command was not there at the next tick (a late one
+                # is counted there too, so late is not added again).
+                bad = s.get("missing", 0) / max(1, s.get("steps", 1))
                 worst = max(worst, bad)
                 misses += s.get("deadline_misses", 0)
             lat = sorted(s["latency_state_to_command"]["p50_us"] for s in done)

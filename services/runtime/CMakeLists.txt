@@ -10,6 +10,12 @@ add_library(uvms::shm ALIAS uvms_shm)
 target_include_directories(uvms_shm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 uvms_set_warnings(uvms_shm)
 
+# uvms::parse: the strict option and environment parsers (no DDS: uvms-launch uses them).
+add_library(uvms_parse STATIC src/parse.cpp)
+add_library(uvms::parse ALIAS uvms_parse)
+target_include_directories(uvms_parse PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+uvms_set_warnings(uvms_parse)
+
 # uvms::loop_stats: constant-memory run percentiles (header only, no DDS).
 add_library(uvms_loop_stats INTERFACE)
 add_library(uvms::loop_stats ALIAS uvms_loop_stats)
@@ -32,7 +38,7 @@ add_library(uvms_runtime
 add_library(uvms::runtime ALIAS uvms_runtime)
 target_include_directories(uvms_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(uvms_runtime
-  PUBLIC uvms::idl uvms::loop_stats CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog
+  PUBLIC uvms::idl uvms::loop_stats uvms::parse CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog
   PRIVATE uvms::shm uvms::files)
 # The default QoS files when neither --qos nor UVMS_QOS_FILES is given.
 set(UVMS_QOS_DIR ${PROJECT_SOURCE_DIR}/config/qos CACHE PATH "Directory of the Fast DDS XML files")

@@ -95,10 +95,12 @@ int runPaper(const PaperConfig& cfg) {
   const std::vector<Plan> plans = {{"mpc", "0:mpc"},
                                    {"rmpf", "0:rmpf"},
                                    {"switch", "0:mpc," + fmt(cfg.switch_time) + ":rmpf"}};
-  int base_domain = cfg.base.domain;
-  if (base_domain < 0) {
-    const char* env = std::getenv("UVMS_DDS_DOMAIN");
-    base_domain = (env != nullptr && *env != '\0') ? std::atoi(env) : 20 + static_cast<int>(getpid() % 200);
+  int base_domain = 0;
+  try {
+    base_domain = runDomain(cfg.base.domain);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return kUsage;
   }
   json distributed = json::object();
   json diffs = json::object();

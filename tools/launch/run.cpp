@@ -18,6 +18,7 @@
 #include <uvms/app/config.hpp>
 #include <uvms/app/io.hpp>
 
+#include <uvms/runtime/parse.hpp>
 #include <uvms/runtime/shm.hpp>
 
 #include "process.hpp"
@@ -124,6 +125,12 @@ std::string exactNumber(double v) {
   return buf;
 }
 
+int runDomain(int option) {
+  if (option >= 0) return option;
+  if (const auto env = uvms::runtime::domainFromEnvironment()) return static_cast<int>(*env);
+  return 20 + static_cast<int>(getpid() % 200);
+}
+
 std::string selfDir() {
   char buf[4096];
   const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
@@ -166,13 +173,15 @@ int runOnce(const RunConfig& cfg, json* report_out) {
     spdlog::error("clock: must be lockstep or realtime (got '{}')", clock);
     return kUsage;
   }
-  int domain = cfg.domain;
-  if (domain < 0) {
-    const char* env = std::getenv("UVMS_DDS_DOMAIN");
-    domain = (env != nullptr && *env != '\0') ? std::atoi(env) : 20 + static_cast<int>(getpid() % 200);
+  int domain = 0;
+  try {
+    domain = runDomain(cfg.domain);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return kUsage;
   }
-  if (domain < 0 || domain > 232) {
-    spdlog::error("domain: must be 0..232 (got {})", domain);
+  if (domain < 0 || domain > static_cast<int>(uvms::runtime::kMaxDomain)) {
+    spdlog::error("--domain: must be a whole number 0..{} (got {})", uvms::runtime::kMaxDomain, domain);
     return kUsage;
   }
   std::string security_dir;

@@ -81,6 +81,11 @@ int runDistributed(const RunConfig& config, nlohmann::json* report = nullptr);
 /// Directory of the running executable.
 std::string selfDir();
 
+/// The run's domain: --domain when given (>= 0), else $UVMS_DDS_DOMAIN, else one picked
+/// from the launcher's pid (20..219, so two runs side by side rarely share one). Throws
+/// runtime::UsageError for a bad $UVMS_DDS_DOMAIN.
+int runDomain(int option);
+
 /// v as a command-line argument that parses back to the same double (std::to_string
 /// keeps 6 decimals: a --pace of 1e-7 would reach the plant as 0, unpaced).
 std::string exactNumber(double v);

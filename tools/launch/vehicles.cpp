@@ -12,6 +12,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <uvms/runtime/parse.hpp>
+
 #include <uvms/app/io.hpp>
 
 #include <uvms/runtime/shm.hpp>
@@ -74,13 +76,15 @@ std::vector<std::string> vehicleArgs(const RunConfig& cfg, const std::string& se
 
 int runVehicles(const RunConfig& cfg) {
   const auto t0 = Clock::now();
-  int domain = cfg.domain;
-  if (domain < 0) {
-    const char* env = std::getenv("UVMS_DDS_DOMAIN");
-    domain = (env != nullptr && *env != '\0') ? std::atoi(env) : 20 + static_cast<int>(getpid() % 200);
+  int domain = 0;
+  try {
+    domain = runDomain(cfg.domain);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return kUsage;
   }
-  if (domain < 0 || domain > 232) {
-    spdlog::error("domain: must be 0..232 (got {})", domain);
+  if (domain < 0 || domain > static_cast<int>(uvms::runtime::kMaxDomain)) {
+    spdlog::error("--domain: must be a whole number 0..{} (got {})", uvms::runtime::kMaxDomain, domain);
     return kUsage;
   }
   std::error_code ec;

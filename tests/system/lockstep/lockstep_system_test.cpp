@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -339,8 +340,11 @@ TEST(LockstepSystem, LateMpcStillGivesTheInProcessResult) {
   // --progress always: the status line, ending at 100 % (the log is no terminal, so the
   // other tests' default "auto" shows none: see (1)).
   EXPECT_NE(slurp(dir / "launch.log").find("t 3.00 / 3.00 s (100%)"), std::string::npos);
-  EXPECT_NE(slurp(dir / "launch.log").find("removed 1 file(s) of dead processes of domain 177"),
-            std::string::npos);
+  // At least the planted one: /dev/shm is the machine's, and any dead process of domain
+  // 177 (another run's, killed) leaves files that go too.
+  EXPECT_TRUE(std::regex_search(slurp(dir / "launch.log"),
+                                std::regex("removed [1-9][0-9]* file\\(s\\) of dead processes of domain 177")))
+      << slurp(dir / "launch.log");
   const json report = readJson(out / "launch.json");
   expectCleanReport(report);
   // Six participants start at the same moment and the mpc later: each logs the RTPS

@@ -80,7 +80,7 @@ void StepJoiner::addApplied(const ::uvms::PlantState& s) {
   // What acted over step k - 1 comes with state k.
   if (s.step() == 0 || static_cast<long>(s.step()) - 1 < next_) return;
   if (Slot* slot = open(s.step() - 1, kApplied)) {
-    slot->sample.tau_applied = to_vec4(s.tau_applied());
+    slot->sample.tau_applied = toVec4(s.tau_applied());
     slot->sample.held = s.held();
   }
 }

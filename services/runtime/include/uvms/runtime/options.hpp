@@ -11,23 +11,16 @@
 
 #include <CLI/CLI.hpp>
 
+#include <uvms/runtime/parse.hpp>
 #include <uvms/runtime/scheduling.hpp>
 
 namespace uvms::runtime {
-
-/// Bad argument, environment or configuration: what() is one line naming it.
-class UsageError : public std::invalid_argument {
- public:
-  using std::invalid_argument::invalid_argument;
-};
 
 enum class ClockMode { kLockstep, kRealtime };
 const char* clockName(ClockMode mode);
 
 /// Largest --vehicles of one process.
 inline constexpr int kMaxHostedVehicles = 256;
-/// Largest DDS domain id the RTPS port formula allows with the default port parameters.
-inline constexpr std::uint32_t kMaxDomain = 232;
 
 /// Options every service and the recorder take (docs/launch.md, "Service options").
 struct Options {
@@ -39,7 +32,7 @@ struct Options {
   std::string log_level;            ///< --log-level (else $UVMS_LOG_LEVEL, else info)
   std::string out = ".";            ///< --out: folder of the service's files ({id}: per vehicle)
   std::string run_id;               ///< --run-id: tag written into logs and stats
-  std::vector<std::string> qos;     ///< --qos FILE[,FILE] (else $UVMS_QOS, else the default)
+  std::vector<std::string> qos;     ///< --qos FILE[,FILE] (else $UVMS_QOS_FILES, else the default)
   std::uint32_t domain = 0;         ///< --domain (else $UVMS_DDS_DOMAIN, else 0)
   double ready_timeout_s = 30.0;    ///< --ready-timeout: bounded wait for the peers [s]
   SchedulingOptions scheduling;     ///< --rt-priority, --cpu-affinity, --offpath-nice
@@ -55,18 +48,9 @@ struct ToolOptions {
 /// pattern with every "{id}" replaced by id (per-vehicle files of a process serving several).
 std::string forVehicle(const std::string& pattern, std::uint32_t id);
 
-/// Strict numbers: decimal digits only (a leading '-' for signed), the whole string, within
-/// [min, max]. Throw UsageError "<name>: must be ... (got '<text>')".
-std::uint64_t parseUnsigned(const std::string& name, const std::string& text, std::uint64_t min,
-                            std::uint64_t max);
-/// Decimal notation only (digits, one '.', an exponent), finite, within [min, max]
-/// (min excluded when min_open).
-double parseNumber(const std::string& name, const std::string& text, double min, double max,
-                   bool min_open = false);
-
 /// Domain id: the option text if given, else $UVMS_DDS_DOMAIN, else 0 (0..232 either way).
 std::uint32_t resolveDomain(const std::string& option_text);
-/// The QoS files: --qos (a comma-separated list) if given, else $UVMS_QOS (the same), else
+/// The QoS files: --qos (a comma-separated list) if given, else $UVMS_QOS_FILES (the same), else
 /// the repository's defaults (qos.hpp). Checks that each file exists.
 std::vector<std::string> resolveQos(const std::string& option_text);
 
