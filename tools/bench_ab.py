@@ -9,7 +9,7 @@ The machine is shared and noisy, so a comparison is only worth quoting when both
 in the same minutes: each pair runs A then B (`uvms-launch run`, the scenario cut to
 --seconds), and the report gives every run and the medians with their ratio B / A.
 Per run: lockstep, the plant's step time p50; realtime, the state->command latency p50 and
-p99, late commands and deadline misses; both, the CPU of all processes per step
+p99, late commands, deadline misses, the plant's hold steps and the steps mpc and fuzzy computed; both, the CPU of all processes per step
 (launch.json) and, when `perf stat -a` works here (root or perf_event_paranoid <= 0),
 context switches per step of the whole machine. docs/performance.md ("Wake-ups") quotes it.
 Exit 0; 1 when a run failed; 2 bad arguments.
@@ -77,7 +77,14 @@ def one_run(s, args, scn, out, domain, use_perf):
     else:
         lat = plant["latency_state_to_command"]
         r.update(latency_p50_us=lat["p50_us"], latency_p99_us=lat["p99_us"],
-                 late=plant["late"], deadline_misses=plant["deadline_misses"])
+                 late=plant["late"], deadline_misses=plant["deadline_misses"],
+                 hold_steps=plant["failsafe"]["hold_steps"], plant_steps=plant["steps"])
+        # Steps the controllers computed (the rest they skipped as stale): a side that
+        # falls behind shows here before it shows in the plant's hold.
+        for svc in ("mpc", "fuzzy"):
+            st = load(os.path.join(out, "stats", f"{svc}.stats.json"))
+            if st is not None:
+                r[f"{svc}_steps"] = st.get("steps") or 0
     if use_perf and os.path.exists(perf_out):
         for line in open(perf_out):
             fields = line.strip().split(",")
