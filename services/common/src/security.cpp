@@ -5,6 +5,8 @@
 #include <utility>
 #include <vector>
 
+#include <spdlog/spdlog.h>
+
 #include <uvms/dds/participant.hpp>
 
 namespace uvms::dds {
@@ -53,6 +55,10 @@ SecuritySettings apply_security(eprosima::fastdds::dds::DomainParticipantQos& qo
       {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
   };
   for (const auto& [name, value] : props) qos.properties().properties().emplace_back(name, value);
+  if (!securityFixes().active)
+    spdlog::warn("security: this executable does not export the Fast DDS 2.9.1 workarounds "
+                 "(fastdds_security_fixes.cpp, docs/security.md): a pair of participants may "
+                 "never connect, and every decoded message derives its key again");
   s.enabled = true;
   return s;
 }

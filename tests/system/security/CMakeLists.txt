@@ -1,10 +1,21 @@
-# DDS Security (docs/security.md): credentials script, a secured lockstep run equal to the
-# open one, intruders without credentials / without permission / with forged permissions
-# refused, and no plaintext payload on the wire. Domains 100-119. Shell-level test driven by
+# DDS Security (docs/security.md): credentials script, every pair of a simultaneous start
+# authenticated, a secured lockstep run equal to the open one, intruders without
+# credentials / without permission / with forged permissions refused, and no plaintext
+# payload on the wire. Domains 100-119. Shell-level test driven by
 # ctest; the intruder is a test-only participant, not part of the product.
 add_executable(uvms_security_intruder intruder.cpp)
 target_link_libraries(uvms_security_intruder PRIVATE uvms::dds CLI11::CLI11)
 uvms_set_warnings(uvms_security_intruder)
+
+# The Fast DDS 2.9.1 workarounds in uvms::dds: bound in an executable, and the session-key
+# cache equal to the library's derivation and to HMAC-SHA256 by OpenSSL (libssl-dev comes
+# with libfastrtps-dev).
+find_package(OpenSSL REQUIRED)
+add_executable(uvms_security_fixes_test security_fixes_test.cpp)
+target_link_libraries(uvms_security_fixes_test PRIVATE uvms::dds OpenSSL::Crypto GTest::gtest_main
+  ${CMAKE_DL_LIBS})
+uvms_set_warnings(uvms_security_fixes_test)
+gtest_discover_tests(uvms_security_fixes_test PROPERTIES LABELS "security")
 
 set(_uvms_security_env
   "UVMS_ROOT=${PROJECT_SOURCE_DIR}"

@@ -4,6 +4,7 @@
 /// controlled (signed governance and permissions) and encrypts (AES-GCM-GMAC) with the
 /// credentials of its identity in that folder (tools/security/gen-credentials writes it).
 /// Unset: no security, nothing changes. See docs/security.md.
+#include <cstdint>
 #include <string>
 
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -29,5 +30,17 @@ struct SecuritySettings {
 /// file is missing: a process asked to run secured never falls back to running open.
 SecuritySettings apply_security(eprosima::fastdds::dds::DomainParticipantQos& qos,
                                 const std::string& participant_name);
+
+/// The workarounds of two Fast DDS 2.9.1 security defects (fastdds_security_fixes.cpp,
+/// docs/security.md): a discovery race that leaves a pair of participants deaf, and a
+/// session key derived again for every decoded message.
+struct SecurityFixes {
+  bool active = false;                     ///< Fast DDS's calls reach this process's definitions
+  std::uint64_t discovery_matches = 0;     ///< remote participants discovered (one at a time)
+  std::uint64_t key_exchange_matches = 0;  ///< remote participants authenticated (one at a time)
+  std::uint64_t session_keys_derived = 0;  ///< HMACs computed
+  std::uint64_t session_keys_reused = 0;   ///< derivations answered from the per-thread cache
+};
+SecurityFixes securityFixes();
 
 }  // namespace uvms::dds
