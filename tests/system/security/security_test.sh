@@ -50,11 +50,24 @@ test_credentials() {
     -CAfile "$CREDS/permissions_ca.pem" -out /dev/null
   check "permissions not verifiable with the identity CA" bash -c "! openssl smime -verify \
     -in '$CREDS/mpc/permissions.p7s' -CAfile '$CREDS/identity_ca.pem' -out /dev/null 2>/dev/null"
-  check "governance: encrypted discovery and RTPS, no unauthenticated participants" bash -c "
-    grep -q '<rtps_protection_kind>ENCRYPT' '$CREDS/governance.xml' &&
-    grep -q '<discovery_protection_kind>ENCRYPT' '$CREDS/governance.xml' &&
+  check "governance: payloads, discovery and liveliness encrypted, no unauthenticated participants" bash -c "
     grep -q '<data_protection_kind>ENCRYPT' '$CREDS/governance.xml' &&
+    grep -q '<discovery_protection_kind>ENCRYPT' '$CREDS/governance.xml' &&
+    grep -q '<liveliness_protection_kind>ENCRYPT' '$CREDS/governance.xml' &&
+    grep -q '<enable_write_access_control>true' '$CREDS/governance.xml' &&
+    grep -q '<enable_read_access_control>true' '$CREDS/governance.xml' &&
     grep -q '<allow_unauthenticated_participants>false' '$CREDS/governance.xml'"
+  check "default protection: no message or submessage layer (docs/security.md)" bash -c "
+    grep -q '<rtps_protection_kind>NONE' '$CREDS/governance.xml' &&
+    grep -q '<metadata_protection_kind>NONE' '$CREDS/governance.xml' &&
+    grep -q '\"protection\": \"payload\"' '$CREDS/manifest.json'"
+  check "--protection full also encrypts messages and submessages" bash -c "
+    '$GEN' '$WORK/full' --protection full >/dev/null &&
+    grep -q '<rtps_protection_kind>ENCRYPT' '$WORK/full/governance.xml' &&
+    grep -q '<metadata_protection_kind>ENCRYPT' '$WORK/full/governance.xml' &&
+    grep -q '<data_protection_kind>ENCRYPT' '$WORK/full/governance.xml' &&
+    openssl smime -verify -in '$WORK/full/governance.p7s' -CAfile '$WORK/full/permissions_ca.pem' -out /dev/null 2>/dev/null"
+  rm -rf "$WORK/full"
   check "identity key readable by its owner only" test "$(stat -c %a "$CREDS/mpc/identity.key")" = 600
   check "certificate subject is CN=mpc,O=uvms-rmpf" test \
     "$(openssl x509 -in "$CREDS/mpc/identity.pem" -noout -subject -nameopt RFC2253)" = "subject=CN=mpc,O=uvms-rmpf"
@@ -109,6 +122,8 @@ EOF
     [ $? -eq 2 ] && pass "--days 0 refused (exit 2)" || fail "--days 0 exit code"; }
   "$GEN" "$WORK/bad" --domains 5-300 >/dev/null 2>&1 && fail "--domains 5-300 accepted" || {
     [ $? -eq 2 ] && pass "--domains 5-300 refused (exit 2)" || fail "--domains exit code"; }
+  "$GEN" "$WORK/bad" --protection sign >/dev/null 2>&1 && fail "--protection sign accepted" || {
+    [ $? -eq 2 ] && pass "--protection sign refused (exit 2)" || fail "--protection exit code"; }
   check "refused runs changed nothing" test "$(sha256sum "$CREDS/manifest.json")" = "$before"
   check "refused runs wrote nothing" test ! -e "$WORK/bad"
   # Rotation: same CAs, new identities.
