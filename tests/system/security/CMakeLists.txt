@@ -33,18 +33,16 @@ add_test(NAME security.fail_closed COMMAND ${_uvms_security_test} fail_closed)
 set_tests_properties(security.fail_closed PROPERTIES ENVIRONMENT "${_uvms_security_env}"
   FIXTURES_REQUIRED uvms_security_creds TIMEOUT 60 LABELS "system;security")
 
+add_test(NAME security.all_pairs COMMAND ${_uvms_security_test} all_pairs)
+# Its domain is picked like secured_run's: the two never run at once.
+set_tests_properties(security.all_pairs PROPERTIES ENVIRONMENT "${_uvms_security_env}"
+  FIXTURES_REQUIRED uvms_security_creds RESOURCE_LOCK uvms_security_domains TIMEOUT 180
+  LABELS "system;security")
+
 # Two whole loops (open and secured) with captures and intruders: serialised on the cores.
-# (Disabled in session 2: the secured recorder lost its last rows. The cause was not
-# security: services deleted their writers before a slow reader had the last samples;
-# lockstep writers now wait for acknowledgements first, docs/qos.md "the last steps".)
 add_test(NAME security.secured_run COMMAND ${_uvms_security_test} secured_run)
 set_tests_properties(security.secured_run PROPERTIES ENVIRONMENT "${_uvms_security_env}"
-  FIXTURES_REQUIRED uvms_security_creds RESOURCE_LOCK uvms_cpu TIMEOUT 700
+  FIXTURES_REQUIRED uvms_security_creds RESOURCE_LOCK "uvms_cpu;uvms_security_domains" TIMEOUT 400
   SKIP_RETURN_CODE 77 LABELS "system;security")
 add_dependencies(uvms_security_intruder uvms-launch uvms-recorder uvms-plant uvms-reference
   uvms-disturbance uvms-mpc uvms-fuzzy uvms-supervisor uvmsctl)
-# History: disabled in sessions 2, 4 and 5 for stalls; session 7 found each stall is one
-# pair of secured participants that Fast DDS 2.9.1 never connects (7 of 27 runs), not the
-# control loop (docs/security.md, "Known issues"). Since session 9 the secured launch runs
-# with --stall-timeout 20 --retries 7: a stalled attempt is stopped and the whole lockstep
-# run started again (same result); the test prints how many attempts it took.

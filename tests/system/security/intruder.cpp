@@ -4,6 +4,8 @@
 // mode request, a disturbance request and an actuator command. Prints one JSON line:
 //   {"participant":"created"|"refused", "error":..., "writers":{"mode_request":
 //    "refused"|"unmatched"|"matched", ...}, "received":{"status":N, "state":N}}
+// --fixes adds "fixes":{"active":B,"discovered":N,"authenticated":N,"derived":N,"reused":N}:
+// the Fast DDS 2.9.1 workarounds of this process (uvms::dds::securityFixes()).
 // A writer the local access control refuses is "refused"; one no secured reader accepts
 // stays "unmatched". Matched writers really write (so a hole would change the run).
 #include <chrono>
@@ -20,6 +22,7 @@
 
 #include <uvms/dds/lifecycle.hpp>
 #include <uvms/dds/participant.hpp>
+#include <uvms/dds/security.hpp>
 
 namespace {
 using namespace std::chrono;
@@ -53,11 +56,13 @@ int main(int argc, char** argv) {
   std::uint32_t vehicle = 0;
   double window_s = 3.0;
   bool read = false;
+  bool fixes = false;
   std::vector<std::string> writes;
   app.add_option("--domain", domain)->required();
   app.add_option("--vehicle-id", vehicle);
   app.add_option("--window", window_s, "seconds to wait for matches / samples");
   app.add_flag("--read", read, "also read status and plant state");
+  app.add_flag("--fixes", fixes, "also report the Fast DDS workaround counters");
   app.add_option("--write", writes, "mode, disturbance, command")->delimiter(',');
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::warn);  // stdout carries only the JSON line
@@ -133,6 +138,13 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_until(start + window);
     json << ",\"received\":{\"status\":" << status->counters().received
          << ",\"state\":" << state->counters().received << "}";
+  }
+  if (fixes) {
+    const d::SecurityFixes f = d::securityFixes();
+    json << ",\"fixes\":{\"active\":" << (f.active ? "true" : "false")
+         << ",\"discovered\":" << f.discovery_matches
+         << ",\"authenticated\":" << f.key_exchange_matches << ",\"derived\":" << f.session_keys_derived
+         << ",\"reused\":" << f.session_keys_reused << "}";
   }
   json << "}";
   std::printf("%s\n", json.str().c_str());

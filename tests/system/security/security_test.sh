@@ -3,6 +3,8 @@
 #   credentials  tools/security/gen-credentials: output, CA separation, signatures, grants,
 #                refusal to overwrite, --ca-from rotation; leaves WORK/creds for the others
 #   fail_closed  a process told to run secured with missing credentials refuses to start
+#   all_pairs    eight secured participants started at once, three times: every one
+#                authenticates the seven others (the Fast DDS 2.9.1 discovery race)
 #   secured_run  the same short lockstep run open and secured (UDP only, both captured):
 #                results bit-identical; intruders without credentials, with a service
 #                identity, and with forged permissions are refused while a real tool works;
@@ -147,6 +149,29 @@ test_fail_closed() {
   finish
 }
 
+# Eight secured participants, one per identity, start at the same moment; after the window
+# each reports how many remote participants it authenticated. Stock Fast DDS 2.9.1 left at
+# least one pair unauthenticated (and so deaf for good) in most such starts; with the
+# workaround of uvms::dds every start must give 7 x 8 (docs/security.md).
+test_all_pairs() {
+  local ids=(plant reference disturbance mpc fuzzy supervisor recorder uvmsctl) round id
+  mkdir -p "$WORK/pairs"
+  for round in 1 2 3; do
+    for id in "${ids[@]}"; do
+      UVMS_DDS_SECURITY_DIR="$CREDS" UVMS_DDS_IDENTITY=$id "$UVMS_INTRUDER" --domain "$domain_base" --read \
+        --window 10 --fixes >"$WORK/pairs/$round-$id.json" 2>"$WORK/pairs/$round-$id.err" &
+    done
+    wait
+    for id in "${ids[@]}"; do
+      local j
+      j=$(grep '^{' "$WORK/pairs/$round-$id.json" | tail -n 1)
+      check "start $round: $id authenticated the 7 others ($j)" python3 -c '
+import json,sys; f=json.loads(sys.argv[1])["fixes"]; sys.exit(0 if f["active"] and f["authenticated"] == 7 else 1)' "$j"
+    done
+  done
+  finish
+}
+
 count_in() { grep -a -c -F -- "$1" "$2" || true; }
 
 # Starts tcpdump on every interface for the UDP ports of domain $1 (RTPS: 7400 + 250 d ...).
@@ -229,14 +254,14 @@ EOF
   #    HEARTBEAT"), which would make the comparison below fail for a reason other than
   #    the one tested (docs/security.md, known issues).
   start_capture "$secure_domain" "$run/secure.pcap"
-  # --retries: Fast DDS 2.9.1 sometimes never connects one pair of secured participants
-  # (docs/security.md, "Known issues"); a lockstep attempt that stalls 20 s is stopped and
-  # the whole run started again, which gives the same result. The attempts are reported.
+  # One attempt, no retries: a pair of secured participants that never connects (the Fast
+  # DDS 2.9.1 discovery race, docs/security.md) stalls the lockstep loop and fails the test
+  # after 30 s without a new row.
   "${launch[@]}" --security "$CREDS" --out "$run/secure" --domain "$secure_domain" --late plant:12 \
-    --stall-timeout 20 --retries 7 >"$run/secure.log" 2>&1 &
+    --stall-timeout 30 >"$run/secure.log" 2>&1 &
   local launch_pid=$!
   local i
-  for i in $(seq 1 3000); do  # 300 s: several attempts may fail first
+  for i in $(seq 1 1200); do  # 120 s
     [ -e "$run/secure/stats/recorder.ready.matched" ] && break
     kill -0 "$launch_pid" 2>/dev/null || break
     sleep 0.1
@@ -264,7 +289,7 @@ EOF
       >"$run/ctl_tools.out" 2>&1 || rc=$?; echo "$rc" >"$run/ctl_tools.rc" ) &
   local p6=$!
   ( UVMS_DDS_SECURITY_DIR="$CREDS" UVMS_DDS_IDENTITY=uvmsctl "$UVMS_INTRUDER" --domain "$d" --read --window 6 \
-      >"$run/i_tools.json" 2>"$run/i_tools.err" ) &
+      --fixes >"$run/i_tools.json" 2>"$run/i_tools.err" ) &
   local p7=$!
   wait "$p3" "$p4" "$p6" "$p7" || true
   local before_plant=0
@@ -276,10 +301,10 @@ EOF
   wait "$launch_pid" || code=$?
   stop_capture
   check "secured run exit 0 (got $code; $run/secure.log)" test "$code" -eq 0
-  echo "secured run attempts: $(python3 -c 'import json,sys
-a=json.load(open(sys.argv[1])).get("attempts",[])
-print(len(a) or 1, "".join("; attempt %d exit %d: %s" % (x["attempt"], x["exit_code"], x["failure"]) for x in a if x["exit_code"]))' \
-    "$run/secure/launch.json" 2>/dev/null || echo unknown)"
+  # Every pair of the seven secured participants connected: the supervisor hears every
+  # service (a deaf pair with it shows as "never heard" to the end).
+  check "supervisor heard every service ($(grep 'health:' "$run/secure/logs/supervisor.log" | tail -n 1))" \
+    bash -c "! grep 'health:' '$run/secure/logs/supervisor.log' | tail -n 1 | grep -q 'never heard'"
   check "authenticated intruders and tools had finished before the plant started" test "$before_plant" -eq 1
   check "the run was still going when the unauthenticated intruders gave up" test "$alive" -eq 1
 
@@ -306,6 +331,11 @@ print(len(a) or 1, "".join("; attempt %d exit %d: %s" % (x["attempt"], x["exit_c
   j=$(result "$run/i_tools.json")
   check "tools identity: receives the status ($j)" python3 -c '
 import json,sys; r=json.loads(sys.argv[1])["received"]; sys.exit(0 if r["status"] > 0 else 1)' "$j"
+  # The Fast DDS 2.9.1 workarounds ran in a real secured participant: it discovered and
+  # authenticated the six services through the serialised path, and reused session keys.
+  check "tools identity: Fast DDS workarounds active, matches serialised, keys reused ($j)" python3 -c '
+import json,sys; f=json.loads(sys.argv[1])["fixes"]
+sys.exit(0 if f["active"] and f["discovered"] >= 6 and f["authenticated"] >= 6 and f["reused"] > 0 and f["derived"] > 0 else 1)' "$j"
 
   # Results: bit-identical recordings (any accepted request or command would change them).
   check "secured run.csv is bit-identical to the open run.csv" cmp "$run/plain/run.csv" "$run/secure/run.csv"
@@ -335,6 +365,7 @@ import json,sys; r=json.loads(sys.argv[1])["received"]; sys.exit(0 if r["status"
 case "${1:-}" in
   credentials) test_credentials ;;
   fail_closed) test_fail_closed ;;
+  all_pairs) test_all_pairs ;;
   secured_run) test_secured_run ;;
-  *) echo "usage: $0 credentials|fail_closed|secured_run" >&2; exit 2 ;;
+  *) echo "usage: $0 credentials|fail_closed|all_pairs|secured_run" >&2; exit 2 ;;
 esac
