@@ -28,24 +28,29 @@ RUN cmake -S /src -B /build -DCMAKE_BUILD_TYPE=Release \
 FROM debian:bookworm AS runtime
 ARG DEBIAN_FRONTEND=noninteractive
 # Shared libraries of the executables (ldd-checked by uvms_docker_lint), fastdds-tools for
-# `fastdds discovery`, procps for the pgrep healthcheck.
+# `fastdds discovery`, procps for the pgrep healthcheck, openssl for the credentials service.
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
       libfastrtps2.9 libfastcdr1 libfoonathan-memory0.7.2 libtinyxml2-9 libssl3 libsqlite3-0 \
       libspdlog1.10 libfmt9 \
-      fastdds-tools procps \
+      fastdds-tools procps openssl \
  && rm -rf /var/lib/apt/lists/*
 
+# The volumes' mount points exist and belong to uvms, so Docker creates the named volumes
+# (compose.yaml) writable by the services: the CAs' store, one folder per identity for the
+# credentials service, and the folder each secured service reads its own from.
 RUN groupadd --system uvms \
  && useradd --system --gid uvms --home-dir /var/lib/uvms --shell /usr/sbin/nologin uvms \
- && mkdir -p /var/lib/uvms/out \
- && chown -R uvms:uvms /var/lib/uvms
+ && mkdir -p /var/lib/uvms/out /var/lib/uvms/ca /run/uvms/creds \
+ && for id in plant reference disturbance mpc fuzzy supervisor uvmsctl; do mkdir -p /run/uvms/identities/$id; done \
+ && chown -R uvms:uvms /var/lib/uvms /run/uvms
 
 COPY --from=build /stage/bin/ /usr/local/bin/
 COPY config/ /usr/local/share/uvms/config/
 COPY docker/qos/discovery_client.xml /usr/local/share/uvms/config/qos/discovery_client.xml
 COPY docker/entrypoint.sh /usr/local/bin/uvms-entrypoint
-RUN chmod 0755 /usr/local/bin/uvms-entrypoint
+COPY tools/security/gen-credentials tools/security/provision-credentials /usr/local/lib/uvms/security/
+RUN chmod 0755 /usr/local/bin/uvms-entrypoint /usr/local/lib/uvms/security/*
 
 ENV UVMS_BIN_DIR=/usr/local/bin \
     UVMS_CONFIG_DIR=/usr/local/share/uvms/config \

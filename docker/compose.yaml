@@ -3,9 +3,14 @@
 #   docker compose -f docker/compose.yaml up
 #   docker compose -f docker/compose.yaml run --rm tools uvmsctl status
 #   UVMS_QOS=discovery docker compose -f docker/compose.yaml --profile discovery up
+#   UVMS_INSECURE=1 UVMS_QOS=discovery docker compose -f docker/compose.yaml --profile discovery up
+# Secured by default (docs/security.md): the one-shot `credentials` service generates the
+# CAs into the volume uvms-ca on first start (later starts keep them and reissue expiring
+# identities), and gives each service a volume with only its own identity, mounted
+# read-only. UVMS_INSECURE=1 runs everything open.
 # Variables: UVMS_DOMAIN_ID (0), UVMS_QOS (udp | discovery), UVMS_SCENARIO (a path in the
-# image), UVMS_CLOCK, UVMS_VEHICLE_ID, UVMS_LOG_LEVEL, UVMS_IMAGE. See docs/deploy.md.
-# Checked without an engine by `docker-compose -f docker/compose.yaml config -q` (ctest).
+# image), UVMS_CLOCK, UVMS_VEHICLE_ID, UVMS_LOG_LEVEL, UVMS_IMAGE, UVMS_INSECURE (0). See
+# docs/deploy.md. Checked without an engine by `docker-compose -f docker/compose.yaml config -q` (ctest).
 
 x-uvms-service: &uvms-service
   image: ${UVMS_IMAGE:-uvms-rmpf:latest}
@@ -26,8 +31,10 @@ x-uvms-service: &uvms-service
     UVMS_CLOCK: ${UVMS_CLOCK:-}
     UVMS_VEHICLE_ID: ${UVMS_VEHICLE_ID:-}
     UVMS_LOG_LEVEL: ${UVMS_LOG_LEVEL:-info}
-  volumes:
-    - uvms-out:/var/lib/uvms/out
+    UVMS_INSECURE: ${UVMS_INSECURE:-0}
+  depends_on:
+    credentials:
+      condition: service_completed_successfully
   # The services write no heartbeat file (stats only on exit): the check is that the
   # service's process runs.
   healthcheck: &uvms-health
@@ -39,6 +46,7 @@ x-uvms-service: &uvms-service
 services:
   plant:
     <<: *uvms-service
+    volumes: [uvms-out:/var/lib/uvms/out, uvms-creds-plant:/run/uvms/creds:ro]
     # Lockstep topics are VOLATILE: state 0 must wait until every PlantState reader
     # (reference, disturbance, supervisor, fuzzy, mpc) matched, or a reader that matched
     # later never sees it and the loop never starts. 6 with a recorder in the domain.
@@ -49,6 +57,7 @@ services:
 
   reference:
     <<: *uvms-service
+    volumes: [uvms-out:/var/lib/uvms/out, uvms-creds-reference:/run/uvms/creds:ro]
     command: ["reference"]
     healthcheck:
       <<: *uvms-health
@@ -56,6 +65,7 @@ services:
 
   disturbance:
     <<: *uvms-service
+    volumes: [uvms-out:/var/lib/uvms/out, uvms-creds-disturbance:/run/uvms/creds:ro]
     command: ["disturbance"]
     healthcheck:
       <<: *uvms-health
@@ -63,6 +73,7 @@ services:
 
   mpc:
     <<: *uvms-service
+    volumes: [uvms-out:/var/lib/uvms/out, uvms-creds-mpc:/run/uvms/creds:ro]
     command: ["mpc"]
     healthcheck:
       <<: *uvms-health
@@ -70,6 +81,7 @@ services:
 
   fuzzy:
     <<: *uvms-service
+    volumes: [uvms-out:/var/lib/uvms/out, uvms-creds-fuzzy:/run/uvms/creds:ro]
     command: ["fuzzy"]
     healthcheck:
       <<: *uvms-health
@@ -77,6 +89,7 @@ services:
 
   supervisor:
     <<: *uvms-service
+    volumes: [uvms-out:/var/lib/uvms/out, uvms-creds-supervisor:/run/uvms/creds:ro]
     command: ["supervisor"]
     healthcheck:
       <<: *uvms-health
@@ -86,6 +99,7 @@ services:
   tools:
     <<: *uvms-service
     profiles: ["tools"]
+    volumes: [uvms-out:/var/lib/uvms/out, uvms-creds-uvmsctl:/run/uvms/creds:ro]
     restart: "no"
     command: ["uvmsctl", "status"]
     healthcheck:
@@ -96,11 +110,41 @@ services:
   discovery:
     <<: *uvms-service
     profiles: ["discovery"]
+    volumes: [uvms-out:/var/lib/uvms/out]
     restart: unless-stopped
     command: ["discovery"]
     healthcheck:
       <<: *uvms-health
       test: ["CMD", "uvms-entrypoint", "health", "discovery"]
 
+  # Runs to completion before any other service starts (depends_on above); exits 0 at
+  # once with UVMS_INSECURE=1.
+  credentials:
+    image: ${UVMS_IMAGE:-uvms-rmpf:latest}
+    build:
+      context: ..
+      dockerfile: docker/Dockerfile
+    command: ["credentials"]
+    restart: "no"
+    environment:
+      UVMS_INSECURE: ${UVMS_INSECURE:-0}
+    volumes:
+      - uvms-ca:/var/lib/uvms/ca
+      - uvms-creds-plant:/run/uvms/identities/plant
+      - uvms-creds-reference:/run/uvms/identities/reference
+      - uvms-creds-disturbance:/run/uvms/identities/disturbance
+      - uvms-creds-mpc:/run/uvms/identities/mpc
+      - uvms-creds-fuzzy:/run/uvms/identities/fuzzy
+      - uvms-creds-supervisor:/run/uvms/identities/supervisor
+      - uvms-creds-uvmsctl:/run/uvms/identities/uvmsctl
+
 volumes:
   uvms-out:
+  uvms-ca:
+  uvms-creds-plant:
+  uvms-creds-reference:
+  uvms-creds-disturbance:
+  uvms-creds-mpc:
+  uvms-creds-fuzzy:
+  uvms-creds-supervisor:
+  uvms-creds-uvmsctl:

@@ -7,7 +7,12 @@
 #   uvms-entrypoint --services          print the service names, one a line
 #
 # SERVICE: plant reference disturbance mpc fuzzy supervisor (the DDS services), uvmsctl,
-# launch, sim (the in-process simulator), discovery (a Fast DDS discovery server).
+# launch, sim (the in-process simulator), discovery (a Fast DDS discovery server),
+# credentials (writes every service's DDS Security credentials, then exits).
+#
+# Secured by default: the DDS services and uvmsctl run with the DDS Security credentials of
+# their identity (the service's name; uvmsctl for the tools) from UVMS_DDS_SECURITY_DIR,
+# which the `credentials` service fills (docs/security.md). UVMS_INSECURE=1 runs them open.
 #
 # Environment (defaults in brackets):
 #   UVMS_BIN_DIR     [/usr/local/bin]              where the product's executables are
@@ -26,13 +31,22 @@
 #   UVMS_DISCOVERY_HOST [discovery], UVMS_DISCOVERY_PORT [11811], UVMS_DISCOVERY_ID [0]
 #   UVMS_DISCOVERY_WAIT [30]  seconds to wait for UVMS_DISCOVERY_HOST to resolve (UVMS_QOS=
 #                    discovery: Fast DDS rejects the whole XML file when the name does not)
+#   UVMS_INSECURE    [0]    1: no DDS Security (anyone who reaches the network can command
+#                    the vehicle); 0: secured
+#   UVMS_DDS_SECURITY_DIR [/run/uvms/creds]  this container's credentials (secured only)
+#   UVMS_CREDENTIALS_WAIT [60]  seconds a secured service waits for them to appear
+#   UVMS_SECURITY_TOOLS [/usr/local/lib/uvms/security]  gen-credentials, provision-credentials
+#   UVMS_CREDENTIALS_STORE [/var/lib/uvms/ca], UVMS_CREDENTIALS_TARGETS [/run/uvms/identities]
+#                    SERVICE credentials: the CAs' folder, and one folder per identity
+#   UVMS_SECURITY_PROTECTION [payload]  governance of a first generation (payload | full)
 #   UVMS_ENTRYPOINT_DRY_RUN=1  print the environment and command instead of running it
 # An option already among ARGS is not added again. Exit 2: bad service name or setting.
 set -eu
 
 UVMS_BIN_DIR=${UVMS_BIN_DIR:-/usr/local/bin}
 UVMS_CONFIG_DIR=${UVMS_CONFIG_DIR:-/usr/local/share/uvms/config}
-SERVICES="plant reference disturbance mpc fuzzy supervisor uvmsctl launch sim discovery"
+SERVICES="plant reference disturbance mpc fuzzy supervisor uvmsctl launch sim discovery credentials"
+UVMS_SECURITY_TOOLS=${UVMS_SECURITY_TOOLS:-/usr/local/lib/uvms/security}
 
 die() {  # one line on stderr, then exit with $1
   code=$1
@@ -50,6 +64,7 @@ executable_of() {
     launch) echo uvms-launch ;;
     sim) echo uvms-sim ;;
     discovery) echo fastdds ;;
+    credentials) echo provision-credentials ;;
     *) return 1 ;;
   esac
 }
@@ -124,6 +139,22 @@ case $qos in
 esac
 export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$qos_file}"
 
+# --- DDS Security (docs/security.md): on unless UVMS_INSECURE=1.
+insecure=${UVMS_INSECURE:-0}
+case $insecure in 0 | 1) ;; *) die 2 "UVMS_INSECURE '$insecure' is not 0 or 1" ;; esac
+secured=0
+case $service in plant | reference | disturbance | mpc | fuzzy | supervisor | uvmsctl) [ "$insecure" = 1 ] || secured=1 ;; esac
+if [ "$insecure" = 1 ] && [ -n "${UVMS_DDS_SECURITY_DIR:-}" ]; then
+  die 2 "UVMS_INSECURE=1 and UVMS_DDS_SECURITY_DIR are both set (choose one)"
+fi
+if [ "$secured" = 1 ]; then
+  # The discovery-server protocol of Fast DDS 2.9.1 has no DDS Security (it came in 2.10).
+  [ "$qos" != discovery ] ||
+    die 2 "UVMS_QOS=discovery needs UVMS_INSECURE=1: Fast DDS 2.9.1's discovery server does not run secured"
+  export UVMS_DDS_SECURITY_DIR="${UVMS_DDS_SECURITY_DIR:-/run/uvms/creds}"
+  identity=$service
+fi
+
 scenario=${UVMS_SCENARIO:-$UVMS_CONFIG_DIR/paper.json}
 out=${UVMS_OUT:-/var/lib/uvms/out}
 
@@ -146,17 +177,28 @@ case $service in
   discovery)
     set -- discovery -i "${UVMS_DISCOVERY_ID:-0}" -l 0.0.0.0 -p "${UVMS_DISCOVERY_PORT:-11811}" "$@"
     ;;
+  credentials)
+    set -- "${UVMS_CREDENTIALS_STORE:-/var/lib/uvms/ca}" "${UVMS_CREDENTIALS_TARGETS:-/run/uvms/identities}" \
+      --protection "${UVMS_SECURITY_PROTECTION:-payload}" "$@"
+    ;;
 esac
 
 case $exe in
   fastdds) path=$(command -v fastdds || true) ;;
+  provision-credentials) path=$UVMS_SECURITY_TOOLS/$exe ;;
   *) path=$UVMS_BIN_DIR/$exe ;;
 esac
 
 if [ "${UVMS_ENTRYPOINT_DRY_RUN:-0}" = 1 ]; then
   printf 'env FASTRTPS_DEFAULT_PROFILES_FILE=%s\n' "$FASTRTPS_DEFAULT_PROFILES_FILE"
   printf 'env UVMS_DDS_DOMAIN=%s\n' "$UVMS_DDS_DOMAIN"
+  printf 'env UVMS_DDS_SECURITY_DIR=%s\n' "${UVMS_DDS_SECURITY_DIR:-}"
   printf 'exec %s\n' "$(quote "${path:-$exe}" "$@")"
+  exit 0
+fi
+
+if [ "$service" = credentials ] && [ "$insecure" = 1 ]; then
+  printf 'uvms-entrypoint: UVMS_INSECURE=1: no credentials written\n' >&2
   exit 0
 fi
 
@@ -165,6 +207,26 @@ if [ -z "$path" ] || [ ! -x "$path" ]; then
 fi
 [ -f "$FASTRTPS_DEFAULT_PROFILES_FILE" ] ||
   die 2 "QoS profiles file not found: $FASTRTPS_DEFAULT_PROFILES_FILE"
+
+if [ "$secured" = 1 ]; then
+  # The credentials service may still be writing: wait for this identity's files, the
+  # governance last (provision-credentials writes it last).
+  dir=$UVMS_DDS_SECURITY_DIR
+  wait_s=${UVMS_CREDENTIALS_WAIT:-60}
+  case $wait_s in '' | *[!0-9]*) die 2 "UVMS_CREDENTIALS_WAIT '$wait_s' is not a number of seconds" ;; esac
+  waited=0
+  until [ -f "$dir/$identity/identity.key" ] && [ -f "$dir/$identity/permissions.p7s" ] &&
+    [ -f "$dir/governance.p7s" ]; do
+    [ "$waited" -lt "$wait_s" ] ||
+      die 1 "no DDS Security credentials for '$identity' in $dir after ${wait_s} s (the 'credentials' service writes them; UVMS_INSECURE=1 runs open)"
+    sleep 1
+    waited=$((waited + 1))
+  done
+elif [ "$insecure" = 1 ]; then
+  case $service in plant | reference | disturbance | mpc | fuzzy | supervisor | uvmsctl)
+    printf 'uvms-entrypoint: UVMS_INSECURE=1: %s runs without DDS Security\n' "$service" >&2 ;;
+  esac
+fi
 
 if [ "$qos" = discovery ] && [ "$service" != discovery ]; then
   host=${UVMS_DISCOVERY_HOST:-discovery}

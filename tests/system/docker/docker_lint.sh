@@ -110,8 +110,8 @@ case $check in
     mapfile -t names < <(dockerfile_binaries)
     mapfile -t runtime < <(stage_packages runtime)
     mapfile -t services < <(sh "$entrypoint" --services)
-    [ "${#services[@]}" -ge 10 ] || fail "entrypoint lists ${#services[@]} services, expected 10"
-    for s in plant reference disturbance mpc fuzzy supervisor uvmsctl launch sim discovery; do
+    [ "${#services[@]}" -ge 11 ] || fail "entrypoint lists ${#services[@]} services, expected 11"
+    for s in plant reference disturbance mpc fuzzy supervisor uvmsctl launch sim discovery credentials; do
       contains "$s" "${services[@]}" || fail "entrypoint does not accept service '$s'"
     done
     for s in "${services[@]}"; do
@@ -121,6 +121,13 @@ case $check in
       case $exe in
         fastdds) contains fastdds-tools "${runtime[@]}" ||
           fail "service '$s' runs fastdds but the runtime stage lacks fastdds-tools" ;;
+        provision-credentials)
+          # A script the image copies, next to the gen-credentials it calls; it needs openssl.
+          instructions | grep -q "^COPY .*tools/security/gen-credentials.* ${1%/*}/\$" &&
+            instructions | grep -q "^COPY .*tools/security/provision-credentials.* ${1%/*}/\$" ||
+            fail "service '$s' runs $1, which docker/Dockerfile does not copy there (with gen-credentials)"
+          contains openssl "${runtime[@]}" ||
+            fail "service '$s' needs openssl, which the runtime stage does not install" ;;
         *) contains "$exe" "${names[@]}" ||
           fail "service '$s' runs '$exe', which docker/Dockerfile does not build" ;;
       esac

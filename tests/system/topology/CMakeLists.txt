@@ -26,15 +26,20 @@ function(uvms_topology_test name discovery domain)
     SKIP_RETURN_CODE 77 RESOURCE_LOCK uvms_cpu)
 endfunction()
 
+# The compose deployment as it starts by default: secured (credentials service, one
+# identity per participant). The discovery-server variant runs open: Fast DDS 2.9.1's
+# discovery server has no DDS Security (compose needs UVMS_INSECURE=1 for it too).
 uvms_topology_test(uvms_topology_multicast_uvmsctl multicast 82 ctl 16)
 uvms_topology_test(uvms_topology_discovery_server_uvmsctl server 83 ctl 16)
+set_property(TEST uvms_topology_discovery_server_uvmsctl APPEND PROPERTY ENVIRONMENT UVMS_TEST_INSECURE=1)
 
 # Packet loss (issue #6): 5 % and 20 % of every participant's unicast datagrams dropped by
 # nftables inside the test's namespaces; lockstep must still equal the in-process run.
+# Open, as they were measured: they test the QoS under loss, not security.
 uvms_topology_test(uvms_topology_loss5 multicast 84 - 3)
-set_property(TEST uvms_topology_loss5 APPEND PROPERTY ENVIRONMENT UVMS_TEST_LOSS=5)
+set_property(TEST uvms_topology_loss5 APPEND PROPERTY ENVIRONMENT UVMS_TEST_LOSS=5 UVMS_TEST_INSECURE=1)
 uvms_topology_test(uvms_topology_loss20 multicast 85 - 2)
-set_property(TEST uvms_topology_loss20 APPEND PROPERTY ENVIRONMENT UVMS_TEST_LOSS=20)
+set_property(TEST uvms_topology_loss20 APPEND PROPERTY ENVIRONMENT UVMS_TEST_LOSS=20 UVMS_TEST_INSECURE=1)
 # 20 % loss: about 23 ms a step on a quiet machine, several times that on a busy one.
 set_tests_properties(uvms_topology_loss5 uvms_topology_loss20 PROPERTIES TIMEOUT 480)
 # Disabled in session 4 after stalling at step 0 (a writer's SEDP, delayed by loss, matched
@@ -46,5 +51,9 @@ foreach(_loss 0 5 20)
   math(EXPR _domain "86 + ${_loss} / 5")  # 86, 87, 90
   uvms_topology_test(uvms_topology_realtime_loss${_loss} multicast ${_domain} - 3)
   set_property(TEST uvms_topology_realtime_loss${_loss} APPEND PROPERTY ENVIRONMENT
-    UVMS_TEST_LOSS=${_loss} UVMS_TEST_CLOCK=realtime)
+    UVMS_TEST_LOSS=${_loss} UVMS_TEST_CLOCK=realtime UVMS_TEST_INSECURE=1)
 endforeach()
+# The secured compose deployment in real time (1 kHz, no loss): the same stability checks
+# as the open uvms_topology_realtime_loss0; how it compares is a benchmark (docs/security.md).
+uvms_topology_test(uvms_topology_realtime_secured multicast 91 - 3)
+set_property(TEST uvms_topology_realtime_secured APPEND PROPERTY ENVIRONMENT UVMS_TEST_CLOCK=realtime)

@@ -21,6 +21,10 @@
 #   UVMS_TEST_LOSS=N (environment, 0-99): an nftables rule in every participant's namespace
 #     drops N % of its outgoing unicast UDP datagrams at random (`numgen random`); the
 #     lockstep recording must still equal the in-process run, and the drops are reported.
+#   UVMS_TEST_INSECURE=1 (environment): every participant open, as compose with
+#     UVMS_INSECURE=1; by default secured as compose is: the entry point's `credentials`
+#     service fills one folder per identity and each participant reads only its own (the
+#     discovery-server variant needs 1: Fast DDS 2.9.1's server does not run secured).
 # Nothing outside the test's own namespaces is touched: the bridge lives in a namespace of
 # its own too, so no interface of the host is created, changed or seen. Names carry the
 # pid; everything is torn down on exit, also on failure or a signal. Exit 77 (skip): not
@@ -31,6 +35,10 @@ repo=$1 bin=$2 discovery=$3 domain=$4 work=$5 ctl=${6:-} duration=${7:-3}
 [ "$ctl" = - ] && ctl=  # "-": no uvmsctl, a DURATION follows
 [ "$ctl" = ctl ] || [ -z "$ctl" ] || { echo "usage: $0 REPO BIN DISCOVERY DOMAIN WORK [ctl] [DURATION]"; exit 2; }
 case $discovery in multicast | server) ;; *) echo "DISCOVERY must be multicast or server"; exit 2 ;; esac
+insecure=${UVMS_TEST_INSECURE:-0}
+case $insecure in 0 | 1) ;; *) echo "UVMS_TEST_INSECURE must be 0 or 1 (got '$insecure')"; exit 2 ;; esac
+[ "$discovery" = multicast ] || [ "$insecure" = 1 ] ||
+  { echo "DISCOVERY server needs UVMS_TEST_INSECURE=1 (no secured discovery server in Fast DDS 2.9.1)"; exit 2; }
 
 skip() { echo "SKIP: $*"; exit 77; }
 [ "$(id -u)" = 0 ] || skip "needs root (network namespaces)"
@@ -168,22 +176,45 @@ qos=udp
 container_env=(env -i PATH=/usr/local/bin:/usr/bin:/bin HOME=/tmp
   UVMS_BIN_DIR="$bin" UVMS_CONFIG_DIR="$work/image/config"
   UVMS_QOS=$qos UVMS_DOMAIN_ID="$domain" UVMS_SCENARIO="$work/scenario.json"
-  UVMS_OUT="$work/out" UVMS_CLOCK="$([ "$clock" = realtime ] && echo realtime)" UVMS_VEHICLE_ID= UVMS_LOG_LEVEL=info UVMS_DISCOVERY_WAIT=10)
+  UVMS_OUT="$work/out" UVMS_CLOCK="$([ "$clock" = realtime ] && echo realtime)" UVMS_VEHICLE_ID= UVMS_LOG_LEVEL=info UVMS_DISCOVERY_WAIT=10
+  UVMS_INSECURE="$insecure")
 profile=$work/image/config/qos/udp.xml
 [ "$discovery" = server ] && profile=$work/image/config/qos/discovery_client.xml
+
+# Secured: the credentials service's output, one folder per identity, each participant
+# given only its own (compose mounts that identity's volume at /run/uvms/creds).
+identity_of() { case $1 in ctl) echo uvmsctl ;; discovery) ;; *) echo "$1" ;; esac; }
+if [ "$insecure" = 0 ]; then
+  mkdir -p "$work/ca"
+  for p in "${participants[@]}"; do
+    id=$(identity_of "$p")
+    [ -n "$id" ] && mkdir -p "$work/identities/$id"
+  done
+  "${container_env[@]}" UVMS_SECURITY_TOOLS="$repo/tools/security" UVMS_CREDENTIALS_STORE="$work/ca" \
+    UVMS_CREDENTIALS_TARGETS="$work/identities" sh "$entrypoint" credentials >"$work/logs/credentials.log" 2>&1 ||
+    { fail "the credentials service failed: $(cat "$work/logs/credentials.log")"; exit 1; }
+fi
+security_env() {  # security_env NAME: the credentials folder NAME's container mounts
+  local id
+  id=$(identity_of "$1")
+  [ "$insecure" = 0 ] && [ -n "$id" ] && echo "UVMS_DDS_SECURITY_DIR=$work/identities/$id"
+}
 
 declare -A pid_of
 start() {  # start NAME COMMAND...: in NAME's namespace, output to logs/NAME.log
   local name=$1
   shift
-  ip netns exec "$tag-$name" "${container_env[@]}" "$@" </dev/null >"$work/logs/$name.log" 2>&1 &
+  # shellcheck disable=SC2046  # one NAME=VALUE word or none
+  ip netns exec "$tag-$name" "${container_env[@]}" $(security_env "$name") "$@" </dev/null \
+    >"$work/logs/$name.log" 2>&1 &
   pid_of[$name]=$!
   pids+=($!)
 }
 in_ns() {  # in_ns NAME COMMAND...: a command in NAME's namespace, the container env
   local name=$1
   shift
-  ip netns exec "$tag-$name" "${container_env[@]}" "$@"
+  # shellcheck disable=SC2046
+  ip netns exec "$tag-$name" "${container_env[@]}" $(security_env "$name") "$@"
 }
 wait_file() {  # wait_file FILE SECONDS PID: 0 when FILE exists, 1 on timeout or PID gone
   local deadline=$((SECONDS + $2))
@@ -241,6 +272,13 @@ start plant sh "$entrypoint" plant --min-state-readers 6 "${pace[@]}"
 
 # No participant maps a Fast DDS shared-memory segment (checked while the loop runs).
 sleep 0.5
+# Secured: every participant says so, with its own identity (services/common/src/participant.cpp).
+if [ "$insecure" = 0 ]; then
+  for s in supervisor reference disturbance fuzzy mpc plant recorder; do
+    grep -q "dds: security on, identity '$s' from $work/identities/$s" "$work/logs/$s.log" ||
+      fail "$s does not run secured with its own identity"
+  done
+fi
 for s in supervisor reference disturbance fuzzy mpc plant recorder; do
   p=${pid_of[$s]}
   if grep -q 'fastrtps_' "/proc/$p/maps" 2>/dev/null; then fail "$s maps a Fast DDS SHM segment"; fi
@@ -415,4 +453,4 @@ if [ -n "$mode_plan" ]; then
 fi
 
 [ "$failures" = 0 ] || { show_logs; exit 1; }
-note "PASS ($discovery discovery${ctl:+, uvmsctl}) in $((SECONDS - t0)) s"
+note "PASS ($discovery discovery${ctl:+, uvmsctl}, $([ "$insecure" = 0 ] && echo secured || echo open)) in $((SECONDS - t0)) s"
