@@ -1,7 +1,8 @@
 // Test-only DDS participant for the security tests: joins the domain with whatever
 // credentials the environment gives it (UVMS_DDS_SECURITY_DIR / UVMS_DDS_IDENTITY, or none)
 // and tries to do what an intruder would: read the status and the plant state, and write a
-// mode request, a disturbance request and an actuator command. Prints one JSON line:
+// mode request, a disturbance request, an actuator command or a plant state (--write).
+// Prints one JSON line:
 //   {"participant":"created"|"refused", "error":..., "writers":{"mode_request":
 //    "refused"|"unmatched"|"matched", ...}, "received":{"status":N, "state":N}}
 // --fixes adds "fixes":{"active":B,"discovered":N,"authenticated":N,"derived":N,"reused":N}:
@@ -63,7 +64,7 @@ int main(int argc, char** argv) {
   app.add_option("--window", window_s, "seconds to wait for matches / samples");
   app.add_flag("--read", read, "also read status and plant state");
   app.add_flag("--fixes", fixes, "also report the Fast DDS workaround counters");
-  app.add_option("--write", writes, "mode, disturbance, command")->delimiter(',');
+  app.add_option("--write", writes, "mode, disturbance, command, state")->delimiter(',');
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::warn);  // stdout carries only the JSON line
   const auto window = milliseconds(static_cast<long>(window_s * 1000));
@@ -125,8 +126,16 @@ int main(int argc, char** argv) {
         c.source("intruder");
         return c;
       });
+    } else if (what == "state") {  // the plant's output: a service identity's forgery
+      result = attack<uvms::PlantState>(*p, d::kPlantStateTopic, window, [&](int i) {
+        uvms::PlantState st;
+        st.vehicle_id(vehicle);
+        st.step(static_cast<std::uint64_t>(i));
+        st.q({50.0, 50.0, 1.0, 1.0});
+        return st;
+      });
     } else {
-      std::fprintf(stderr, "intruder: --write: unknown '%s' (allowed: mode, disturbance, command)\n",
+      std::fprintf(stderr, "intruder: --write: unknown '%s' (allowed: mode, disturbance, command, state)\n",
                    what.c_str());
       return 2;
     }

@@ -279,7 +279,7 @@ EOF
       --timeout 4 >"$run/ctl_mpc.out" 2>&1 || rc=$?; echo "$rc" >"$run/ctl_mpc.rc" ) &
   local p3=$!
   ( UVMS_DDS_SECURITY_DIR="$CREDS" UVMS_DDS_IDENTITY=mpc "$UVMS_INTRUDER" --domain "$d" \
-      --write mode,disturbance --window 4 >"$run/i_mpc.json" 2>"$run/i_mpc.err" ) &
+      --write mode,disturbance,state --window 4 >"$run/i_mpc.json" 2>"$run/i_mpc.err" ) &
   local p4=$!
   ( UVMS_DDS_SECURITY_DIR="$forged" UVMS_DDS_IDENTITY=mpc "$UVMS_INTRUDER" --domain "$d" --read \
       --write mode,disturbance,command --window 4 >"$run/i_forged.json" 2>"$run/i_forged.err" ) &
@@ -318,8 +318,8 @@ EOF
   check "uvmsctl as mpc: mode request refused by access control, exit 1 (got $(cat "$run/ctl_mpc.rc"))" \
     test "$(cat "$run/ctl_mpc.rc")" -eq 1
   j=$(result "$run/i_mpc.json")
-  check "mpc identity: request writers refused ($j)" test \
-    "$j" = '{"participant":"created","writers":{"mode":"refused","disturbance":"refused"}}'
+  check "mpc identity: request writers and a plant-state writer refused ($j)" test \
+    "$j" = '{"participant":"created","writers":{"mode":"refused","disturbance":"refused","state":"refused"}}'
   j=$(result "$run/i_forged.json")
   if [[ "$j" == *'"participant":"refused"'* ]]; then
     pass "forged permissions: participant refused locally ($j)"
