@@ -3,6 +3,8 @@
 #   credentials  tools/security/gen-credentials: output, CA separation, signatures, grants,
 #                refusal to overwrite, --ca-from rotation; leaves WORK/creds for the others
 #   fail_closed  a process told to run secured with missing credentials refuses to start
+#   all_pairs    eight secured participants started at once, three times: every one
+#                authenticates the seven others (the Fast DDS 2.9.1 discovery race)
 #   secured_run  the same short lockstep run open and secured (UDP only, both captured):
 #                results bit-identical; intruders without credentials, with a service
 #                identity, and with forged permissions are refused while a real tool works;
@@ -50,11 +52,24 @@ test_credentials() {
     -CAfile "$CREDS/permissions_ca.pem" -out /dev/null
   check "permissions not verifiable with the identity CA" bash -c "! openssl smime -verify \
     -in '$CREDS/mpc/permissions.p7s' -CAfile '$CREDS/identity_ca.pem' -out /dev/null 2>/dev/null"
-  check "governance: encrypted discovery and RTPS, no unauthenticated participants" bash -c "
-    grep -q '<rtps_protection_kind>ENCRYPT' '$CREDS/governance.xml' &&
-    grep -q '<discovery_protection_kind>ENCRYPT' '$CREDS/governance.xml' &&
+  check "governance: payloads, discovery and liveliness encrypted, no unauthenticated participants" bash -c "
     grep -q '<data_protection_kind>ENCRYPT' '$CREDS/governance.xml' &&
+    grep -q '<discovery_protection_kind>ENCRYPT' '$CREDS/governance.xml' &&
+    grep -q '<liveliness_protection_kind>ENCRYPT' '$CREDS/governance.xml' &&
+    grep -q '<enable_write_access_control>true' '$CREDS/governance.xml' &&
+    grep -q '<enable_read_access_control>true' '$CREDS/governance.xml' &&
     grep -q '<allow_unauthenticated_participants>false' '$CREDS/governance.xml'"
+  check "default protection: no message or submessage layer (docs/security.md)" bash -c "
+    grep -q '<rtps_protection_kind>NONE' '$CREDS/governance.xml' &&
+    grep -q '<metadata_protection_kind>NONE' '$CREDS/governance.xml' &&
+    grep -q '\"protection\": \"payload\"' '$CREDS/manifest.json'"
+  check "--protection full also encrypts messages and submessages" bash -c "
+    '$GEN' '$WORK/full' --protection full >/dev/null &&
+    grep -q '<rtps_protection_kind>ENCRYPT' '$WORK/full/governance.xml' &&
+    grep -q '<metadata_protection_kind>ENCRYPT' '$WORK/full/governance.xml' &&
+    grep -q '<data_protection_kind>ENCRYPT' '$WORK/full/governance.xml' &&
+    openssl smime -verify -in '$WORK/full/governance.p7s' -CAfile '$WORK/full/permissions_ca.pem' -out /dev/null 2>/dev/null"
+  rm -rf "$WORK/full"
   check "identity key readable by its owner only" test "$(stat -c %a "$CREDS/mpc/identity.key")" = 600
   check "certificate subject is CN=mpc,O=uvms-rmpf" test \
     "$(openssl x509 -in "$CREDS/mpc/identity.pem" -noout -subject -nameopt RFC2253)" = "subject=CN=mpc,O=uvms-rmpf"
@@ -109,6 +124,8 @@ EOF
     [ $? -eq 2 ] && pass "--days 0 refused (exit 2)" || fail "--days 0 exit code"; }
   "$GEN" "$WORK/bad" --domains 5-300 >/dev/null 2>&1 && fail "--domains 5-300 accepted" || {
     [ $? -eq 2 ] && pass "--domains 5-300 refused (exit 2)" || fail "--domains exit code"; }
+  "$GEN" "$WORK/bad" --protection sign >/dev/null 2>&1 && fail "--protection sign accepted" || {
+    [ $? -eq 2 ] && pass "--protection sign refused (exit 2)" || fail "--protection exit code"; }
   check "refused runs changed nothing" test "$(sha256sum "$CREDS/manifest.json")" = "$before"
   check "refused runs wrote nothing" test ! -e "$WORK/bad"
   # Rotation: same CAs, new identities.
@@ -129,6 +146,29 @@ test_fail_closed() {
   check "the error names the missing file" grep -q "does-not-exist/identity_ca.pem not found" <<<"$out"
   out=$(UVMS_DDS_SECURITY_DIR="$CREDS" UVMS_DDS_IDENTITY=nobody "$UVMS_INTRUDER" --domain "$domain_base" --window 0.1 2>&1)
   check "an unknown identity is refused" grep -q '"participant":"refused".*nobody/identity.pem not found' <<<"$out"
+  finish
+}
+
+# Eight secured participants, one per identity, start at the same moment; after the window
+# each reports how many remote participants it authenticated. Stock Fast DDS 2.9.1 left at
+# least one pair unauthenticated (and so deaf for good) in most such starts; with the
+# workaround of uvms::dds every start must give 7 x 8 (docs/security.md).
+test_all_pairs() {
+  local ids=(plant reference disturbance mpc fuzzy supervisor recorder uvmsctl) round id
+  mkdir -p "$WORK/pairs"
+  for round in 1 2 3; do
+    for id in "${ids[@]}"; do
+      UVMS_DDS_SECURITY_DIR="$CREDS" UVMS_DDS_IDENTITY=$id "$UVMS_INTRUDER" --domain "$domain_base" --read \
+        --window 10 --fixes >"$WORK/pairs/$round-$id.json" 2>"$WORK/pairs/$round-$id.err" &
+    done
+    wait
+    for id in "${ids[@]}"; do
+      local j
+      j=$(grep '^{' "$WORK/pairs/$round-$id.json" | tail -n 1)
+      check "start $round: $id authenticated the 7 others ($j)" python3 -c '
+import json,sys; f=json.loads(sys.argv[1])["fixes"]; sys.exit(0 if f["active"] and f["authenticated"] == 7 else 1)' "$j"
+    done
+  done
   finish
 }
 
@@ -214,14 +254,14 @@ EOF
   #    HEARTBEAT"), which would make the comparison below fail for a reason other than
   #    the one tested (docs/security.md, known issues).
   start_capture "$secure_domain" "$run/secure.pcap"
-  # --retries: Fast DDS 2.9.1 sometimes never connects one pair of secured participants
-  # (docs/security.md, "Known issues"); a lockstep attempt that stalls 20 s is stopped and
-  # the whole run started again, which gives the same result. The attempts are reported.
+  # One attempt, no retries: a pair of secured participants that never connects (the Fast
+  # DDS 2.9.1 discovery race, docs/security.md) stalls the lockstep loop and fails the test
+  # after 30 s without a new row.
   "${launch[@]}" --security "$CREDS" --out "$run/secure" --domain "$secure_domain" --late plant:12 \
-    --stall-timeout 20 --retries 7 >"$run/secure.log" 2>&1 &
+    --stall-timeout 30 >"$run/secure.log" 2>&1 &
   local launch_pid=$!
   local i
-  for i in $(seq 1 3000); do  # 300 s: several attempts may fail first
+  for i in $(seq 1 1200); do  # 120 s
     [ -e "$run/secure/stats/recorder.ready.matched" ] && break
     kill -0 "$launch_pid" 2>/dev/null || break
     sleep 0.1
@@ -239,7 +279,7 @@ EOF
       --timeout 4 >"$run/ctl_mpc.out" 2>&1 || rc=$?; echo "$rc" >"$run/ctl_mpc.rc" ) &
   local p3=$!
   ( UVMS_DDS_SECURITY_DIR="$CREDS" UVMS_DDS_IDENTITY=mpc "$UVMS_INTRUDER" --domain "$d" \
-      --write mode,disturbance --window 4 >"$run/i_mpc.json" 2>"$run/i_mpc.err" ) &
+      --write mode,disturbance,state --window 4 >"$run/i_mpc.json" 2>"$run/i_mpc.err" ) &
   local p4=$!
   ( UVMS_DDS_SECURITY_DIR="$forged" UVMS_DDS_IDENTITY=mpc "$UVMS_INTRUDER" --domain "$d" --read \
       --write mode,disturbance,command --window 4 >"$run/i_forged.json" 2>"$run/i_forged.err" ) &
@@ -249,7 +289,7 @@ EOF
       >"$run/ctl_tools.out" 2>&1 || rc=$?; echo "$rc" >"$run/ctl_tools.rc" ) &
   local p6=$!
   ( UVMS_DDS_SECURITY_DIR="$CREDS" UVMS_DDS_IDENTITY=uvmsctl "$UVMS_INTRUDER" --domain "$d" --read --window 6 \
-      >"$run/i_tools.json" 2>"$run/i_tools.err" ) &
+      --fixes >"$run/i_tools.json" 2>"$run/i_tools.err" ) &
   local p7=$!
   wait "$p3" "$p4" "$p6" "$p7" || true
   local before_plant=0
@@ -261,10 +301,10 @@ EOF
   wait "$launch_pid" || code=$?
   stop_capture
   check "secured run exit 0 (got $code; $run/secure.log)" test "$code" -eq 0
-  echo "secured run attempts: $(python3 -c 'import json,sys
-a=json.load(open(sys.argv[1])).get("attempts",[])
-print(len(a) or 1, "".join("; attempt %d exit %d: %s" % (x["attempt"], x["exit_code"], x["failure"]) for x in a if x["exit_code"]))' \
-    "$run/secure/launch.json" 2>/dev/null || echo unknown)"
+  # Every pair of the seven secured participants connected: the supervisor hears every
+  # service (a deaf pair with it shows as "never heard" to the end).
+  check "supervisor heard every service ($(grep 'health:' "$run/secure/logs/supervisor.log" | tail -n 1))" \
+    bash -c "! grep 'health:' '$run/secure/logs/supervisor.log' | tail -n 1 | grep -q 'never heard'"
   check "authenticated intruders and tools had finished before the plant started" test "$before_plant" -eq 1
   check "the run was still going when the unauthenticated intruders gave up" test "$alive" -eq 1
 
@@ -278,8 +318,8 @@ print(len(a) or 1, "".join("; attempt %d exit %d: %s" % (x["attempt"], x["exit_c
   check "uvmsctl as mpc: mode request refused by access control, exit 1 (got $(cat "$run/ctl_mpc.rc"))" \
     test "$(cat "$run/ctl_mpc.rc")" -eq 1
   j=$(result "$run/i_mpc.json")
-  check "mpc identity: request writers refused ($j)" test \
-    "$j" = '{"participant":"created","writers":{"mode":"refused","disturbance":"refused"}}'
+  check "mpc identity: request writers and a plant-state writer refused ($j)" test \
+    "$j" = '{"participant":"created","writers":{"mode":"refused","disturbance":"refused","state":"refused"}}'
   j=$(result "$run/i_forged.json")
   if [[ "$j" == *'"participant":"refused"'* ]]; then
     pass "forged permissions: participant refused locally ($j)"
@@ -291,6 +331,11 @@ print(len(a) or 1, "".join("; attempt %d exit %d: %s" % (x["attempt"], x["exit_c
   j=$(result "$run/i_tools.json")
   check "tools identity: receives the status ($j)" python3 -c '
 import json,sys; r=json.loads(sys.argv[1])["received"]; sys.exit(0 if r["status"] > 0 else 1)' "$j"
+  # The Fast DDS 2.9.1 workarounds ran in a real secured participant: it discovered and
+  # authenticated the six services through the serialised path, and reused session keys.
+  check "tools identity: Fast DDS workarounds active, matches serialised, keys reused ($j)" python3 -c '
+import json,sys; f=json.loads(sys.argv[1])["fixes"]
+sys.exit(0 if f["active"] and f["discovered"] >= 6 and f["authenticated"] >= 6 and f["reused"] > 0 and f["derived"] > 0 else 1)' "$j"
 
   # Results: bit-identical recordings (any accepted request or command would change them).
   check "secured run.csv is bit-identical to the open run.csv" cmp "$run/plain/run.csv" "$run/secure/run.csv"
@@ -320,6 +365,7 @@ import json,sys; r=json.loads(sys.argv[1])["received"]; sys.exit(0 if r["status"
 case "${1:-}" in
   credentials) test_credentials ;;
   fail_closed) test_fail_closed ;;
+  all_pairs) test_all_pairs ;;
   secured_run) test_secured_run ;;
-  *) echo "usage: $0 credentials|fail_closed|secured_run" >&2; exit 2 ;;
+  *) echo "usage: $0 credentials|fail_closed|all_pairs|secured_run" >&2; exit 2 ;;
 esac
