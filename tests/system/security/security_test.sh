@@ -257,8 +257,10 @@ EOF
   # One attempt, no retries: a pair of secured participants that never connects (the Fast
   # DDS 2.9.1 discovery race, docs/security.md) stalls the lockstep loop and fails the test
   # after 30 s without a new row.
+  # Paced to 0.1 x real time, so the 1 s loop lasts 10 s after the plant's start and the
+  # unauthenticated intruders' windows end inside it on a fast machine too.
   "${launch[@]}" --security "$CREDS" --out "$run/secure" --domain "$secure_domain" --late plant:12 \
-    --stall-timeout 30 >"$run/secure.log" 2>&1 &
+    --pace 0.1 --stall-timeout 30 >"$run/secure.log" 2>&1 &
   local launch_pid=$!
   local i
   for i in $(seq 1 1200); do  # 120 s
