@@ -28,6 +28,7 @@ add_library(uvms_runtime
   src/scheduling.cpp
   src/qos.cpp
   src/security.cpp
+  src/fastdds_security_fixes.cpp
   src/participant_slot.cpp
   src/participant.cpp
   src/endpoints.cpp
@@ -39,7 +40,15 @@ add_library(uvms::runtime ALIAS uvms_runtime)
 target_include_directories(uvms_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(uvms_runtime
   PUBLIC uvms::idl uvms::loop_stats uvms::parse CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog
-  PRIVATE uvms::shm uvms::files)
+  PRIVATE uvms::shm uvms::files ${CMAKE_DL_LIBS})
+# Every executable that links uvms::runtime exports the three Fast DDS functions that
+# fastdds_security_fixes.cpp defines, so the library's own calls bind to them.
+foreach(_sym
+    _ZN8eprosima8fastrtps4rtps8security15SecurityManager23match_builtin_endpointsERKNS1_20ParticipantProxyDataE
+    _ZN8eprosima8fastrtps4rtps8security15SecurityManager36match_builtin_key_exchange_endpointsERKNS1_20ParticipantProxyDataE
+    _ZN8eprosima8fastrtps4rtps8security20AESGCMGMAC_Transform18compute_sessionkeyERSt5arrayIhLm32EEbRKS5_S8_ji)
+  target_link_options(uvms_runtime INTERFACE "LINKER:--export-dynamic-symbol=${_sym}")
+endforeach()
 # The default QoS files when neither --qos nor UVMS_QOS_FILES is given.
 set(UVMS_QOS_DIR ${PROJECT_SOURCE_DIR}/config/qos CACHE PATH "Directory of the Fast DDS XML files")
 target_compile_definitions(uvms_runtime PRIVATE UVMS_DEFAULT_QOS_DIR="${UVMS_QOS_DIR}")
