@@ -83,7 +83,9 @@ test_credentials() {
 import os, re, sys
 writers = {"plant": ["plant"], "reference generator": ["reference"], "disturbance injector": ["disturbance"],
            "fuzzy compensator": ["fuzzy"], "mpc core": ["mpc"], "supervisor": ["supervisor"], "tools": ["uvmsctl"],
-           "every service": ["plant", "reference", "disturbance", "mpc", "fuzzy", "supervisor"]}
+           "every service": ["plant", "reference", "disturbance", "mpc", "fuzzy", "supervisor"],
+           "every service and the recorder": ["plant", "reference", "disturbance", "mpc", "fuzzy",
+                                              "supervisor", "recorder"]}
 grants = {}
 for ident in os.listdir(sys.argv[2]):
     f = os.path.join(sys.argv[2], ident, "permissions.xml")
@@ -98,6 +100,8 @@ for line in open(sys.argv[1]):
     rows += 1
     for who in m.group(2).split(","):
         who = re.sub(r"\s*\(.*\)", "", who).strip()
+        if re.fullmatch(r"[0-9.]+ Hz", who):  # the row's rate, not a writer
+            continue
         for ident in writers.get(who, [who] if who in grants else ["?" + who]):
             if m.group(1) not in grants.get(ident, set()):
                 bad.append(f"{ident} lacks {m.group(1)}")
