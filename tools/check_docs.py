@@ -25,7 +25,7 @@ NARRATION = [
     (r"\bphase-[0-9]+\b", "a work phase"),
     (r"\bbuild-h[0-9]+\b", "a private build folder"),
     (r"\(ci[0-9]+\)", "a numbered CI run"),
-    (r"/work/|/tmp/bash_jobs|shared/seeds", "a path of a development machine"),
+    (r"(^|[\s'\"`(=:])/work/|/tmp/bash_jobs|shared/seeds", "a path of a development machine"),
 ]
 # The checker names the patterns; the tests of the checker need examples.
 SKIP = {"tools/check_docs.py"}

@@ -332,9 +332,8 @@ TEST(UvmsDdsParticipantSlot, ParticipantsOfOneProcessOverShmGetDistinctIds) {
   EXPECT_NE(a.chosenParticipantId(), b.chosenParticipantId());
 }
 
-// Two processes starting at the same moment both found the same id free (session 8: two
-// services of one launch logged "participant id 3"); the flock claim makes one of them
-// skip it. flock conflicts between open file descriptions, so one process shows it too.
+// Two processes starting at the same moment can both find the same id free; the flock
+// claim makes one of them skip it. flock conflicts between open file descriptions, so one process shows it too.
 TEST(UvmsDdsParticipantSlot, AClaimedIdIsRefusedUntilReleasedAndLeavesNoFile) {
   const std::string dir = (std::filesystem::temp_directory_path() / ("uvms_claim_" + std::to_string(getpid()))).string();
   std::filesystem::remove_all(dir);

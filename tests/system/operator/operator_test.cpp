@@ -320,10 +320,9 @@ TEST_F(Operator, BadInputIsRefusedAndChangesNothing) {
 
 // ---------------------------------------------------------------------------------------
 
-// Disabled in sessions 2-3 (1 of 3 passes): `uvmsctl record` started more than 4096 steps
-// (4.1 s at 1 kHz) into the run recorded nothing, since its join began at step 0 and every
-// sample was beyond its window (StepJoiner.RealtimeRecorderJoiningARunningLoop… now), and
-// `--duration` counted discovery. The recording here starts ~5 s in, so it covers that.
+// The recording starts about 5 s (over 4096 steps) into the run: a recorder joining a
+// running loop must start its window at the first step it sees, not at step 0
+// (StepJoiner.RealtimeRecorderJoiningARunningLoop…), and `--duration` excludes discovery.
 TEST_F(Operator, EachShapeReachesTheAppliedTopicAndThePlant) {
   const int domain = domainFor(1);
   setenv("UVMS_DDS_DOMAIN", std::to_string(domain).c_str(), 1);
@@ -342,8 +341,7 @@ TEST_F(Operator, EachShapeReachesTheAppliedTopicAndThePlant) {
 
   // Every shape, one uvmsctl after the other, each starting "now". (Six at once, 400 ms
   // apart, lost one injector answer in 2 of ~10 runs under -j2 load: that uvmsctl never
-  // discovered the injector within 45 s. Reproduced in sessions 4 and 5, not understood;
-  // docs/reliability.md, "Open points".)
+  // discovered the injector within 45 s; not understood, docs/reliability.md.)
   const std::vector<std::vector<std::string>> shapes{
       // Long enough to be in the list below (the injector removes ended ones).
       // (20 s: the six injections one after the other took up to 9 s in a CI run.)

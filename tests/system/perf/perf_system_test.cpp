@@ -272,10 +272,9 @@ TEST(PerfSystem, ServiceLoopsAllocateNothingOnceRunning) {
   }
 }
 
-// Disabled in sessions 3-4: 2 of 4 runs stalled (one sample of a RELIABLE KEEP_ALL stream
-// never reached one reader and was never repaired) while every reader matched the writers
-// of both vehicles. Since session 5 each vehicle's streams live in its own partition
-// (docs/performance.md, "Several vehicles in one domain").
+// Each vehicle's streams live in its own partition: with both vehicles in one partition,
+// 2 of 4 runs stalled (one sample of a RELIABLE KEEP_ALL stream never reached one reader
+// and was never repaired) while every reader matched the writers of both vehicles.
 TEST(PerfSystem, TwoVehiclesInOneDomainEachEqualTheirInProcessRun) {
   const fs::path dir = freshDir("vehicles2");
   const std::string scenario = shortScenario(dir, 2.0);

@@ -406,11 +406,10 @@ inline LoopRun makeRun(const std::string& name, std::uint32_t domain, const std:
 /// lease a kill -9 throttles the whole realtime loop for ~20 s (docs/reliability.md).
 /// Built from udp.xml by default; UVMS_TEST_RESTART_QOS=shm_udp.xml builds it from the
 /// SHM + UDP choice (ctest runs the supervisor restart that way too, as shm.*). Over
-/// shared memory a restarted process used to take its dead predecessor's participant id and
-/// SHM ports and was not heard for about 2 s, sometimes more than 15 s; since session 7 the
-/// participant takes an id no live peer still maps (runtime/participant_slot.hpp). The
-/// other kill tests stay on UDP: over SHM a fuzzy kill once stalled mpc for 1 s (ci26,
-/// docs/reliability.md).
+/// shared memory a restarted process that took its dead predecessor's participant id and
+/// SHM ports was not heard for 2-15 s, so the participant takes an id no live peer still
+/// maps (runtime/participant_slot.hpp). The other kill tests stay on UDP: over SHM a fuzzy
+/// kill has stalled mpc for 1 s.
 /// Written once per suite and base (not per test): Fast DDS loads its profiles once per
 /// process, so tests run in one process (a gtest filter) must name the same file.
 inline std::string shortLeaseQos(const std::string& /*run_dir*/) {

@@ -21,8 +21,8 @@
 namespace uvms::reliability_test {
 namespace {
 
-// (Disabled in session 2: the plant's KEEP_ALL writers blocked 100 ms per tick on the dead
-// MPC's reader until its lease ended. Real-time writers now use uvms.realtime, KEEP_LAST.)
+// Real-time writers are KEEP_LAST (uvms.realtime): KEEP_ALL ones would block 100 ms per tick
+// on the dead MPC's reader until its lease ended.
 TEST(Reliability, RealtimeControllerKillHoldsThenRejoins) {
   const double dt = 0.004;  // 250 Hz
   LoopRun run = makeRun("controller_kill", 120, "realtime", 6.0, dt);  // 1500 steps
@@ -129,17 +129,14 @@ TEST(Reliability, RealtimeControllerKillHoldsThenRejoins) {
   EXPECT_GT(mpc.at("steps").get<std::uint64_t>(), 0u);
 }
 
-// (Disabled in session 2: now and then the restarted supervisor never received a state
-// again while the plant's KEEP_ALL state writer, its history full of samples the dead
-// supervisor never acknowledged, blocked 100 ms per tick. Real-time writers now use
-// uvms.realtime, KEEP_LAST, and readers take into deep FIFOs: docs/qos.md.)
-// Over shared memory (session 5) about 1 run in 4 failed: the restarted supervisor was not
-// heard within 15 s (it took its dead predecessor's participant id and SHM ports). It runs
-// over UDP, and since session 7 over SHM + UDP too as shm.* (shortLeaseQos).
+// A KEEP_ALL state writer whose history is full of samples the dead supervisor never
+// acknowledged would block the plant 100 ms per tick and starve the restarted one, hence
+// KEEP_LAST real-time writers (docs/qos.md). Runs over UDP and over SHM + UDP as shm.*
+// (shortLeaseQos): over SHM a restarted process must not take its dead predecessor's
+// participant id and ports, or it is not heard for seconds.
 TEST(Reliability, RealtimeSupervisorRestartRecoversMode) {
-  // 12 s: in session 5 the restarted participant needed 1-4 s before the others heard it
-  // over SHM, and with 6 s the run could end before the observer matched the new status
-  // writer (2 of 9 runs). Kept: the margin costs little.
+  // 12 s: a restarted participant can need 1-4 s before the others hear it over SHM, and
+  // in 6 s the run could end before the observer matched the new status writer.
   LoopRun run = makeRun("supervisor_restart", 121, "realtime", 12.0, 0.004);
   run.qos = shortLeaseQos(run.dir);
   ASSERT_FALSE(run.qos.empty());
@@ -214,8 +211,8 @@ TEST(Reliability, RealtimeSupervisorRestartRecoversMode) {
 #endif
 
   EXPECT_EQ(kids["plant"]->waitExit(40s), 0);
-  // 20 s: in one fresh-clone CI run (session 4) the restarted supervisor logged "final state
-  // seen: done" and was still exiting 10 s later.
+  // 20 s: under load a restarted supervisor has taken over 10 s to exit after "final state
+  // seen: done".
   for (const char* s : {"reference", "disturbance", "supervisor", "fuzzy", "mpc"})
     EXPECT_EQ(kids[s]->waitExit(20s), 0) << s;
   EXPECT_EQ(observer.nonFinite(), 0u);
@@ -250,7 +247,7 @@ nlohmann::json lockstepRun(const std::string& name, std::uint32_t domain, bool h
   if (peer) {
     // The peer is this test's tool, not the product: its report (written before its DDS
     // teardown) is what is checked. Its teardown outlived 15 s in 2 of about 55 runs beside
-    // three busy loops (session 6; not investigated), so a slow exit is reported, not failed.
+    // three busy loops (not investigated), so a slow exit is reported, not failed.
     const int peer_rc = peer->waitExit(30s);
     if (peer_rc != 0)
       std::printf("REPORT flood peer: exit %d (see %s/flood.log)\n", peer_rc, run.dir.c_str());
@@ -318,8 +315,8 @@ TEST(Reliability, LockstepHostileFloodIsFilteredAndChangesNothing) {
 
 // The plant's scenario is one step shorter than everyone else's: it publishes state N - 1
 // as its final state and leaves. To the other services that is exactly a lost
-// PlantState(N) after they did their part of the last step (what one CI run showed
-// under load, session 5), on demand. Each must end by itself (PlantGoneWatch), exit 0 and
+// PlantState(N) after they did their part of the last step (which load can cause), on
+// demand. Each must end by itself (PlantGoneWatch), exit 0 and
 // say so in its stats, instead of waiting for ever.
 TEST(Reliability, LockstepServicesEndWhenThePlantLeavesWithoutItsFinalState) {
   LoopRun run = makeRun("plant_gone", 124, "lockstep", 0.6, 0.002);

@@ -1,4 +1,4 @@
-# Control-side services (engineer B): the supervisor's w(k) equals the in-process runner's,
+# Control-side services: the supervisor's w(k) equals the in-process runner's,
 # and uvms-supervisor + uvmsctl as real processes.
 add_executable(uvms_services_b_test planner_test.cpp ctl_test.cpp)
 target_link_libraries(uvms_services_b_test PRIVATE uvms::supervisor_core uvms::conversions uvms::runtime

@@ -90,7 +90,7 @@ class SupervisorCtl : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   /// Runs uvmsctl; `out` gets stdout then stderr. A Fast DDS warning on stderr (an SHM
-  /// port of an earlier test found dead) once broke a JSON parse of the merged text (ci32),
+  /// port of an earlier test found dead) would break a JSON parse of the merged text,
   /// so `--json` output is parsed from `json_out`, stdout alone.
   int ctl(const std::vector<std::string>& args, std::string& out, double timeout = 15.0,
           std::string* json_out = nullptr) {
@@ -179,7 +179,7 @@ TEST_F(SupervisorCtl, RequestIsAckedAndChangesTheStatus) {
     for (int copy = 0; copy < 3; ++copy) {
       // Resent (same id) each second until acked, as uvmsctl does: acks are VOLATILE, and
       // our reader matching the ack writer does not mean the writer has matched our reader
-      // yet, so the first ack can be written before it and lost (ci25).
+      // yet, so the first ack can be written before it and lost.
       ASSERT_TRUE(requests.write(req));
       auto resend_at = std::chrono::steady_clock::now() + std::chrono::seconds(1);
       const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);

@@ -4,9 +4,8 @@
 # `ip netns` (skipped with exit 77 otherwise); domains 80-99. Both runs carry the operator's
 # uvmsctl inject + status + mode from a seventh namespace. Each uvmsctl call needs seconds
 # of discovery (inject about 3 s, status 2.5 s in a CI log), so those runs are paced at real
-# time (plant --pace 1) and last 16 s: inject at 8 s, switch at 12 s. Unpaced, that CI run
-# did its 12000 steps in 9.1 s, and the mode request came 2.5 s before the end and got no
-# answer (CI, session 9); an 8 s run did the same to the status (ci21).
+# time (plant --pace 1) and last 16 s: inject at 8 s, switch at 12 s. Unpaced, 12000 steps
+# can take 9 s, and a mode request 2.5 s before the end gets no answer.
 find_program(UVMS_BASH bash REQUIRED)
 set(_deps uvms-launch uvms-recorder uvms-plant uvms-reference uvms-disturbance uvms-mpc
   uvms-fuzzy uvms-supervisor uvmsctl)
@@ -42,9 +41,8 @@ uvms_topology_test(uvms_topology_loss20 multicast 85 - 2)
 set_property(TEST uvms_topology_loss20 APPEND PROPERTY ENVIRONMENT UVMS_TEST_LOSS=20 UVMS_TEST_INSECURE=1)
 # 20 % loss: about 23 ms a step on a quiet machine, several times that on a busy one.
 set_tests_properties(uvms_topology_loss5 uvms_topology_loss20 PROPERTIES TIMEOUT 480)
-# Disabled in session 4 after stalling at step 0 (a writer's SEDP, delayed by loss, matched
-# mpc's command reader only after command 0 was written, and VOLATILE never delivered it);
-# the lockstep streams are TRANSIENT_LOCAL since session 5 (docs/qos.md).
+# The lockstep streams are TRANSIENT_LOCAL: with loss a writer's SEDP can match a reader
+# only after sample 0 was written, and VOLATILE would never deliver it (docs/qos.md).
 # The same in real time (1 kHz): stable (finite, bounded, completed) at 0, 5 and 20 % loss;
 # tracking RMSE, deadline misses and the plant's hold time are reported (docs/reliability.md).
 foreach(_loss 0 5 20)

@@ -263,7 +263,7 @@ if [ "${UVMS_TEST_LOSS:-0}" -gt 0 ]; then sleep $((1 + UVMS_TEST_LOSS / 4)); fi
 note "discovery done in $((SECONDS - t0)) s; starting the plant"
 # With the operator's calls the lockstep run is paced at real time: each call is a new
 # participant that needs seconds of discovery, and an unpaced run on a quiet machine can end
-# before the third call is answered (CI, session 9: the mode request 2.5 s before the end).
+# before the third call is answered.
 pace=()
 [ -n "$ctl" ] && [ "${UVMS_TEST_CLOCK:-lockstep}" = lockstep ] && pace=(--pace 1)
 start plant sh "$entrypoint" plant --min-state-readers 6 "${pace[@]}"
@@ -397,7 +397,7 @@ loss, steps = sys.argv[3], int(sys.argv[4])
 bad = []
 # The plant starts its clock once the loop is closed both ways (docs/reliability.md,
 # "Real-time start"); a clock started on the ready timeout would hide a peer that learnt
-# of the plant too late, which once left the recorder 309 rows of 3000 (CI, session 9).
+# of the plant too late (a recorder has been left with 309 rows of 3000 that way).
 closed = re.search(r"loop closed after state 0: .*", open(sys.argv[5]).read())
 if closed:
     print("REPORT " + closed.group(0))

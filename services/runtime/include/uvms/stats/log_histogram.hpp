@@ -1,7 +1,6 @@
 #pragma once
 /// @file Fixed-size log-linear histogram for loop durations: run-long percentiles in
-/// constant memory (session 3's soak: keeping every sample grew plant, mpc and fuzzy by
-/// ~1 MiB per minute at 1 kHz). Hand-written rather than a library because Debian 12 has
+/// constant memory (keeping every sample grows a 1 kHz loop by about 1 MiB per minute). Hand-written rather than a library because Debian 12 has
 /// no HdrHistogram for C++, and add() must neither allocate nor take a lock (it runs in
 /// the control loop).
 #include <array>
