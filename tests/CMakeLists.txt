@@ -1,5 +1,6 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+add_subdirectory(support)
 add_subdirectory(unit)
 add_subdirectory(integration)
 if(UVMS_BUILD_DDS)

@@ -6,4 +6,7 @@ if(UVMS_BUILD_DDS)  # the loop statistics, the recorder and the runtime live wit
   add_subdirectory(stats)
   add_subdirectory(recording)
   add_subdirectory(runtime)
+  add_subdirectory(endpoints)
+  add_subdirectory(supervisor)
+  add_subdirectory(plant_service)
 endif()

@@ -10,7 +10,7 @@ uvms_dds_test_exe(uvms_dds_smoke_sub smoke_sub.cpp)
 uvms_dds_test_exe(uvms_dds_qos_dump qos_dump.cpp)
 
 add_executable(uvms_dds_system_test dds_system_test.cpp)
-target_link_libraries(uvms_dds_system_test PRIVATE GTest::gtest_main)
+target_link_libraries(uvms_dds_system_test PRIVATE uvms::test_support GTest::gtest_main)
 target_compile_definitions(uvms_dds_system_test PRIVATE
   UVMS_QOS_DIR="${UVMS_QOS_DIR}"
   UVMS_SMOKE_PUB="$<TARGET_FILE:uvms_dds_smoke_pub>"
@@ -19,9 +19,3 @@ target_compile_definitions(uvms_dds_system_test PRIVATE
 add_dependencies(uvms_dds_system_test uvms_dds_smoke_pub uvms_dds_smoke_sub uvms_dds_qos_dump)
 uvms_set_warnings(uvms_dds_system_test)
 gtest_discover_tests(uvms_dds_system_test PROPERTIES TIMEOUT 30 LABELS "system;dds")
-
-add_executable(uvms_dds_unit_test dds_unit_test.cpp)
-target_link_libraries(uvms_dds_unit_test PRIVATE uvms::runtime uvms::conversions GTest::gtest_main)
-uvms_set_warnings(uvms_dds_unit_test)
-gtest_discover_tests(uvms_dds_unit_test PROPERTIES LABELS "dds")
-target_compile_definitions(uvms_dds_unit_test PRIVATE UVMS_QOS_DIR="${UVMS_QOS_DIR}")

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <uvms/testing/domains.hpp>
 
 extern char** environ;
 
@@ -119,18 +120,18 @@ class Child {
   std::string output_;
 };
 
-/// A domain per test and per run (pid) inside this suite's range 10..29 (docs/testing.md).
-std::string domain_for(int test_index) {
-  return std::to_string(10 + (getpid() % 5) * 4 + test_index);
+/// A domain per test slot of this test process's block (docs/testing.md).
+std::string domainFor(int test_index) {
+  return std::to_string(uvms::testing::domain(test_index));
 }
 
 std::map<std::string, std::string> profile_env(const char* file) {
   return {{"UVMS_QOS_FILES", std::string(UVMS_QOS_DIR) + "/" + file}};
 }
 
-void exchange_plant_state(const char* profile_file, int test_index, const std::string& expect_transports) {
+void exchangePlantState(const char* profile_file, int test_index, const std::string& expect_transports) {
   const auto env = profile_env(profile_file);
-  const std::vector<std::string> common = {"--mode", "state", "--domain", domain_for(test_index),
+  const std::vector<std::string> common = {"--mode", "state", "--domain", domainFor(test_index),
                                            "--vehicle", "7", "--count", "20"};
   std::vector<std::string> sub_args = common;
   sub_args.insert(sub_args.end(), {"--timeout", "10"});
@@ -149,14 +150,14 @@ void exchange_plant_state(const char* profile_file, int test_index, const std::s
 }  // namespace
 
 TEST(DdsSmoke, PlantStateOverDefaultProfile) {
-  exchange_plant_state("shm_udp.xml", 0, "SHM+UDPv4");
+  exchangePlantState("shm_udp.xml", 0, "SHM+UDPv4");
 }
 
-TEST(DdsSmoke, PlantStateOverUdpProfile) { exchange_plant_state("udp.xml", 1, "UDPv4"); }
+TEST(DdsSmoke, PlantStateOverUdpProfile) { exchangePlantState("udp.xml", 1, "UDPv4"); }
 
 TEST(DdsSmoke, StatusReachesLateJoiner) {
   const auto env = profile_env("shm_udp.xml");
-  const std::vector<std::string> common = {"--mode", "status", "--domain", domain_for(2),
+  const std::vector<std::string> common = {"--mode", "status", "--domain", domainFor(2),
                                            "--vehicle", "3"};
   Child pub(UVMS_SMOKE_PUB, common, env);
   ASSERT_TRUE(pub.started());
@@ -177,7 +178,7 @@ TEST(DdsSmoke, StatusReachesLateJoiner) {
 // samples. With VOLATILE this run stalled lockstep at step 0 (docs/qos.md).
 TEST(DdsSmoke, LockstepSamplesReachReaderMatchedAfterTheWrite) {
   const auto env = profile_env("shm_udp.xml");
-  const std::vector<std::string> common = {"--mode", "state", "--domain", domain_for(3),
+  const std::vector<std::string> common = {"--mode", "state", "--domain", domainFor(3),
                                            "--vehicle", "5", "--count", "20"};
   std::vector<std::string> pub_args = common;
   pub_args.push_back("--before-match");
@@ -193,14 +194,14 @@ TEST(DdsSmoke, LockstepSamplesReachReaderMatchedAfterTheWrite) {
 }
 
 namespace {
-std::vector<std::string> endpoint_lines(const std::string& dump) {
+std::vector<std::string> endpointLines(const std::string& dump) {
   std::vector<std::string> lines;
   std::istringstream in(dump);
   for (std::string line; std::getline(in, line);)
     if (line.rfind("writer ", 0) == 0 || line.rfind("reader ", 0) == 0) lines.push_back(line);
   return lines;
 }
-std::string line_of(const std::vector<std::string>& lines, const std::string& prefix) {
+std::string lineOf(const std::vector<std::string>& lines, const std::string& prefix) {
   for (const auto& l : lines)
     if (l.rfind(prefix + " ", 0) == 0) return l;
   return "";
@@ -244,10 +245,10 @@ TEST(UvmsDdsQos, TransportChoicesDifferOnlyInTheParticipantAndEndpointsAreAsInte
             std::string::npos)
       << def.output();
   EXPECT_EQ(udp.output().find("participant shm "), std::string::npos);
-  const auto a = endpoint_lines(def.output());
+  const auto a = endpointLines(def.output());
   EXPECT_EQ(a.size(), 14u);  // 7 profiles x (writer, reader)
-  EXPECT_EQ(a, endpoint_lines(udp.output()));
-  EXPECT_EQ(a, endpoint_lines(client.output()));
+  EXPECT_EQ(a, endpointLines(udp.output()));
+  EXPECT_EQ(a, endpointLines(client.output()));
   // A transport choice holds no endpoint profile (else it would shadow endpoints.xml's).
   for (const char* choice : {"shm_udp.xml", "udp.xml", "discovery_client.xml"}) {
     std::ifstream in(dir + "/" + choice);
@@ -258,29 +259,29 @@ TEST(UvmsDdsQos, TransportChoicesDifferOnlyInTheParticipantAndEndpointsAreAsInte
   // Readers ask for no liveliness lease (docs/qos.md): a leased reader wakes Fast DDS's
   // event thread on every sample.
   for (const char* name : {"uvms.lockstep", "uvms.realtime", "uvms.status", "uvms.bench"})
-    EXPECT_NE(line_of(a, std::string("reader ") + name).find("liveliness_lease=inf"), std::string::npos) << name;
+    EXPECT_NE(lineOf(a, std::string("reader ") + name).find("liveliness_lease=inf"), std::string::npos) << name;
   for (const char* end : {"writer", "reader"}) {
     const std::string e(end);
-    const auto lock = line_of(a, e + " uvms.lockstep");
+    const auto lock = lineOf(a, e + " uvms.lockstep");
     EXPECT_NE(lock.find("reliability=RELIABLE history=KEEP_ALL durability=TRANSIENT_LOCAL"), std::string::npos) << lock;
     // One endpoint serves every vehicle of its process: 256 instances of 256 samples.
     EXPECT_NE(lock.find("limits=65536/256/256/64 memory=PREALLOCATED "), std::string::npos) << lock;
     // Real-time writers of the same streams never block on a slow or dead reader.
-    const auto rt = line_of(a, e + " uvms.realtime");
+    const auto rt = lineOf(a, e + " uvms.realtime");
     EXPECT_NE(rt.find("reliability=RELIABLE history=KEEP_LAST:4 durability=TRANSIENT_LOCAL"), std::string::npos) << rt;
     EXPECT_NE(rt.find("limits=1024/256/4/4 memory=PREALLOCATED "), std::string::npos) << rt;
-    const auto status = line_of(a, e + " uvms.status");
+    const auto status = lineOf(a, e + " uvms.status");
     EXPECT_NE(status.find("reliability=RELIABLE history=KEEP_LAST:1 durability=TRANSIENT_LOCAL"), std::string::npos) << status;
-    const auto req = line_of(a, e + " uvms.request");
+    const auto req = lineOf(a, e + " uvms.request");
     EXPECT_NE(req.find("reliability=RELIABLE history=KEEP_ALL durability=VOLATILE"), std::string::npos) << req;
     // max_samples must cover max_instances x max_samples_per_instance, or Fast DDS refuses
     // to create the endpoint.
     EXPECT_NE(req.find("limits=16384/256/64/"), std::string::npos) << req;
-    const auto hb = line_of(a, e + " uvms.heartbeat");
+    const auto hb = lineOf(a, e + " uvms.heartbeat");
     EXPECT_NE(hb.find("reliability=BEST_EFFORT history=KEEP_LAST:1 durability=VOLATILE deadline=1.0 liveliness_lease=2.0"),
               std::string::npos) << hb;
     if (e == "writer") EXPECT_NE(lock.find("heartbeat=0.005000000"), std::string::npos) << lock;
-    const auto bench = line_of(a, e + " uvms.bench");
+    const auto bench = lineOf(a, e + " uvms.bench");
     EXPECT_NE(bench.find("reliability=RELIABLE history=KEEP_LAST:1"), std::string::npos) << bench;
   }
 }

@@ -17,7 +17,7 @@ target_link_libraries(uvms_cyclone_reader PRIVATE uvms_cyclone_types CycloneDDS:
 
 add_executable(uvms_interop_test interop_test.cpp)
 target_include_directories(uvms_interop_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../operator)
-target_link_libraries(uvms_interop_test PRIVATE uvms::io uvms::sim nlohmann_json::nlohmann_json
+target_link_libraries(uvms_interop_test PRIVATE uvms::test_support uvms::io uvms::sim nlohmann_json::nlohmann_json
                       GTest::gtest_main)
 target_compile_definitions(uvms_interop_test PRIVATE
   UVMS_CYCLONE_READER="$<TARGET_FILE:uvms_cyclone_reader>"

@@ -21,6 +21,7 @@
 #include <uvms/app/io.hpp>
 
 #include "process_util.hpp"
+#include <uvms/testing/domains.hpp>
 
 namespace {
 
@@ -39,8 +40,7 @@ TEST(CycloneInterop, CycloneReaderGetsTheRecordedStatesAndCommands) {
   const fs::path dir = fs::path(UVMS_INTEROP_WORK_DIR) / ("cyclone_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  // Interop owns domains 70..79 of the operator/interop range 60..79 (docs/testing.md).
-  const int domain = 70 + static_cast<int>(getpid() % 10);
+  const int domain = uvms::testing::domain();
   setenv("UVMS_DDS_DOMAIN", std::to_string(domain).c_str(), 1);
 
   // 3 s of the paper scenario in RMPF: every command field is exercised, the run is short.

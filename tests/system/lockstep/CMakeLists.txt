@@ -1,7 +1,7 @@
 # Multi-process system tests of the distributed loop: uvms-launch runs the recorder and the
 # six services for real. Serialised (RESOURCE_LOCK): they would fight for the 2 cores.
 add_executable(uvms_lockstep_system_test lockstep_system_test.cpp)
-target_link_libraries(uvms_lockstep_system_test PRIVATE uvms::sim uvms::config uvms::io
+target_link_libraries(uvms_lockstep_system_test PRIVATE uvms::test_support uvms::sim uvms::config uvms::io
   nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(uvms_lockstep_system_test PRIVATE
   UVMS_LAUNCH="$<TARGET_FILE:uvms-launch>"

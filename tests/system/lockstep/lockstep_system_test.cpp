@@ -24,6 +24,7 @@
 #include <uvms/app/config.hpp>
 #include <uvms/app/io.hpp>
 #include <uvms/sim/runner.hpp>
+#include <uvms/testing/domains.hpp>
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -211,7 +212,7 @@ TEST(LockstepSystem, DistributedEqualsInProcessForMpcRmpfAndSwitch) {
   const std::string scenario = shortScenario(dir, 3.0);
   const fs::path out = dir / "paper";
   const int code = run({kLaunch, "paper", "--scenario", scenario, "--out", out.string(),
-                        "--no-robustness", "--switch-time", "2", "--domain", "171", "--timeout", "400"},
+                        "--no-robustness", "--switch-time", "2", "--domain", std::to_string(uvms::testing::domain()), "--timeout", "400"},
                        (dir / "launch.log").string(), std::chrono::seconds(1300));
   ASSERT_EQ(code, 0) << slurp(dir / "launch.log") << failureContext(out.string() + ".failed");
   EXPECT_EQ(slurp(dir / "launch.log").find("real-time x"), std::string::npos);  // not a terminal
@@ -245,7 +246,7 @@ TEST(LockstepSystem, ModeSwitchAtRuntimeInRealtime) {
   const fs::path out = dir / "run";
   const std::string domain_env = "UVMS_DDS_DOMAIN=175";
   const pid_t launcher = start({kLaunch, "run", "--scenario", scenario, "--out", out.string(),
-                                "--clock", "realtime", "--mode-plan", "0:mpc", "--domain", "175",
+                                "--clock", "realtime", "--mode-plan", "0:mpc", "--domain", std::to_string(uvms::testing::domain()),
                                 "--run-id", "lockstep-test-mode", "--timeout", "90"},
                                (dir / "launch.log").string());
   // Mid-run: the recorder is ready, the services have started, the plant is stepping.
@@ -288,7 +289,7 @@ TEST(LockstepSystem, SigtermToLauncherStopsEverythingCleanly) {
   const fs::path out = dir / "run";
   const std::string run_id = "lockstep-test-shutdown-" + std::to_string(getpid());
   const pid_t launcher = start({kLaunch, "run", "--scenario", kPaper, "--out", out.string(),
-                                "--mode-plan", "0:rmpf", "--domain", "176", "--run-id", run_id,
+                                "--mode-plan", "0:rmpf", "--domain", std::to_string(uvms::testing::domain()), "--run-id", run_id,
                                 "--timeout", "120"},
                                (dir / "launch.log").string());
   const auto deadline = std::chrono::steady_clock::now() + 30s;
@@ -322,15 +323,20 @@ TEST(LockstepSystem, LateMpcStillGivesTheInProcessResult) {
   const fs::path dir = freshDir("late");
   const std::string scenario = shortScenario(dir, 3.0);
   const fs::path out = dir / "run";
-  const fs::path stale = "/dev/shm/fastrtps_port51890_stale_test";  // domain 177: 51650..51899
+  // Domain d's RTPS ports are 7400 + 250 d .. + 249 (the default port formula).
+  const int domain = uvms::testing::domain(0);
+  const auto portFile = [](int d, const char* tag) {
+    return fs::path("/dev/shm/fastrtps_port" + std::to_string(7400 + 250 * d + 240) + tag);
+  };
+  const fs::path stale = portFile(domain, "_stale_test");
   std::ofstream(stale) << "x";
   const pid_t launcher = start({kLaunch, "run", "--scenario", scenario, "--out", out.string(),
-                                "--mode-plan", "0:rmpf", "--late", "mpc:2", "--domain", "177",
+                                "--mode-plan", "0:rmpf", "--late", "mpc:2", "--domain", std::to_string(domain),
                                 "--timeout", "200", "--progress", "always"},
                                (dir / "launch.log").string());
-  // Another suite's run on domain 20 leaves a port file meanwhile (ctest runs suites side
-  // by side): not this run's leftover, so no exit 5. (Domain 20's ports: 12400..12649.)
-  const fs::path foreign = "/dev/shm/fastrtps_port12410_lockstep_test";
+  // A run on another domain leaves a port file meanwhile (ctest runs suites side by side):
+  // not this run's leftover, so no exit 5.
+  const fs::path foreign = portFile(uvms::testing::domain(1), "_lockstep_test");
   std::this_thread::sleep_for(1s);
   std::ofstream(foreign) << "x";
   const int code = waitExit(launcher, std::chrono::seconds(260));
@@ -340,10 +346,11 @@ TEST(LockstepSystem, LateMpcStillGivesTheInProcessResult) {
   // --progress always: the status line, ending at 100 % (the log is no terminal, so the
   // other tests' default "auto" shows none: see (1)).
   EXPECT_NE(slurp(dir / "launch.log").find("t 3.00 / 3.00 s (100%)"), std::string::npos);
-  // At least the planted one: /dev/shm is the machine's, and any dead process of domain
-  // 177 (another run's, killed) leaves files that go too.
+  // At least the planted one: /dev/shm is the machine's, and any dead process of this
+  // domain (an earlier run's, killed) leaves files that go too.
   EXPECT_TRUE(std::regex_search(slurp(dir / "launch.log"),
-                                std::regex("removed [1-9][0-9]* file\\(s\\) of dead processes of domain 177")))
+                                std::regex("removed [1-9][0-9]* file\\(s\\) of dead processes of domain " +
+                                           std::to_string(domain))))
       << slurp(dir / "launch.log");
   const json report = readJson(out / "launch.json");
   expectCleanReport(report);
@@ -403,7 +410,7 @@ TEST(LockstepSystem, FrozenRecorderSlowsTheRunButLosesNoStep) {
   const fs::path out = dir / "run";
   const std::string run_id = "lockstep-test-frozen-" + std::to_string(getpid());
   const pid_t launcher = start({kLaunch, "run", "--scenario", scenario, "--out", out.string(),
-                                "--mode-plan", "0:mpc", "--domain", "178", "--run-id", run_id,
+                                "--mode-plan", "0:mpc", "--domain", std::to_string(uvms::testing::domain()), "--run-id", run_id,
                                 "--timeout", "200"},
                                (dir / "launch.log").string());
   const auto deadline = std::chrono::steady_clock::now() + 60s;
@@ -456,7 +463,7 @@ TEST(LockstepSystem, StalledRunIsStoppedKeptAndStartedAgain) {
   const fs::path out = dir / "run";
   const std::string run_id = "lockstep-test-stalled-" + std::to_string(getpid());
   const pid_t launcher = start({kLaunch, "run", "--scenario", scenario, "--out", out.string(),
-                                "--mode-plan", "0:mpc,1:rmpf", "--domain", "179", "--run-id",
+                                "--mode-plan", "0:mpc,1:rmpf", "--domain", std::to_string(uvms::testing::domain()), "--run-id",
                                 run_id, "--stall-timeout", "10", "--retries", "1", "--timeout",
                                 "120"},
                                (dir / "launch.log").string());
@@ -504,14 +511,14 @@ TEST(LockstepSystem, RetriesAndPaceAreRefusedForRealtime) {
   const std::string scenario = shortScenario(dir, 1.0);
   const std::string log = (dir / "launch.log").string();
   EXPECT_EQ(run({kLaunch, "run", "--scenario", scenario, "--out", (dir / "run").string(),
-                 "--clock", "realtime", "--retries", "1", "--domain", "179"},
+                 "--clock", "realtime", "--retries", "1", "--domain", std::to_string(uvms::testing::domain())},
                 log, 30s),
             2);
   EXPECT_NE(slurp(log).find("--retries: only for lockstep runs"), std::string::npos) << slurp(log);
   EXPECT_FALSE(fs::exists(dir / "run" / "logs"));
   const std::string pace_log = (dir / "pace.log").string();
   EXPECT_EQ(run({kLaunch, "run", "--scenario", scenario, "--out", (dir / "paced").string(),
-                 "--clock", "realtime", "--pace", "1", "--domain", "179"},
+                 "--clock", "realtime", "--pace", "1", "--domain", std::to_string(uvms::testing::domain())},
                 pace_log, 30s),
             2);
   EXPECT_NE(slurp(pace_log).find("--pace: only for lockstep runs"), std::string::npos)
@@ -535,7 +542,7 @@ TEST(LockstepSystem, PacedRunLastsItsSimulatedTimeAndEqualsInProcess) {
   const std::string scenario = shortScenario(dir, 2.0);
   const fs::path out = dir / "run";
   ASSERT_EQ(run({kLaunch, "run", "--scenario", scenario, "--out", out.string(), "--mode-plan",
-                 "0:mpc,1:rmpf", "--pace", "0.5", "--domain", "179", "--stall-timeout", "20",
+                 "0:mpc,1:rmpf", "--pace", "0.5", "--domain", std::to_string(uvms::testing::domain()), "--stall-timeout", "20",
                  "--timeout", "120"},
                 (dir / "launch.log").string(), 200s),
             0)
@@ -564,7 +571,7 @@ TEST(LockstepSystem, PaceReachesThePlantUnrounded) {
   const std::string scenario = shortScenario(dir, 1.0);
   const fs::path out = dir / "run";
   EXPECT_EQ(run({kLaunch, "run", "--scenario", scenario, "--out", out.string(), "--pace",
-                 "1e-7", "--domain", "179", "--timeout", "10"},
+                 "1e-7", "--domain", std::to_string(uvms::testing::domain()), "--timeout", "10"},
                 (dir / "launch.log").string(), 120s),
             7)  // --timeout: the one exit-code table's 7
       << slurp(dir / "launch.log");

@@ -1,9 +1,9 @@
 # Operator tools against the real executables: uvmsctl inject/clear/list (bad input exit 2
 # and nothing changes, service-side rejection, exit 3 without an injector), and one short
 # real-time loop where each injected shape is checked in DisturbanceApplied and the plant,
-# plus topics/echo/record. Domains 60..69 (docs/testing.md).
+# plus topics/echo/record.
 add_executable(uvms_operator_test operator_test.cpp)
-target_link_libraries(uvms_operator_test PRIVATE uvms::runtime uvms::io uvms::sim
+target_link_libraries(uvms_operator_test PRIVATE uvms::test_support uvms::runtime uvms::io uvms::sim
                       nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(uvms_operator_test PRIVATE
   UVMSCTL_EXE="$<TARGET_FILE:uvmsctl>"

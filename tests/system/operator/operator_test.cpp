@@ -30,6 +30,7 @@
 #include <uvms/sim/disturbance.hpp>
 
 #include "process_util.hpp"
+#include <uvms/testing/domains.hpp>
 
 namespace {
 
@@ -38,8 +39,8 @@ using json = nlohmann::json;
 using namespace std::chrono_literals;
 using namespace uvms::test;
 
-/// This suite owns domains 60..69 (docs/testing.md): 5 pid-chosen bases x 2 slots.
-int domainFor(int slot) { return 60 + static_cast<int>(getpid() % 5) * 2 + slot; }
+/// Slot `slot` of this test process's domain block (docs/testing.md).
+int domainFor(int slot) { return uvms::testing::domain(slot); }
 
 class Operator : public ::testing::Test {
  protected:

@@ -1,12 +1,12 @@
 # Performance properties that are pass/fail (speed itself is for tools/bench): the service
 # loops allocate no heap memory once running, and N vehicles share one domain with each
-# vehicle's result equal to its in-process run. Domains 140-169.
+# vehicle's result equal to its in-process run.
 add_library(uvms_alloc_counter MODULE alloc_counter.cpp)
 target_link_libraries(uvms_alloc_counter PRIVATE ${CMAKE_DL_LIBS})
 uvms_set_warnings(uvms_alloc_counter)
 
 add_executable(uvms_perf_system_test perf_system_test.cpp)
-target_link_libraries(uvms_perf_system_test PRIVATE uvms::sim uvms::config uvms::io
+target_link_libraries(uvms_perf_system_test PRIVATE uvms::test_support uvms::sim uvms::config uvms::io
   nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(uvms_perf_system_test PRIVATE
   UVMS_LAUNCH="$<TARGET_FILE:uvms-launch>"

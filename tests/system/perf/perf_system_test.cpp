@@ -1,5 +1,5 @@
 // Pass/fail performance properties of the distributed loop, with the real executables
-// (uvms-launch run). Domains 140-169.
+// (uvms-launch run).
 //  (1) Allocation-free loops: every process of a lockstep run is started with the
 //      alloc_counter LD_PRELOAD library; while the run is in its steady state (recording
 //      rows 1000..3000 of 4000) the counting window is open (SIGUSR1 .. SIGUSR2). The main
@@ -32,6 +32,7 @@
 #include <uvms/app/config.hpp>
 #include <uvms/app/io.hpp>
 #include <uvms/sim/runner.hpp>
+#include <uvms/testing/domains.hpp>
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -192,7 +193,7 @@ TEST(PerfSystem, ServiceLoopsAllocateNothingOnceRunning) {
   const std::string run_id = "perf-alloc-" + std::to_string(getpid());
   const pid_t launcher =
       start({kLaunch, "run", "--scenario", scenario, "--out", out.string(), "--mode-plan",
-             "0:mpc,2:rmpf", "--domain", "140", "--run-id", run_id, "--timeout", "150"},
+             "0:mpc,2:rmpf", "--domain", std::to_string(uvms::testing::domain()), "--run-id", run_id, "--timeout", "150"},
             (dir / "launch.log").string(),
             {"LD_PRELOAD=" + kCounter, "UVMS_ALLOC_REPORT_DIR=" + reports.string()});
   // Rows 1000..3000+ of 4000: past start-up and discovery, before the final state; the
@@ -281,7 +282,7 @@ TEST(PerfSystem, TwoVehiclesInOneDomainEachEqualTheirInProcessRun) {
   const fs::path out = dir / "run";
   const pid_t launcher = start({kLaunch, "run", "--scenario", scenario, "--out", out.string(),
                                 "--vehicles", "2", "--vehicle-id", "3", "--hosting", "per-vehicle",
-                                "--mode-plan", "0:rmpf", "--domain", "141", "--timeout", "150"},
+                                "--mode-plan", "0:rmpf", "--domain", std::to_string(uvms::testing::domain()), "--timeout", "150"},
                                (dir / "launch.log").string());
   const int code = waitExit(launcher, 200s);
   ASSERT_EQ(code, 0) << slurp(dir / "launch.log");
@@ -297,7 +298,7 @@ TEST(PerfSystem, TwoVehiclesInOneDomainEachEqualTheirInProcessRun) {
     const fs::path v = out / ("vehicle-" + std::to_string(id));
     const json l = readJson(v / "launch.json");
     EXPECT_EQ(l.at("exit_code").get<int>(), 0);
-    EXPECT_EQ(l.at("domain").get<int>(), 141);
+    EXPECT_EQ(l.at("domain").get<int>(), uvms::testing::domain());
     const json plant = readJson(v / "stats" / "plant.stats.json");
     EXPECT_EQ(plant.at("vehicle_id").get<std::uint32_t>(), id);
     // Each vehicle's streams are in its own partition: the other vehicle's commands and
@@ -320,7 +321,7 @@ TEST(PerfSystem, SharedHostingEachVehicleEqualsItsInProcessRun) {
   const pid_t launcher = start({kLaunch, "run", "--scenario", scenario, "--out", out.string(),
                                 "--vehicles", "3", "--vehicle-id", "3", "--hosting", "shared",
                                 "--vehicles-per-process", "2", "--mode-plan", "0:rmpf",
-                                "--domain", "142", "--timeout", "150"},
+                                "--domain", std::to_string(uvms::testing::domain()), "--timeout", "150"},
                                (dir / "launch.log").string());
   const int code = waitExit(launcher, 200s);
   ASSERT_EQ(code, 0) << slurp(dir / "launch.log");

@@ -1,21 +1,11 @@
-# Reliability: fail-safe hold, restarts and hostile input (docs/reliability.md). Domains
-# 120-139. The multi-process tests share the CPU lock with the other whole-loop tests.
-add_executable(uvms_reliability_safety_test safety_test.cpp)
-target_link_libraries(uvms_reliability_safety_test PRIVATE uvms::plant_step GTest::gtest_main)
-uvms_set_warnings(uvms_reliability_safety_test)
-gtest_discover_tests(uvms_reliability_safety_test PROPERTIES TIMEOUT 30 LABELS "unit;reliability")
-
-add_executable(uvms_reliability_health_test health_test.cpp)
-target_link_libraries(uvms_reliability_health_test PRIVATE uvms::supervisor_core GTest::gtest_main)
-uvms_set_warnings(uvms_reliability_health_test)
-gtest_discover_tests(uvms_reliability_health_test PROPERTIES TIMEOUT 30 LABELS "unit;reliability")
-
+# Reliability: fail-safe hold, restarts and hostile input (docs/reliability.md). The
+# multi-process tests share the CPU lock with the other whole-loop tests.
 add_executable(uvms_reliability_test reliability_test.cpp restart_test.cpp)
-target_link_libraries(uvms_reliability_test PRIVATE uvms::runtime uvms::conversions nlohmann_json::nlohmann_json
+target_link_libraries(uvms_reliability_test PRIVATE uvms::runtime uvms::conversions uvms::test_support nlohmann_json::nlohmann_json
   GTest::gtest_main)
 target_compile_definitions(uvms_reliability_test PRIVATE
   UVMS_BIN_DIR="$<TARGET_FILE_DIR:uvms-plant>"
-  UVMS_PEER_EXE="$<TARGET_FILE:uvms_services_a_peer>"
+  UVMS_PEER_EXE="$<TARGET_FILE:uvms_test_peer>"
   UVMS_PAPER_JSON="${PROJECT_SOURCE_DIR}/config/paper.json"
   UVMS_QOS_DIR="${PROJECT_SOURCE_DIR}/config/qos"
   UVMS_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work")
@@ -23,7 +13,7 @@ if(TARGET uvmsctl)  # built by the default target; the late-tool check needs it
   target_compile_definitions(uvms_reliability_test PRIVATE UVMS_CTL="$<TARGET_FILE:uvmsctl>")
 endif()
 add_dependencies(uvms_reliability_test uvms-plant uvms-reference uvms-disturbance uvms-mpc
-  uvms-fuzzy uvms-supervisor uvms_services_a_peer)
+  uvms-fuzzy uvms-supervisor uvms_test_peer)
 uvms_set_warnings(uvms_reliability_test)
 # The hostile flood alone: it loads both cores by design (8 processes and ~2000 garbage
 # samples a second), and beside another heavy test it measured the machine, not the product

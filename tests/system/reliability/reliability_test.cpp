@@ -7,7 +7,7 @@
 //  - lockstep: a hostile peer floods every input topic with garbage (non-finite, other
 //    vehicles, stale and duplicate steps, invalid requests): every sample is filtered and
 //    counted and the final state is bit-identical to the clean run.
-// Domains 120-139 (this suite's range). Timing is asserted with wide margins only.
+// Timing is asserted with wide margins only.
 #include <algorithm>
 #include <array>
 #include <cstdio>
@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include "harness.hpp"
+#include <uvms/testing/domains.hpp>
 
 namespace uvms::reliability_test {
 namespace {
@@ -25,7 +26,7 @@ namespace {
 // on the dead MPC's reader until its lease ended.
 TEST(Reliability, RealtimeControllerKillHoldsThenRejoins) {
   const double dt = 0.004;  // 250 Hz
-  LoopRun run = makeRun("controller_kill", 120, "realtime", 6.0, dt);  // 1500 steps
+  LoopRun run = makeRun("controller_kill", uvms::testing::domain(), "realtime", 6.0, dt);  // 1500 steps
   run.qos = shortLeaseQos(run.dir);
   ASSERT_FALSE(run.qos.empty());
   Observer observer(run.domain, kVehicle, run.qos);
@@ -137,7 +138,7 @@ TEST(Reliability, RealtimeControllerKillHoldsThenRejoins) {
 TEST(Reliability, RealtimeSupervisorRestartRecoversMode) {
   // 12 s: a restarted participant can need 1-4 s before the others hear it over SHM, and
   // in 6 s the run could end before the observer matched the new status writer.
-  LoopRun run = makeRun("supervisor_restart", 121, "realtime", 12.0, 0.004);
+  LoopRun run = makeRun("supervisor_restart", uvms::testing::domain(), "realtime", 12.0, 0.004);
   run.qos = shortLeaseQos(run.dir);
   ASSERT_FALSE(run.qos.empty());
   Observer observer(run.domain, kVehicle, run.qos);
@@ -272,9 +273,9 @@ nlohmann::json lockstepRun(const std::string& name, std::uint32_t domain, bool h
 }
 
 TEST(Reliability, LockstepHostileFloodIsFilteredAndChangesNothing) {
-  const nlohmann::json clean = lockstepRun("hostile_clean", 122, false, nullptr);
+  const nlohmann::json clean = lockstepRun("hostile_clean", uvms::testing::domain(0), false, nullptr);
   nlohmann::json flood;
-  const nlohmann::json dirty = lockstepRun("hostile_flood", 123, true, &flood);
+  const nlohmann::json dirty = lockstepRun("hostile_flood", uvms::testing::domain(1), true, &flood);
   ASSERT_TRUE(clean.contains("final_state") && dirty.contains("final_state"));
   ASSERT_TRUE(dirty.at("completed").get<bool>());
   for (const char* v : {"q", "qd"})
@@ -319,7 +320,7 @@ TEST(Reliability, LockstepHostileFloodIsFilteredAndChangesNothing) {
 // demand. Each must end by itself (PlantGoneWatch), exit 0 and
 // say so in its stats, instead of waiting for ever.
 TEST(Reliability, LockstepServicesEndWhenThePlantLeavesWithoutItsFinalState) {
-  LoopRun run = makeRun("plant_gone", 124, "lockstep", 0.6, 0.002);
+  LoopRun run = makeRun("plant_gone", uvms::testing::domain(), "lockstep", 0.6, 0.002);
   nlohmann::json short_scenario = readJson(run.scenario);
   short_scenario["duration"] = 0.598;  // 299 steps against the services' 300
   const std::string plant_scenario = run.dir + "/plant_scenario.json";

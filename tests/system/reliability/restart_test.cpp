@@ -5,13 +5,14 @@
 // its stream resumes and the health view shows it alive and progressing again. Then the
 // plant: killed, it leaves every other service running, safe and stoppable; a restarted
 // plant starts again at step 0 and holds until its step passes the old plant's last one.
-// Domains 124-127 (this suite's range 120-139). Timing is asserted with wide margins only.
+// Timing is asserted with wide margins only.
 #include <algorithm>
 #include <cstdio>
 
 #include <gtest/gtest.h>
 
 #include "harness.hpp"
+#include <uvms/testing/domains.hpp>
 
 namespace uvms::reliability_test {
 namespace {
@@ -54,7 +55,7 @@ class RealtimeRestart : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(RealtimeRestart, KilledServiceIsDetectedTheLoopGoesOnAndItRejoins) {
   const std::string victim = GetParam();
-  const std::uint32_t domain = victim == "fuzzy" ? 124 : victim == "reference" ? 125 : 126;
+  const auto domain = static_cast<std::uint32_t>(uvms::testing::domain());
   const LoopRun run = realtimeRun("restart_" + victim, domain);
   ASSERT_FALSE(run.qos.empty());
   Observer observer(run.domain, kVehicle, run.qos);

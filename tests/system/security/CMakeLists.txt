@@ -23,7 +23,7 @@ set(_uvms_security_env
   "UVMS_INTRUDER=$<TARGET_FILE:uvms_security_intruder>"
   "UVMS_CTL=$<TARGET_FILE:uvmsctl>"
   "UVMS_SECURITY_WORK=${CMAKE_CURRENT_BINARY_DIR}/work")
-set(_uvms_security_test ${CMAKE_CURRENT_SOURCE_DIR}/security_test.sh)
+set(_uvms_security_test ${UVMS_WITH_DOMAINS} ${CMAKE_CURRENT_SOURCE_DIR}/security_test.sh)
 
 add_test(NAME security.credentials COMMAND ${_uvms_security_test} credentials)
 set_tests_properties(security.credentials PROPERTIES ENVIRONMENT "${_uvms_security_env}"
@@ -34,15 +34,13 @@ set_tests_properties(security.fail_closed PROPERTIES ENVIRONMENT "${_uvms_securi
   FIXTURES_REQUIRED uvms_security_creds TIMEOUT 60 LABELS "system;security")
 
 add_test(NAME security.all_pairs COMMAND ${_uvms_security_test} all_pairs)
-# Its domain is picked like secured_run's: the two never run at once.
 set_tests_properties(security.all_pairs PROPERTIES ENVIRONMENT "${_uvms_security_env}"
-  FIXTURES_REQUIRED uvms_security_creds RESOURCE_LOCK uvms_security_domains TIMEOUT 180
-  LABELS "system;security")
+  FIXTURES_REQUIRED uvms_security_creds TIMEOUT 180 LABELS "system;security;slow")
 
 # Two whole loops (open and secured) with captures and intruders: serialised on the cores.
 add_test(NAME security.secured_run COMMAND ${_uvms_security_test} secured_run)
 set_tests_properties(security.secured_run PROPERTIES ENVIRONMENT "${_uvms_security_env}"
-  FIXTURES_REQUIRED uvms_security_creds RESOURCE_LOCK "uvms_cpu;uvms_security_domains" TIMEOUT 400
-  SKIP_RETURN_CODE 77 LABELS "system;security")
+  FIXTURES_REQUIRED uvms_security_creds RESOURCE_LOCK uvms_cpu TIMEOUT 400
+  SKIP_RETURN_CODE 77 LABELS "system;security;slow")
 add_dependencies(uvms_security_intruder uvms-launch uvms-recorder uvms-plant uvms-reference
   uvms-disturbance uvms-mpc uvms-fuzzy uvms-supervisor uvmsctl)

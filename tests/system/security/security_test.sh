@@ -27,8 +27,8 @@ check() {  # description command...
 }
 finish() { [ "$failures" -eq 0 ] || { echo "$failures check(s) failed" >&2; exit 1; }; echo "all checks passed"; }
 
-# Domains 100-119 belong to this suite (docs/testing.md); two per run, picked from the pid.
-domain_base=$((100 + ($$ % 10) * 2))
+# Two domains of the block tests/support/with_domains claimed for this run.
+domain_base=${UVMS_TEST_DOMAIN:?run through tests/support/with_domains}
 
 test_credentials() {
   mkdir -p "$WORK"

@@ -4,7 +4,8 @@
 # with the image's entry point (docker/entrypoint.sh), environment and UDP-only QoS file;
 # the scenario runs in lockstep and its recording must equal the in-process run.
 #
-#   topology_test.sh REPO BIN_DIR DISCOVERY DOMAIN WORK [ctl] [DURATION]
+#   topology_test.sh REPO BIN_DIR DISCOVERY DOMAIN WORK [ctl] [DURATION]   (DOMAIN: a number, or
+#   "claimed" for $UVMS_TEST_DOMAIN of tests/support/with_domains)
 #     DISCOVERY  multicast: SPDP multicast over the bridge (compose's default network)
 #                server:    a Fast DDS discovery server in its own namespace, every
 #                           participant its client (UVMS_QOS=discovery), multicast dropped
@@ -32,6 +33,7 @@
 set -uo pipefail
 
 repo=$1 bin=$2 discovery=$3 domain=$4 work=$5 ctl=${6:-} duration=${7:-3}
+[ "$domain" = claimed ] && domain=${UVMS_TEST_DOMAIN:?run through tests/support/with_domains}
 [ "$ctl" = - ] && ctl=  # "-": no uvmsctl, a DURATION follows
 [ "$ctl" = ctl ] || [ -z "$ctl" ] || { echo "usage: $0 REPO BIN DISCOVERY DOMAIN WORK [ctl] [DURATION]"; exit 2; }
 case $discovery in multicast | server) ;; *) echo "DISCOVERY must be multicast or server"; exit 2 ;; esac

@@ -20,6 +20,7 @@
 #include <fstream>
 #include <set>
 #include <string>
+#include <uvms/testing/domains.hpp>
 
 using namespace uvms::runtime;
 using namespace uvms::conversions;
@@ -34,7 +35,7 @@ ParticipantOptions unitParticipant(std::uint32_t domain, const char* name) {
 }
 }  // namespace
 
-TEST(UvmsDdsInbox, LatestBoxKeepsNewestPerKey) {
+TEST(EndpointInbox, LatestBoxKeepsNewestPerKey) {
   LatestBox<int> box(2);
   int v = 0;
   EXPECT_FALSE(box.get(1, v));
@@ -49,7 +50,7 @@ TEST(UvmsDdsInbox, LatestBoxKeepsNewestPerKey) {
   EXPECT_EQ(box.updates(), 3u);
 }
 
-TEST(UvmsDdsInbox, BoundedFifoRefusesWhenFullAndKeepsOrder) {
+TEST(EndpointInbox, BoundedFifoRefusesWhenFullAndKeepsOrder) {
   BoundedFifo<int> fifo(3);
   for (int i = 0; i < 3; ++i) EXPECT_TRUE(fifo.push(i));
   EXPECT_TRUE(fifo.full());
@@ -65,7 +66,7 @@ TEST(UvmsDdsInbox, BoundedFifoRefusesWhenFullAndKeepsOrder) {
   EXPECT_FALSE(fifo.pop(v));
 }
 
-TEST(UvmsDdsInbox, WakerWakesOnNotifyAndOnStop) {
+TEST(EndpointInbox, WakerWakesOnNotifyAndOnStop) {
   Waker waker;
   std::atomic<bool> ready{false};
   std::thread t([&] {
@@ -87,7 +88,7 @@ TEST(UvmsDdsInbox, WakerWakesOnNotifyAndOnStop) {
 
 namespace {
 // Waits (bounded) until n threads wait on the waker.
-bool until_waiting(const Waker& waker, int n) {
+bool untilWaiting(const Waker& waker, int n) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
   while (waker.waiters() < n) {
     if (std::chrono::steady_clock::now() > end) return false;
@@ -99,14 +100,14 @@ bool until_waiting(const Waker& waker, int n) {
 
 // A notification the waiting loop's predicate rejects (a sample it is not waiting for)
 // does not wake its thread; the one it accepts does.
-TEST(UvmsDdsInbox, WakerWakesOnlyWhenTheWaitersPredicateHolds) {
+TEST(EndpointInbox, WakerWakesOnlyWhenTheWaitersPredicateHolds) {
   Waker waker;
   std::atomic<int> stored{0};
   std::atomic<bool> result{false};
   std::thread loop([&] {
     result = waker.waitFor(std::chrono::seconds(20), [&] { return stored.load() >= 3; });
   });
-  ASSERT_TRUE(until_waiting(waker, 1));
+  ASSERT_TRUE(untilWaiting(waker, 1));
   for (int i = 1; i <= 2; ++i) {
     stored = i;
     waker.notify();
@@ -126,18 +127,18 @@ TEST(UvmsDdsInbox, WakerWakesOnlyWhenTheWaitersPredicateHolds) {
 
 // With two waiting threads (or a wait_any) every notification wakes: one registered
 // predicate cannot speak for another thread.
-TEST(UvmsDdsInbox, WakerWakesEveryWaiterWhenMoreThanOneWaits) {
+TEST(EndpointInbox, WakerWakesEveryWaiterWhenMoreThanOneWaits) {
   Waker waker;
   std::atomic<bool> go{false};
   std::atomic<int> woken{0};
   std::thread a([&] {
     if (waker.waitFor(std::chrono::seconds(20), [&] { return go.load(); })) ++woken;
   });
-  ASSERT_TRUE(until_waiting(waker, 1));
+  ASSERT_TRUE(untilWaiting(waker, 1));
   std::thread b([&] {
     if (waker.waitAny(std::chrono::seconds(20))) ++woken;
   });
-  ASSERT_TRUE(until_waiting(waker, 2));
+  ASSERT_TRUE(untilWaiting(waker, 2));
   go = true;
   waker.notify();
   a.join();
@@ -146,7 +147,7 @@ TEST(UvmsDdsInbox, WakerWakesEveryWaiterWhenMoreThanOneWaits) {
   EXPECT_EQ(waker.waiters(), 0);
 }
 
-TEST(UvmsDdsConversions, RoundTripsEveryField) {
+TEST(Conversions, RoundTripsEveryField) {
   uvms::plant::State x;
   x.q << 1.5, -2.25, 0.125, -0.75;
   x.qd << 0.1, 0.2, -0.3, 0.4;
@@ -208,7 +209,7 @@ TEST(UvmsDdsConversions, RoundTripsEveryField) {
   EXPECT_EQ(d.active(), 2u);
 }
 
-TEST(UvmsDdsConversions, ModeNames) {
+TEST(Conversions, ModeNames) {
   for (auto m : {uvms::MODE_MPC, uvms::MODE_RMPF, uvms::MODE_HOLD}) {
     uvms::Mode back = uvms::MODE_HOLD;
     ASSERT_TRUE(modeFromString(toString(m), back));
@@ -220,8 +221,8 @@ TEST(UvmsDdsConversions, ModeNames) {
 
 // A FIFO smaller than the burst: the listener leaves the rest in DDS and pop() refills, so
 // every sample arrives once and in order (the lockstep guarantee), with no deadlock.
-TEST(UvmsDdsReader, SmallFifoKeepsOrderAndLosesNothing) {
-  Participant participant(unitParticipant(static_cast<std::uint32_t>(200 + getpid() % 30), "uvms_unit"));
+TEST(EndpointReader, SmallFifoKeepsOrderAndLosesNothing) {
+  Participant participant(unitParticipant(static_cast<std::uint32_t>(uvms::testing::domain()), "uvms_unit"));
   Waker waker;
   Reader<uvms::PlantState> reader(participant, kPlantStateTopic, {4, &waker, 1});
   Writer<uvms::PlantState> writer(participant, kPlantStateTopic);
@@ -259,8 +260,8 @@ TEST(UvmsDdsReader, SmallFifoKeepsOrderAndLosesNothing) {
 // reader history refuses every sample and the heartbeat-driven resends become a storm
 // (docs/qos.md, "the second hang"). 1000 samples with nobody popping: all queued, the
 // writer never refused or blocked long enough to fail.
-TEST(UvmsDdsReader, LockstepFifoKeepsTheDdsHistoryFromFilling) {
-  Participant participant(unitParticipant(static_cast<std::uint32_t>(200 + (getpid() + 7) % 30), "uvms_unit"));
+TEST(EndpointReader, LockstepFifoKeepsTheDdsHistoryFromFilling) {
+  Participant participant(unitParticipant(static_cast<std::uint32_t>(uvms::testing::domain()), "uvms_unit"));
   Waker waker;
   Reader<uvms::PlantState> reader(participant, kPlantStateTopic, {kLockstepFifo, &waker, 1});
   Writer<uvms::PlantState> writer(participant, kPlantStateTopic);
@@ -286,14 +287,14 @@ TEST(UvmsDdsReader, LockstepFifoKeepsTheDdsHistoryFromFilling) {
 
 // The participant-id choice that keeps a restarted process off its dead predecessor's SHM
 // ports (participant_slot.hpp). Port files are faked in a scratch directory.
-TEST(UvmsDdsParticipantSlot, PortNumbersFollowTheRtpsFormula) {
+TEST(ParticipantSlot, PortNumbersFollowTheRtpsFormula) {
   const PortNumbers ports;
   EXPECT_EQ(ports.metatraffic(121, 2), 37664u);  // 7400 + 250 * 121 + 10 + 2 * 2
   EXPECT_EQ(ports.user(121, 2), 37665u);
   EXPECT_EQ(ports.metatraffic(0, 0), 7410u);
 }
 
-TEST(UvmsDdsParticipantSlot, SkipsIdsWhosePortsALiveProcessMaps) {
+TEST(ParticipantSlot, SkipsIdsWhosePortsALiveProcessMaps) {
   const std::string dir = ::testing::TempDir() + "/slot_" + std::to_string(getpid());
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
@@ -323,8 +324,8 @@ TEST(UvmsDdsParticipantSlot, SkipsIdsWhosePortsALiveProcessMaps) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(UvmsDdsParticipantSlot, ParticipantsOfOneProcessOverShmGetDistinctIds) {
-  const auto domain = static_cast<std::uint32_t>(200 + (getpid() + 11) % 30);
+TEST(ParticipantSlot, ParticipantsOfOneProcessOverShmGetDistinctIds) {
+  const auto domain = static_cast<std::uint32_t>(uvms::testing::domain());
   Participant a(unitParticipant(domain, "uvms_unit_a"));
   Participant b(unitParticipant(domain, "uvms_unit_b"));
   EXPECT_GE(a.chosenParticipantId(), 0);
@@ -334,7 +335,7 @@ TEST(UvmsDdsParticipantSlot, ParticipantsOfOneProcessOverShmGetDistinctIds) {
 
 // Two processes starting at the same moment can both find the same id free; the flock
 // claim makes one of them skip it. flock conflicts between open file descriptions, so one process shows it too.
-TEST(UvmsDdsParticipantSlot, AClaimedIdIsRefusedUntilReleasedAndLeavesNoFile) {
+TEST(ParticipantSlot, AClaimedIdIsRefusedUntilReleasedAndLeavesNoFile) {
   const std::string dir = (std::filesystem::temp_directory_path() / ("uvms_claim_" + std::to_string(getpid()))).string();
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
@@ -364,8 +365,8 @@ TEST(UvmsDdsParticipantSlot, AClaimedIdIsRefusedUntilReleasedAndLeavesNoFile) {
 
 // Sink mode: every sample goes to the sink in the DDS thread, once, in order, with its
 // arrival time; none is left in DDS.
-TEST(UvmsDdsReader, SinkModeHandsEverySampleOverOnceInOrder) {
-  Participant participant(unitParticipant(static_cast<std::uint32_t>(200 + (getpid() + 13) % 30), "uvms_unit"));
+TEST(EndpointReader, SinkModeHandsEverySampleOverOnceInOrder) {
+  Participant participant(unitParticipant(static_cast<std::uint32_t>(uvms::testing::domain()), "uvms_unit"));
   std::mutex m;
   std::vector<std::uint64_t> steps;
   std::int64_t last_arrival = 0;

@@ -23,6 +23,7 @@
 
 #include <uvms/runtime/endpoints.hpp>
 #include <uvms/runtime/topics.hpp>
+#include <uvms/testing/domains.hpp>
 
 extern char** environ;
 
@@ -77,15 +78,12 @@ std::string slurp(const std::string& path) {
 class SupervisorCtl : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("uvms_services_b_" + std::to_string(getpid()));
+    dir_ = fs::temp_directory_path() / ("uvms_supervisor_ctl_" + std::to_string(getpid()));
     fs::create_directories(dir_);
-    // This suite owns domains 45..59 (docs/testing.md). Tests that may run at the same time
-    // get different slots, so "no supervisor" never sees the other test's supervisor.
-    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    const int slot = name == "NoSupervisorGivesExit3" ? 0 : name == "RequestIsAckedAndChangesTheStatus" ? 1 : 2;
-    setenv("UVMS_DDS_DOMAIN", std::to_string(45 + (getpid() % 5) * 3 + slot).c_str(), 1);
+    // A domain of this test process's own, so "no supervisor" never sees another test's.
+    setenv("UVMS_DDS_DOMAIN", std::to_string(uvms::testing::domain()).c_str(), 1);
     setenv("UVMS_LOG_LEVEL", "info", 1);
-    setenv("UVMS_QOS_FILES", UVMS_B_QOS_FILE, 1);
+    setenv("UVMS_QOS_FILES", UVMS_CTL_QOS_FILE, 1);
   }
   void TearDown() override { fs::remove_all(dir_); }
 

@@ -222,7 +222,7 @@ int runRequests(d::Participant& p, d::Waker& waker, std::uint32_t vehicle) {
     uvms::DisturbanceRequest r;
     r.vehicle_id(vehicle);
     r.request_id(id);
-    r.requester("services_a_test");
+    r.requester("uvms_test_peer");
     r.op(uvms::DISTURBANCE_ADD);
     r.axis(0);
     r.shape(uvms::SHAPE_STEP);
@@ -266,7 +266,7 @@ int main(int argc, char** argv) {
   std::uint64_t steps = 0;
   int delay_us = 0;
   bool duplicate = false;
-  CLI::App app{"services_a test peer"};
+  CLI::App app{"test peer: commands, requests and hostile samples"};
   app.add_option("mode", mode)->check(CLI::IsMember({"command", "request", "flood"}));
   std::string report;
   app.add_option("--report", report, "flood: JSON file of the counts sent");
@@ -281,7 +281,7 @@ int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   d::ParticipantOptions popts;
   popts.domain_id = domain;
-  popts.name = "services_a_peer";
+  popts.name = "uvms_test_peer";
   if (!qos.empty()) popts.qos = d::splitQosList(qos, "--qos");
   popts.vehicles = {vehicle};  // inside the vehicle's partition, where its services listen
   d::Participant participant(popts);

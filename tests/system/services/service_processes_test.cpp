@@ -22,6 +22,7 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <uvms/testing/domains.hpp>
 
 extern char** environ;
 
@@ -99,8 +100,8 @@ class Child {
   std::string out_;
 };
 
-// Domains 30..44 belong to this suite (docs/testing.md); the index keeps its tests apart.
-std::string domainFor(int index) { return std::to_string(30 + (getpid() % 5) * 3 + index); }
+// Slots of this test process's domain block (tests/support); the index keeps runs apart.
+std::string domainFor(int index) { return std::to_string(uvms::testing::domain(index)); }
 
 /// A fresh folder with a short scenario (duration s at dt 1 ms, one sine disturbance).
 struct Workdir {
@@ -108,12 +109,12 @@ struct Workdir {
   fs::path scenario;
   fs::path qos;
   explicit Workdir(const std::string& tag, double duration) {
-    dir = fs::temp_directory_path() / ("uvms_services_a_" + tag + "_" + std::to_string(getpid()));
+    dir = fs::temp_directory_path() / ("uvms_service_processes_" + tag + "_" + std::to_string(getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir);
     scenario = dir / "scenario.json";
     const nlohmann::json j = {
-        {"name", "services_a_smoke"},
+        {"name", "service_processes_smoke"},
         {"duration", duration},
         {"dt", 0.001},
         {"reference",
@@ -148,7 +149,7 @@ std::vector<std::string> plus(std::vector<std::string> a, const std::vector<std:
 
 }  // namespace
 
-TEST(ServicesA, LockstepRunReachesTheEndAndAnswersRequests) {
+TEST(ServiceProcesses, LockstepRunReachesTheEndAndAnswersRequests) {
   const Workdir w("lockstep", 0.5);
   const std::string domain = domainFor(0);
   const auto args = common(w, domain);
@@ -202,7 +203,7 @@ TEST(ServicesA, LockstepRunReachesTheEndAndAnswersRequests) {
   EXPECT_EQ(rs.at("next_step"), 500);
 }
 
-TEST(ServicesA, RealtimePlantKeepsItsRateAndCountsCommands) {
+TEST(ServiceProcesses, RealtimePlantKeepsItsRateAndCountsCommands) {
   const Workdir w("realtime", 0.3);
   const std::string domain = domainFor(1);
   const auto args = plus(common(w, domain), {"--clock", "realtime", "--rate-hz", "500"});
@@ -224,7 +225,7 @@ TEST(ServicesA, RealtimePlantKeepsItsRateAndCountsCommands) {
   EXPECT_EQ(ps.at("rate_hz"), 500.0);
 }
 
-TEST(ServicesA, PlantWithoutPeersFailsNamingThem) {
+TEST(ServiceProcesses, PlantWithoutPeersFailsNamingThem) {
   const Workdir w("nopeers", 0.1);
   Child plant(UVMS_PLANT_EXE, plus(common(w, domainFor(2)), {"--ready-timeout", "1"}));
   ASSERT_TRUE(plant.started());
@@ -233,7 +234,7 @@ TEST(ServicesA, PlantWithoutPeersFailsNamingThem) {
   EXPECT_NE(plant.output().find("uvms-disturbance"), std::string::npos) << plant.output();
 }
 
-TEST(ServicesA, BadArgumentsExitTwoWithOneLine) {
+TEST(ServiceProcesses, BadArgumentsExitTwoWithOneLine) {
   const Workdir w("badargs", 0.1);
   for (const char* exe : {UVMS_PLANT_EXE, UVMS_REFERENCE_EXE, UVMS_DISTURBANCE_EXE}) {
     Child bad_clock(exe, {"--scenario", w.scenario.string(), "--clock", "sometimes"});
@@ -247,7 +248,7 @@ TEST(ServicesA, BadArgumentsExitTwoWithOneLine) {
   }
 }
 
-TEST(ServicesA, SigtermStopsAWaitingServiceCleanly) {
+TEST(ServiceProcesses, SigtermStopsAWaitingServiceCleanly) {
   const Workdir w("sigterm", 0.1);
   Child reference(UVMS_REFERENCE_EXE, common(w, domainFor(2)));
   ASSERT_TRUE(reference.started());
