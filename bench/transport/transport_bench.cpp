@@ -59,7 +59,7 @@ double percentile(std::vector<double> v, double p) {
   return v[std::min(idx, v.size() - 1)];
 }
 
-int run_pong(const Options& o) {
+int runPong(const Options& o) {
   Waker waker;
   SignalWatcher signals([&waker] { waker.requestStop(); });
   Participant participant(benchParticipant(o, "uvms_bench_pong"));
@@ -84,7 +84,7 @@ int run_pong(const Options& o) {
   return 0;
 }
 
-int run_ping(const Options& o, const std::string& label) {
+int runPing(const Options& o, const std::string& label) {
   Waker waker;
   SignalWatcher signals([&waker] { waker.requestStop(); });
   Participant participant(benchParticipant(o, "uvms_bench_ping"));
@@ -151,7 +151,7 @@ int run_ping(const Options& o, const std::string& label) {
   return (timeouts == 0 && !rtt_us.empty()) ? 0 : 1;
 }
 
-pid_t spawn_self(const char* self, const std::vector<std::string>& args) {
+pid_t spawnSelf(const char* self, const std::vector<std::string>& args) {
   std::vector<char*> argv;
   argv.push_back(const_cast<char*>(self));
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
@@ -161,7 +161,7 @@ pid_t spawn_self(const char* self, const std::vector<std::string>& args) {
   return pid;
 }
 
-int wait_child(pid_t pid) {
+int waitChild(pid_t pid) {
   int status = 0;
   if (waitpid(pid, &status, 0) != pid) return -1;
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
@@ -183,8 +183,8 @@ int main(int argc, char** argv) {
   app.add_option("--qos", o.qos_file, "internal: the transport choice's XML file")->group("");
   CLI11_PARSE(app, argc, argv);
 
-  if (o.role == "pong") return run_pong(o);
-  if (o.role == "ping") return run_ping(o, o.transport);
+  if (o.role == "pong") return runPong(o);
+  if (o.role == "ping") return runPing(o, o.transport);
 
   if (o.domain == 0) o.domain = 20 + static_cast<std::uint32_t>(getpid() % 150);
   std::vector<std::string> labels;
@@ -201,15 +201,15 @@ int main(int argc, char** argv) {
     ping_args.insert(ping_args.end(), {"--role", "ping", "--samples", std::to_string(o.samples),
                                        "--warmup", std::to_string(o.warmup)});
     if (o.json_only) ping_args.push_back("--json-only");
-    const pid_t pong = spawn_self("/proc/self/exe", pong_args);
-    const pid_t ping = spawn_self("/proc/self/exe", ping_args);
+    const pid_t pong = spawnSelf("/proc/self/exe", pong_args);
+    const pid_t ping = spawnSelf("/proc/self/exe", ping_args);
     if (pong < 0 || ping < 0) {
       std::fprintf(stderr, "bench: cannot spawn itself\n");
       return 1;
     }
-    const int ping_rc = wait_child(ping);
+    const int ping_rc = waitChild(ping);
     kill(pong, SIGTERM);
-    const int pong_rc = wait_child(pong);
+    const int pong_rc = waitChild(pong);
     if (ping_rc != 0 || pong_rc != 0)
       std::fprintf(stderr, "bench: %s ping exit %d, pong exit %d\n", label.c_str(), ping_rc,
                    pong_rc);

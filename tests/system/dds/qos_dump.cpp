@@ -84,11 +84,11 @@ int main(int argc, char** argv) {
                     shm->segment_size(), shm->healthy_check_timeout_ms());
     const char* profiles[] = {profile::kLockstep, profile::kRealtime, profile::kStatus, profile::kRequest,
                               profile::kTelemetry, profile::kHeartbeat, profile::kBench};
-    const auto reader_only = [](const char*) { return false; };
+    const auto readerOnly = [](const char*) { return false; };
     int missing = 0;
     for (const char* name : profiles) {
       fdds::DataWriterQos w;
-      if (reader_only(name)) {
+      if (readerOnly(name)) {
         // no data_writer profile of this name
       } else if (participant.publisherFor(kHeartbeatTopic)->get_datawriter_qos_from_profile(name, w) != ReturnCode_t::RETCODE_OK) {
         std::printf("writer %s MISSING\n", name);

@@ -38,16 +38,16 @@ int main(int argc, char** argv) {
     Participant participant(popts);
     if (mode == "state") {
       Writer<uvms::PlantState> writer(participant, kPlantStateTopic);
-      const auto write_all = [&] {
+      const auto writeAll = [&] {
         for (int k = 0; k < count; ++k) {
           uvms::PlantState s;
-          smoke::fill_state(vehicle, static_cast<std::uint64_t>(k), s);
+          smoke::fillState(vehicle, static_cast<std::uint64_t>(k), s);
           if (!writer.write(s)) return false;
         }
         return true;
       };
       if (before_match) {
-        if (!write_all()) return 1;
+        if (!writeAll()) return 1;
         std::printf("WRITTEN\n");
         std::fflush(stdout);
       }
@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "pub: no reader matched\n");
         return 1;
       }
-      if (!before_match && !write_all()) return 1;
+      if (!before_match && !writeAll()) return 1;
       const eprosima::fastrtps::Duration_t five_s(5, 0);
       if (writer.native()->wait_for_acknowledgments(five_s) !=
           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
     }
     Writer<uvms::SupervisorStatus> writer(participant, kSupervisorStatusTopic);
     uvms::SupervisorStatus s;
-    smoke::fill_status(vehicle, s);
+    smoke::fillStatus(vehicle, s);
     if (!writer.write(s)) return 1;
     std::printf("WRITTEN\n");
     std::fflush(stdout);

@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
           return 1;
         }
         uvms::PlantState want;
-        smoke::fill_state(vehicle, static_cast<std::uint64_t>(k), want);
+        smoke::fillState(vehicle, static_cast<std::uint64_t>(k), want);
         if (!(got == want)) {
           std::fprintf(stderr, "sub: sample %d differs (step %llu)\n", k,
                        static_cast<unsigned long long>(got.step()));
@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
         return 1;
       }
       uvms::SupervisorStatus want;
-      smoke::fill_status(vehicle, want);
+      smoke::fillStatus(vehicle, want);
       if (!(got == want)) {
         std::fprintf(stderr, "sub: status differs (reason '%s')\n", got.reason().c_str());
         return 1;

@@ -7,7 +7,7 @@
 
 namespace smoke {
 
-inline void fill_state(std::uint32_t vehicle, std::uint64_t step, uvms::PlantState& s) {
+inline void fillState(std::uint32_t vehicle, std::uint64_t step, uvms::PlantState& s) {
   const double k = static_cast<double>(step);
   s.vehicle_id(vehicle);
   s.step(step);
@@ -16,7 +16,7 @@ inline void fill_state(std::uint32_t vehicle, std::uint64_t step, uvms::PlantSta
   s.qd({k / 7.0, 1e-9 * k, -k, 42.0});
 }
 
-inline void fill_status(std::uint32_t vehicle, uvms::SupervisorStatus& s) {
+inline void fillStatus(std::uint32_t vehicle, uvms::SupervisorStatus& s) {
   s.vehicle_id(vehicle);
   s.mode(uvms::MODE_RMPF);
   s.previous_mode(uvms::MODE_MPC);
