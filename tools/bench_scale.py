@@ -158,7 +158,7 @@ def scale(args, scn, clock):
         row["shm_leftover"] = code == 5
         if code not in (0, 5) or len(done) != n:
             row["reason"] = (f"exit {code}" if code is not None else "timed out") + \
-                            f", {len(done)} of {n} vehicles completed (see {out}.log)"
+                            f", {len(done)} of {n} vehicles completed (see <build>/bench-raw/{os.path.basename(out)}.log)"
             stop_reason = f"N={n} failed: {row['reason']}"
             rows.append(row)
             continue
