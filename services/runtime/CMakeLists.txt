@@ -10,8 +10,9 @@ add_library(uvms::shm ALIAS uvms_shm)
 target_include_directories(uvms_shm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 uvms_set_warnings(uvms_shm)
 
-# uvms::parse: the strict option and environment parsers (no DDS: uvms-launch uses them).
-add_library(uvms_parse STATIC src/parse.cpp)
+# uvms::parse: the strict option and environment parsers and the current-run file (no DDS:
+# uvms-launch uses them).
+add_library(uvms_parse STATIC src/parse.cpp src/current_run.cpp)
 add_library(uvms::parse ALIAS uvms_parse)
 target_include_directories(uvms_parse PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 uvms_set_warnings(uvms_parse)

@@ -18,6 +18,7 @@
 #include <uvms/app/config.hpp>
 #include <uvms/app/io.hpp>
 
+#include <uvms/runtime/current_run.hpp>
 #include <uvms/runtime/parse.hpp>
 #include <uvms/runtime/shm.hpp>
 
@@ -310,6 +311,23 @@ int runOnce(const RunConfig& cfg, json* report_out) {
   }
   const std::vector<std::string> shm_before = uvms::shm::runFiles();
   spdlog::info("run '{}': {} on domain {}, output {}", run_id, clock, domain, cfg.out);
+  // A domain the launcher picked itself is written where uvmsctl looks first after --domain
+  // and $UVMS_DDS_DOMAIN (docs/launch.md, "Which domain"); removed again when the run ends.
+  struct CurrentRunGuard {
+    bool written = false;
+    ~CurrentRunGuard() {
+      if (written) uvms::runtime::removeCurrentRun();
+    }
+  } current_run;
+  if (cfg.domain < 0 && !uvms::runtime::domainFromEnvironment()) {
+    current_run.written = uvms::runtime::writeCurrentRun(static_cast<std::uint32_t>(domain),
+                                                         fs::absolute(cfg.out).string());
+    if (current_run.written)
+      spdlog::info("domain {} written to {}: uvmsctl in another terminal finds it there", domain,
+                   uvms::runtime::currentRunFile());
+    else
+      spdlog::warn("cannot write {}: give uvmsctl --domain {}", uvms::runtime::currentRunFile(), domain);
+  }
 
   bool failed = false, timed_out = false, interrupted = false, stopping = false, stalled = false;
   std::string failure;

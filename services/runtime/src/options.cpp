@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include <uvms/runtime/current_run.hpp>
 #include <uvms/runtime/exit_codes.hpp>
 #include <uvms/runtime/logging.hpp>
 #include <uvms/runtime/qos.hpp>
@@ -40,6 +41,29 @@ std::uint32_t resolveDomain(const std::string& option_text) {
   if (!option_text.empty())
     return static_cast<std::uint32_t>(parseUnsigned("--domain", option_text, 0, kMaxDomain));
   return domainFromEnvironment().value_or(0);
+}
+
+std::uint32_t resolveToolDomain(const std::string& option_text, std::string& source) {
+  if (!option_text.empty()) {
+    source = "--domain";
+    return resolveDomain(option_text);
+  }
+  if (const auto env = domainFromEnvironment()) {
+    source = "$UVMS_DDS_DOMAIN";
+    return *env;
+  }
+  if (const auto run = readCurrentRun()) {
+    source = "the running uvms-launch, pid " + std::to_string(run->pid) + ", run " + run->out;
+    return run->domain;
+  }
+  source = "the default: no uvms-launch running";
+  return 0;
+}
+
+std::string ToolOptions::where() const {
+  std::string files;
+  for (const auto& f : qos) files += (files.empty() ? "" : ",") + f;
+  return "domain " + std::to_string(domain) + " (" + domain_source + "), QoS " + files;
 }
 
 std::vector<std::string> resolveQos(const std::string& option_text) {
@@ -96,7 +120,8 @@ void CommandLine::addServiceOptions(Options& o) {
 void CommandLine::addToolOptions(ToolOptions& o) {
   tool_ = &o;
   app_.add_option("--qos", qos_, "Fast DDS XML files, comma-separated (default $UVMS_QOS_FILES or the repository's)");
-  app_.add_option("--domain", domain_, "DDS domain 0..232 (default $UVMS_DDS_DOMAIN or 0)");
+  app_.add_option("--domain", domain_,
+                  "DDS domain 0..232 (default $UVMS_DDS_DOMAIN, else the running uvms-launch's, else 0)");
   app_.add_option("--log-level", o.log_level, "trace|debug|info|warn|error (default warn)");
 }
 
@@ -146,7 +171,7 @@ int CommandLine::parse(int argc, char** argv) {
                    o.log_level);
     }
     if (tool_ != nullptr) {
-      tool_->domain = resolveDomain(domain_);
+      tool_->domain = resolveToolDomain(domain_, tool_->domain_source);
       tool_->qos = resolveQos(qos_);
       setupLogging(program_, tool_->log_level, "warn");
     }

@@ -38,11 +38,19 @@ struct Options {
   SchedulingOptions scheduling;     ///< --rt-priority, --cpu-affinity, --offpath-nice
 };
 
+/// The one wait of every uvmsctl command for an answer or a first sample [s] (--timeout).
+inline constexpr double kToolTimeoutS = 5.0;
+
 /// Options of a tool (uvmsctl): QoS, domain and logging only.
 struct ToolOptions {
   std::vector<std::string> qos;
   std::uint32_t domain = 0;
   std::string log_level = "warn";
+  /// Where the domain came from: "--domain", "$UVMS_DDS_DOMAIN", "the running uvms-launch
+  /// (pid P, run OUT)" or "the default".
+  std::string domain_source;
+  /// "domain D (<source>), QoS a.xml,b.xml": what a "no answer" line names.
+  std::string where() const;
 };
 
 /// pattern with every "{id}" replaced by id (per-vehicle files of a process serving several).
@@ -50,6 +58,9 @@ std::string forVehicle(const std::string& pattern, std::uint32_t id);
 
 /// Domain id: the option text if given, else $UVMS_DDS_DOMAIN, else 0 (0..232 either way).
 std::uint32_t resolveDomain(const std::string& option_text);
+/// A tool's domain: as resolveDomain, but before the default 0 the domain of the running
+/// launcher (current_run.hpp). `source` says which one it was.
+std::uint32_t resolveToolDomain(const std::string& option_text, std::string& source);
 /// The QoS files: --qos (a comma-separated list) if given, else $UVMS_QOS_FILES (the same), else
 /// the repository's defaults (qos.hpp). Checks that each file exists.
 std::vector<std::string> resolveQos(const std::string& option_text);
