@@ -1,9 +1,11 @@
 #include "disturbance_step.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 #include <uvms/conversions/conversions.hpp>
+#include <uvms/sim/mode_schedule.hpp>
 
 namespace uvms::disturbance {
 
@@ -86,7 +88,16 @@ bool DisturbanceStep::apply(const ::uvms::DisturbanceRequest& req, std::uint64_t
         reason = "disturbances: at most " + std::to_string(limits_.max_entries) + " at once (clear some first)";
         return false;
       }
-      const sim::DisturbanceSpec spec = toSpec(req, static_cast<double>(k) * dt_, "request_" + std::to_string(next_id_));
+      const double now = static_cast<double>(k) * dt_;
+      const sim::DisturbanceSpec spec = toSpec(req, now, "request_" + std::to_string(next_id_));
+      // Steps before k are published already: a start in the past acts from k, and one that
+      // has ended by then would change nothing, so it is refused rather than "added".
+      const bool past = req.start() >= 0.0 && spec.start < now;
+      if (past && spec.start + spec.duration <= now) {
+        reason = "start: t = " + formatNumber(spec.start) + " s + duration " + formatNumber(spec.duration) +
+                 " s ended before now (t = " + formatNumber(now) + " s, step " + std::to_string(k) + ")";
+        return false;
+      }
       if (std::string err = schedule_.add(spec); !err.empty()) {  // sim validation
         reason = err;
         return false;
@@ -95,7 +106,9 @@ bool DisturbanceStep::apply(const ::uvms::DisturbanceRequest& req, std::uint64_t
       ids_[id] = spec.id;
       reason = "added id " + std::to_string(id) + ": " + sim::shapeName(spec.shape) + " on " +
                plant::kAxisNames[spec.axis] + " amplitude " + formatNumber(spec.amplitude) + " from t = " +
-               formatNumber(spec.start) + " s, effective" + from;
+               formatNumber(spec.start) + " s, effective from step " +
+               std::to_string(std::max<long>(static_cast<long>(k), sim::stepOfTime(spec.start, dt_))) +
+               (past ? " (start in the past; now step " : " (now step ") + std::to_string(k) + ")";
       return true;
     }
     case ::uvms::DISTURBANCE_CLEAR_ID: {

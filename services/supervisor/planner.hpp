@@ -64,6 +64,8 @@ class Planner {
   double weight(std::uint64_t k) const;
   ::uvms::Mode mode() const { return mode_; }
   std::uint64_t promised() const { return promised_; }
+  /// The newest plant state step given to advance().
+  std::uint64_t current() const { return current_; }
   std::uint32_t switchCount() const { return count_; }
   const std::vector<AppliedSwitch>& applied() const { return applied_; }
   std::size_t queued() const { return queue_.size(); }

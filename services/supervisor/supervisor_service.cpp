@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 #include <spdlog/spdlog.h>
@@ -15,6 +16,15 @@
 #include <uvms/sim/mode_schedule.hpp>
 
 #include "health.hpp"
+
+namespace {
+/// A time for an ack line: %.6g (68.001, 5).
+std::string formatTime(double t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", t);
+  return buf;
+}
+}  // namespace
 
 namespace uvms::supervisor {
 
@@ -341,8 +351,18 @@ class SupervisorVehicle final : public rt::Vehicle {
     sw.reason = "request " + std::to_string(req.request_id()) + " from " + who;
     const std::uint64_t step = planner_->schedule(sw, req.at_time(), dt_);
     appendJournal(sw, step);
+    // An --at that is already past (or inside a ramp still running) is said, not hidden.
+    std::string when = " (t = " + formatTime(static_cast<double>(step) * dt_) + " s";
+    if (req.at_time() >= 0.0) {
+      const long at = sim::stepOfTime(req.at_time(), dt_);
+      if (at <= static_cast<long>(planner_->current()))
+        when += "; --at " + formatTime(req.at_time()) + " s is in the past: now step " +
+                std::to_string(planner_->current());
+      else if (at < static_cast<long>(step))
+        when += "; --at " + formatTime(req.at_time()) + " s is before the first free step";
+    }
     ack(req, true, std::string("switch to ") + conversions::toString(req.mode()) + " scheduled at step " +
-                       std::to_string(step));
+                       std::to_string(step) + when + ")");
     spdlog::info("request {} from '{}': {} scheduled at step {} (t = {:.6g} s)", req.request_id(), who,
                  conversions::toString(req.mode()), step, static_cast<double>(step) * dt_);
   }
