@@ -24,6 +24,23 @@ struct Rows final : sim::SampleSink {
   r.step(k);
   return r;
 }
+::uvms::ActuatorCommand cmd(std::uint64_t k, ::uvms::Mode mode = ::uvms::MODE_MPC, double weight = 0.0) {
+  ::uvms::ActuatorCommand c;
+  c.step(k);
+  c.mode(mode);
+  c.weight(weight);
+  return c;
+}
+::uvms::DisturbanceApplied dist(std::uint64_t k) {
+  ::uvms::DisturbanceApplied d;
+  d.step(k);
+  return d;
+}
+::uvms::Compensation comp(std::uint64_t k) {
+  ::uvms::Compensation c;
+  c.step(k);
+  return c;
+}
 
 /// Feeds steps [from, to) the way a recorder's loop would: joinLate, accepts, add.
 template <class Sample>
@@ -42,8 +59,10 @@ TEST(StepJoiner, RealtimeRecorderJoiningARunningLoopStartsAtItsFirstSample) {
     o.clock = Clock::kRealtime;
     StepJoiner j(o, rows);
     for (std::uint64_t k = first; k < first + 500; ++k) {
-      feed(j, ref(k + 1));  // the reference runs one step ahead
+      feed(j, ref(k + 1));  // the reference and the disturbance run one step ahead
+      feed(j, dist(k + 1));
       feed(j, state(k));
+      feed(j, cmd(k));
     }
     j.finish();
     ASSERT_FALSE(rows.steps.empty()) << first;
@@ -52,6 +71,37 @@ TEST(StepJoiner, RealtimeRecorderJoiningARunningLoopStartsAtItsFirstSample) {
     EXPECT_EQ(j.counters().joined_at, static_cast<long>(first) + 1);
     EXPECT_EQ(j.counters().skipped_rows, 0) << first;
   }
+}
+
+// A recording joined mid-run of an RMPF run: the first states arrive before any command (the
+// tool's command reader matched later). Those rows are skipped, not written with a held
+// default (mode mpc, weight 0): the first row is the first one with its command.
+TEST(StepJoiner, RealtimeLateJoinBeginsWithARowThatHasItsCommand) {
+  struct Modes final : sim::SampleSink {
+    std::vector<sim::Sample> rows;
+    void consume(const sim::Sample& s) override { rows.push_back(s); }
+  } rows;
+  JoinOptions o;
+  o.clock = Clock::kRealtime;
+  StepJoiner j(o, rows);
+  const std::uint64_t first = 60000, commands_from = first + 20;
+  for (std::uint64_t k = first; k < first + 400; ++k) {
+    feed(j, ref(k));
+    feed(j, dist(k));
+    feed(j, state(k));
+    if (k >= commands_from) {
+      feed(j, comp(k));
+      feed(j, cmd(k, ::uvms::MODE_RMPF, 1.0));
+    }
+  }
+  j.finish();
+  ASSERT_FALSE(rows.rows.empty());
+  EXPECT_EQ(rows.rows.front().step, static_cast<long>(commands_from));
+  for (const auto& r : rows.rows) {
+    EXPECT_EQ(r.mode, sim::Mode::kRmpf) << r.step;
+    EXPECT_EQ(r.weight, 1.0) << r.step;
+  }
+  EXPECT_EQ(j.counters().skipped_rows, static_cast<long>(commands_from - first));
 }
 
 TEST(StepJoiner, RealtimeRecorderFromTheStartIsNotMoved) {

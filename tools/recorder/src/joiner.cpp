@@ -28,6 +28,7 @@ bool StepJoiner::joinLate(std::uint64_t step) {
   if (k < next_ + options_.realtime_lag) return false;
   next_ = k;
   counters_.joined_at = k;
+  joined_late_ = true;
   return true;
 }
 
@@ -130,9 +131,17 @@ bool StepJoiner::add(const ::uvms::DisturbanceApplied& s) {
   return true;
 }
 
+bool StepJoiner::firstRowComplete(const Slot& slot) const {
+  const unsigned needed = kState | kRef | kCmd | kDist;
+  if ((slot.have & needed) != needed) return false;
+  return slot.sample.weight == 0.0 || (slot.have & kComp) != 0;
+}
+
 bool StepJoiner::complete(const Slot& slot) const {
   if (slot.step != next_) return false;
   if (slot.have == kAll) return true;
+  if (options_.clock == Clock::kRealtime && joined_late_ && counters_.rows == 0 && !firstRowComplete(slot))
+    return false;
   if (options_.clock == Clock::kLockstep) {
     // Everything but the compensation, in a step the MPC did not need it (weight 0):
     // the compensator may lag; wait for it a bounded number of steps.
@@ -194,6 +203,16 @@ void StepJoiner::drain() {
       ++next_;
       continue;
     }
+    // A late join has no previous row to hold from: its first row is one with every part its
+    // mode needs (a held default would claim mode mpc, weight 0 and zero references).
+    if (options_.clock == Clock::kRealtime && slot.step == next_ && joined_late_ && counters_.rows == 0 &&
+        !firstRowComplete(slot) && newest_state_ >= next_ + options_.realtime_lag) {
+      ++counters_.skipped_rows;
+      slot.step = -1;
+      slot.have = 0;
+      ++next_;
+      continue;
+    }
     if (options_.clock == Clock::kRealtime && slot.step == next_ && (slot.have & kState) == 0 &&
         newest_state_ >= next_ + options_.realtime_lag) {
       ++counters_.skipped_rows;
@@ -210,7 +229,8 @@ void StepJoiner::finish() {
   const long end = options_.final_step > 0 ? options_.final_step : newest_state_ + 1;
   while (next_ < end && next_ <= newest_state_) {
     Slot& slot = slots_[static_cast<std::size_t>(next_ % options_.window)];
-    if (slot.step == next_ && (slot.have & kState) != 0) {
+    if (slot.step == next_ && (slot.have & kState) != 0 &&
+        !(joined_late_ && counters_.rows == 0 && !firstRowComplete(slot))) {
       emit(slot);
     } else {
       ++counters_.skipped_rows;
