@@ -4,6 +4,7 @@
 // then its ranges against the limits the running injector publishes (the same checkAdd the
 // injector runs on every request, whoever sends it).
 #include <chrono>
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -27,7 +28,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using std::chrono::milliseconds;
 
-constexpr const char* kNoInjector = "no disturbance injector answered within %g s\n";
+constexpr const char* kInjector = "disturbance injector";
 
 struct Deadline {
   explicit Deadline(double seconds)
@@ -39,16 +40,6 @@ struct Deadline {
   }
   Clock::time_point end;
 };
-
-/// Parses a finite number; false (and nothing set) otherwise.
-bool parseNumber(const std::string& text, double& out) {
-  if (text.empty()) return false;
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (end == nullptr || *end != '\0' || !std::isfinite(v)) return false;
-  out = v;
-  return true;
-}
 
 /// Waits for the injector's DisturbanceList of vehicle_id; false on timeout.
 bool latestList(runtime::Reader<::uvms::DisturbanceList>& reader, runtime::Waker& waker,
@@ -72,19 +63,14 @@ int sendRequest(const Global& g, ::uvms::DisturbanceRequest& req, double timeout
   runtime::Reader<::uvms::RequestAck> acks(*participant, runtime::kRequestAckTopic, {16, &waker});
   runtime::Writer<::uvms::DisturbanceRequest> writer(*participant, runtime::kDisturbanceRequestTopic);
   ::uvms::DisturbanceList list;
-  if (!latestList(lists, waker, req.vehicle_id(), d, list)) {
-    std::printf(kNoInjector, timeout);
-    return kNoAnswer;
-  }
+  if (!latestList(lists, waker, req.vehicle_id(), d, list)) return noAnswer(g, kInjector, timeout);
   if (precheck) {
     const int rc = precheck(list);
     if (rc != kOk) return rc;
   }
   // Requests and acks are volatile: both directions matched before writing.
-  if (!writer.waitForMatched(1, d.left()) || !acks.waitForMatched(1, d.left())) {
-    std::printf(kNoInjector, timeout);
-    return kNoAnswer;
-  }
+  if (!writer.waitForMatched(1, d.left()) || !acks.waitForMatched(1, d.left()))
+    return noAnswer(g, kInjector, timeout);
   const auto id = (static_cast<std::uint64_t>(::getpid()) << 32) ^
                   static_cast<std::uint64_t>(Clock::now().time_since_epoch().count());
   req.request_id(id);
@@ -95,8 +81,7 @@ int sendRequest(const Global& g, ::uvms::DisturbanceRequest& req, double timeout
   }
   const int rc = awaitAck(writer, acks, waker, req, "disturbance", d.end);
   if (rc != kNoAnswer) return rc;
-  std::printf(kNoInjector, timeout);
-  return kNoAnswer;
+  return noAnswer(g, kInjector, timeout);
 }
 
 // ---- inject ----
@@ -104,10 +89,8 @@ int sendRequest(const Global& g, ::uvms::DisturbanceRequest& req, double timeout
 struct InjectArgs {
   std::string axis;
   std::string shape;
-  std::string amplitude, frequency, period, phase = "0", offset = "0", start = "now", duration, width;
-  std::uint32_t seed = 0;
-  double timeout = 5.0;
-  std::uint32_t vehicle_id = 0;
+  std::string amplitude, frequency, frequency_end, period, phase, offset, start, duration, width, seed;
+  std::string timeout, vehicle_id;
 };
 
 int usage(const std::string& msg) {
@@ -120,6 +103,7 @@ std::string asOption(const std::string& err, bool period_given) {
   std::string field = err.substr(0, err.find(':'));
   std::string rest = err.substr(field.size());
   if (field == "frequency_hz") field = period_given ? "period" : "frequency";
+  if (field == "frequency_end_hz") field = "frequency-end";
   if (field == "frequency" && period_given) {
     rest += " (--period is 1/frequency)";
     field = "period";
@@ -127,9 +111,25 @@ std::string asOption(const std::string& err, bool period_given) {
   return "--" + field + rest;
 }
 
+/// A finite decimal number (runtime::parseNumber's notation) satisfying ok; otherwise
+/// UsageError "name: must be <what> (got 'text')".
+double number(const char* name, const std::string& text, const char* what,
+              bool (*ok)(double) = [](double) { return true; }) {
+  double v = 0.0;
+  try {
+    v = runtime::parseNumber(name, text, -DBL_MAX, DBL_MAX);
+  } catch (const runtime::UsageError&) {
+    throw runtime::UsageError(std::string(name) + ": must be " + what + " (got '" + text + "')");
+  }
+  if (!ok(v)) throw runtime::UsageError(std::string(name) + ": must be " + what + " (got '" + text + "')");
+  return v;
+}
+bool nonNegative(double v) { return v >= 0.0; }
+bool positive(double v) { return v > 0.0; }
+
 int runInject(const Global& g, const InjectArgs& a) {
   ::uvms::DisturbanceRequest req;
-  req.vehicle_id(a.vehicle_id);
+  req.vehicle_id(vehicleOf(a.vehicle_id));
   req.op(::uvms::DISTURBANCE_ADD);
   int axis = 0;
   if (!sim::parseAxis(a.axis, axis))
@@ -137,68 +137,57 @@ int runInject(const Global& g, const InjectArgs& a) {
   req.axis(static_cast<std::uint32_t>(axis));
   sim::DisturbanceShape shape;
   if (!sim::parseShape(a.shape, shape))
-    return usage("--shape: must be one of step, sine, square, ramp, pulse, noise (got '" +
+    return usage("--shape: must be one of step, sine, square, ramp, pulse, noise, chirp (got '" +
                  a.shape + "')");
   req.shape(disturbance::shapeToIdl(shape));
-  double v = 0.0;
-  if (!parseNumber(a.amplitude, v))
-    return usage("--amplitude: must be a finite number [N or N m] (got '" + a.amplitude + "')");
-  req.amplitude(v);
+  // An option the shape does not use would be silently ignored: refused instead.
+  using S = sim::DisturbanceShape;
+  const bool periodic = shape == S::kSine || shape == S::kSquare;
+  const struct {
+    const char* name;
+    const std::string& text;
+    bool used;
+    const char* shapes;
+  } uses[] = {{"--frequency", a.frequency, periodic || shape == S::kPulse || shape == S::kChirp, "sine, square, pulse, chirp"},
+              {"--period", a.period, periodic || shape == S::kPulse || shape == S::kChirp, "sine, square, pulse, chirp"},
+              {"--frequency-end", a.frequency_end, shape == S::kChirp, "chirp"},
+              {"--phase", a.phase, periodic || shape == S::kChirp, "sine, square, chirp"},
+              {"--width", a.width, shape == S::kPulse, "pulse"},
+              {"--seed", a.seed, shape == S::kNoise, "noise"}};
+  for (const auto& u : uses)
+    if (!u.text.empty() && !u.used)
+      return usage(std::string(u.name) + ": not used by " + a.shape + " (only by " + u.shapes + ")");
+  req.amplitude(number("--amplitude", a.amplitude, "a finite decimal number [N or N m]"));
   if (!a.frequency.empty() && !a.period.empty())
     return usage("--frequency and --period: give one of them, not both");
-  if (!a.frequency.empty()) {
-    if (!parseNumber(a.frequency, v) || v < 0.0)
-      return usage("--frequency: must be a finite number >= 0 [Hz] (got '" + a.frequency + "')");
-    req.frequency_hz(v);
-  } else if (!a.period.empty()) {
-    if (!parseNumber(a.period, v) || v <= 0.0)
-      return usage("--period: must be a finite number > 0 [s] (got '" + a.period + "')");
-    req.frequency_hz(1.0 / v);
-  }
-  const bool periodic = shape == sim::DisturbanceShape::kSine ||
-                        shape == sim::DisturbanceShape::kSquare;
+  if (!a.frequency.empty()) req.frequency_hz(number("--frequency", a.frequency, "a finite decimal number >= 0 [Hz]", nonNegative));
+  if (!a.period.empty()) req.frequency_hz(1.0 / number("--period", a.period, "a finite decimal number > 0 [s]", positive));
+  if (!a.frequency_end.empty())
+    req.frequency_end_hz(number("--frequency-end", a.frequency_end, "a finite decimal number >= 0 [Hz]", nonNegative));
   if (periodic && a.frequency.empty() && a.period.empty())
     return usage("--frequency or --period: required for " + a.shape);
-  if (!parseNumber(a.phase, v)) return usage("--phase: must be a finite number [rad] (got '" + a.phase + "')");
-  req.phase(v);
-  if (!parseNumber(a.offset, v))
-    return usage("--offset: must be a finite number [N or N m] (got '" + a.offset + "')");
-  req.offset(v);
-  if (a.start == "now") {
+  req.phase(a.phase.empty() ? 0.0 : number("--phase", a.phase, "a finite decimal number [rad]"));
+  req.offset(a.offset.empty() ? 0.0 : number("--offset", a.offset, "a finite decimal number [N or N m]"));
+  if (a.start.empty() || a.start == "now") {
     req.start(-1.0);
-  } else if (!parseNumber(a.start, v) || v < 0.0 || v >= 1e9) {
-    return usage("--start: must be 'now' or a simulation time in [0, 1e9) [s] (got '" + a.start + "')");
   } else {
-    req.start(v);
+    req.start(number("--start", a.start, "'now' or a simulation time in [0, 1e9) [s]",
+                     [](double v) { return v >= 0.0 && v < 1e9; }));
   }
-  if (a.duration.empty()) {
-    req.duration(0.0);  // until cleared
-  } else if (!parseNumber(a.duration, v) || v <= 0.0) {
-    return usage("--duration: must be a finite number > 0 [s]; omit it for until cleared (got '" +
-                 a.duration + "')");
-  } else {
-    req.duration(v);
-  }
-  if (shape == sim::DisturbanceShape::kRamp && a.duration.empty())
+  req.duration(a.duration.empty() ? 0.0  // until cleared
+                                  : number("--duration", a.duration, "a finite decimal number > 0 [s]; omit it for until cleared", positive));
+  if (shape == S::kRamp && a.duration.empty())
     return usage("--duration: required for ramp (a finite number > 0 [s]: the slope is unbounded)");
-  if (shape == sim::DisturbanceShape::kPulse && a.width.empty())
+  if (shape == S::kPulse && a.width.empty())
     return usage("--width: required for pulse (a finite number > 0 [s])");
-  if (!a.width.empty()) {
-    if (!parseNumber(a.width, v) || v <= 0.0)
-      return usage("--width: must be a finite number > 0 [s] (got '" + a.width + "')");
-    req.width(v);
-  }
-  req.seed(a.seed);
-  try {
-    checkTimeout(a.timeout);
-  } catch (const std::exception& e) {
-    return usage(e.what());
-  }
+  if (!a.width.empty()) req.width(number("--width", a.width, "a finite decimal number > 0 [s]", positive));
+  req.seed(a.seed.empty() ? 0u : static_cast<std::uint32_t>(runtime::parseUnsigned("--seed", a.seed, 0, 0xffffffffULL)));
+  const double timeout = timeoutOf(a.timeout);
   // Form and every range that does not depend on the injector, before any DDS traffic.
   const bool period_given = !a.period.empty();
   if (std::string err = disturbance::checkAdd(req, disturbance::DisturbanceLimits{}); !err.empty())
     return usage(asOption(err, period_given));
-  return sendRequest(g, req, a.timeout, [&](const ::uvms::DisturbanceList& list) {
+  return sendRequest(g, req, timeout, [&](const ::uvms::DisturbanceList& list) {
     disturbance::DisturbanceLimits limits;
     limits.max_amplitude = list.max_amplitude();
     limits.max_frequency_hz = list.max_frequency_hz();
@@ -215,11 +204,8 @@ int runInject(const Global& g, const InjectArgs& a) {
 // ---- clear ----
 
 struct ClearArgs {
-  std::string axis;
-  std::int64_t id = -1;
+  std::string axis, id, timeout, vehicle_id;
   bool all = false;
-  double timeout = 5.0;
-  std::uint32_t vehicle_id = 0;
 };
 
 int runClear(const Global& g, const ClearArgs& a) {
@@ -227,58 +213,43 @@ int runClear(const Global& g, const ClearArgs& a) {
     std::fprintf(stderr, "uvmsctl clear: %s\n", msg.c_str());
     return kUsage;
   };
-  const int given = (a.axis.empty() ? 0 : 1) + (a.id >= 0 ? 1 : 0) + (a.all ? 1 : 0);
+  const int given = (a.axis.empty() ? 0 : 1) + (a.id.empty() ? 0 : 1) + (a.all ? 1 : 0);
   if (given != 1) return bad("give exactly one of --axis A, --id N, --all");
   ::uvms::DisturbanceRequest req;
-  req.vehicle_id(a.vehicle_id);
+  req.vehicle_id(vehicleOf(a.vehicle_id));
   if (!a.axis.empty()) {
     int axis = 0;
     if (!sim::parseAxis(a.axis, axis))
       return bad("--axis: must be one of x, z, pitch, link (got '" + a.axis + "')");
     req.op(::uvms::DISTURBANCE_CLEAR_AXIS);
     req.axis(static_cast<std::uint32_t>(axis));
-  } else if (a.id >= 0) {
-    if (a.id == 0 || a.id > 0xffffffffLL)
-      return bad("--id: must be an id from 'uvmsctl list' (1..4294967295) (got " +
-                 std::to_string(a.id) + ")");
+  } else if (!a.id.empty()) {
     req.op(::uvms::DISTURBANCE_CLEAR_ID);
-    req.disturbance_id(static_cast<std::uint32_t>(a.id));
+    req.disturbance_id(static_cast<std::uint32_t>(runtime::parseUnsigned("--id", a.id, 1, 0xffffffffULL)));
   } else {
     req.op(::uvms::DISTURBANCE_CLEAR_ALL);
   }
-  try {
-    checkTimeout(a.timeout);
-  } catch (const std::exception& e) {
-    return bad(e.what());
-  }
-  return sendRequest(g, req, a.timeout, nullptr);
+  const double timeout = timeoutOf(a.timeout);
+  return sendRequest(g, req, timeout, nullptr);
 }
 
 // ---- list ----
 
 struct ListArgs {
   bool json = false;
-  double timeout = 3.0;
-  std::uint32_t vehicle_id = 0;
+  std::string timeout, vehicle_id;
 };
 
 int runList(const Global& g, const ListArgs& a) {
-  try {
-    checkTimeout(a.timeout);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "uvmsctl list: %s\n", e.what());
-    return kUsage;
-  }
-  const Deadline d(a.timeout);
+  const double timeout = timeoutOf(a.timeout);
+  const std::uint32_t vehicle = vehicleOf(a.vehicle_id);
+  const Deadline d(timeout);
   auto participant = makeParticipant(g, "list");
   runtime::Waker waker;
   runtime::Reader<::uvms::DisturbanceList> lists(*participant, runtime::kDisturbanceListTopic,
                                              {0, &waker, 8});
   ::uvms::DisturbanceList list;
-  if (!latestList(lists, waker, a.vehicle_id, d, list)) {
-    std::printf(kNoInjector, a.timeout);
-    return kNoAnswer;
-  }
+  if (!latestList(lists, waker, vehicle, d, list)) return noAnswer(g, kInjector, timeout);
   const nlohmann::json j = toJson(list);  // the one conversion, shared with echo
   if (a.json) {
     std::printf("%s\n", j.dump().c_str());
@@ -311,20 +282,21 @@ Command addInjectCommand(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "inject", "add a disturbance on an axis (acknowledged by the disturbance injector)");
   sub->add_option("--axis", a->axis, "x|z|pitch|link")->required();
-  sub->add_option("--shape", a->shape, "step|sine|square|ramp|pulse|noise")->required();
+  sub->add_option("--shape", a->shape, "step|sine|square|ramp|pulse|noise|chirp (uvmsctl help shapes)")->required();
   sub->add_option("--amplitude", a->amplitude,
                   "[N or N m]; ramp: slope [unit/s]; noise: standard deviation")
       ->required();
-  sub->add_option("--frequency", a->frequency, "[Hz] (sine, square, pulse)");
+  sub->add_option("--frequency", a->frequency, "[Hz] (sine, square, pulse; chirp: at the start)");
   sub->add_option("--period", a->period, "[s], instead of --frequency");
+  sub->add_option("--frequency-end", a->frequency_end, "[Hz] chirp: frequency at the end of --duration");
   sub->add_option("--phase", a->phase, "[rad] (sine, square; default 0)");
   sub->add_option("--offset", a->offset, "constant added [N or N m] (default 0)");
   sub->add_option("--start", a->start, "'now' (default) or a simulation time [s]");
   sub->add_option("--duration", a->duration, "[s] (default: until cleared)");
   sub->add_option("--width", a->width, "pulse width [s] (pulse)");
   sub->add_option("--seed", a->seed, "noise seed (default 0; same seed, same noise)");
-  sub->add_option("--timeout", a->timeout, "seconds to wait for the injector (default 5)");
-  sub->add_option("--vehicle-id", a->vehicle_id, "vehicle addressed (default 0)");
+  addTimeout(sub, a->timeout);
+  addVehicle(sub, a->vehicle_id);
   return Command{sub, [a](const Global& g) { return runInject(g, *a); }};
 }
 
@@ -334,8 +306,8 @@ Command addClearCommand(CLI::App& app) {
   sub->add_option("--axis", a->axis, "every disturbance on x|z|pitch|link");
   sub->add_option("--id", a->id, "the disturbance with this id (see list)");
   sub->add_flag("--all", a->all, "every disturbance");
-  sub->add_option("--timeout", a->timeout, "seconds to wait for the injector (default 5)");
-  sub->add_option("--vehicle-id", a->vehicle_id, "vehicle addressed (default 0)");
+  addTimeout(sub, a->timeout);
+  addVehicle(sub, a->vehicle_id);
   return Command{sub, [a](const Global& g) { return runClear(g, *a); }};
 }
 
@@ -343,8 +315,8 @@ Command addListCommand(CLI::App& app) {
   auto a = std::make_shared<ListArgs>();
   CLI::App* sub = app.add_subcommand("list", "the injector's disturbances with their ids");
   sub->add_flag("--json", a->json, "one JSON object");
-  sub->add_option("--timeout", a->timeout, "seconds to wait for the injector (default 3)");
-  sub->add_option("--vehicle-id", a->vehicle_id, "vehicle (default 0)");
+  addTimeout(sub, a->timeout);
+  addVehicle(sub, a->vehicle_id);
   return Command{sub, [a](const Global& g) { return runList(g, *a); }};
 }
 

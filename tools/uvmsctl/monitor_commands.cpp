@@ -135,7 +135,7 @@ class DiscoveryListener final : public fdds::DomainParticipantListener {
 
 struct TopicsArgs {
   bool json_out = false;
-  double wait = 2.0;
+  std::string wait;
 };
 
 std::string qosText(const json& q) {
@@ -149,11 +149,11 @@ std::string qosText(const json& q) {
   return s;
 }
 
-int runTopics(const Global& g, const TopicsArgs& a) {
-  if (!(a.wait > 0.0 && a.wait <= 600.0)) {
-    std::fprintf(stderr, "uvmsctl topics: --wait: must be in (0, 600] seconds (got %g)\n", a.wait);
-    return kUsage;
-  }
+int runTopics(const Global& g, const TopicsArgs& args) {
+  struct {
+    bool json_out;
+    double wait;
+  } a{args.json_out, args.wait.empty() ? 2.0 : runtime::parseNumber("--wait", args.wait, 0.0, 600.0, true)};
   const std::uint32_t domain = g.domain;
   runtime::loadQos(g.qos);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
@@ -176,7 +176,7 @@ int runTopics(const Global& g, const TopicsArgs& a) {
   const json topics = listener.snapshot();
   factory->delete_participant(p);
   if (topics.empty()) {
-    std::printf("no DDS endpoint discovered on domain %u within %g s\n", domain, a.wait);
+    std::printf("no DDS endpoint discovered within %g s on %s\n", a.wait, g.where().c_str());
     return kNoAnswer;
   }
   if (a.json_out) {
@@ -199,10 +199,8 @@ int runTopics(const Global& g, const TopicsArgs& a) {
 // ---- echo ----
 
 struct EchoArgs {
-  std::string topic;
-  long count = 0;
+  std::string topic, count, timeout;
   bool json_out = false;
-  double timeout = 10.0;
 };
 
 std::string flat(const json& j) {
@@ -226,35 +224,27 @@ int runEcho(const Global& g, const EchoArgs& a) {
                  a.topic.c_str(), names.c_str());
     return kUsage;
   }
-  if (a.count < 0) {
-    std::fprintf(stderr, "uvmsctl echo: --count: must be >= 0 (0 = until stopped) (got %ld)\n", a.count);
-    return kUsage;
-  }
-  try {
-    checkTimeout(a.timeout);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "uvmsctl echo: %s\n", e.what());
-    return kUsage;
-  }
+  const long count = a.count.empty() ? 0 : static_cast<long>(runtime::parseUnsigned("--count", a.count, 0, 1000000000));
+  const double timeout = timeoutOf(a.timeout);
   runtime::Waker waker;
   runtime::SignalWatcher signals([&waker] { waker.requestStop(); });  // Ctrl-C ends an open-ended echo cleanly
   auto participant = makeParticipant(g, "echo");
   auto tap = topic->open(*participant, waker);
   long printed = 0;
   auto last = Clock::now();
-  const auto limit = std::chrono::duration<double>(a.timeout);
+  const auto limit = std::chrono::duration<double>(timeout);
   json sample;
-  while (!waker.stopRequested() && (a.count == 0 || printed < a.count)) {
+  while (!waker.stopRequested() && (count == 0 || printed < count)) {
     waker.waitFor(std::chrono::milliseconds(100), [&] { return tap->queued() > 0; });
-    while ((a.count == 0 || printed < a.count) && tap->pop(sample)) {
+    while ((count == 0 || printed < count) && tap->pop(sample)) {
       std::printf("%s\n", a.json_out ? sample.dump().c_str() : flat(sample).c_str());
       ++printed;
       last = Clock::now();
     }
     std::fflush(stdout);
     if (Clock::now() - last > limit) {
-      std::fprintf(stderr, "uvmsctl echo: no sample on %s for %g s (%ld printed)\n",
-                   a.topic.c_str(), a.timeout, printed);
+      std::printf("no sample on %s for %g s (%ld printed) on %s\n", a.topic.c_str(), timeout,
+                  printed, g.where().c_str());
       return kNoAnswer;
     }
   }
@@ -263,12 +253,19 @@ int runEcho(const Global& g, const EchoArgs& a) {
 
 // ---- record ----
 
-/// Forwards rows to the CSV and, on a terminal only, shows progress about twice a second.
+/// Forwards rows to the CSV, hands them to its temp file every 200 ms (so `tools/plot live`
+/// can follow it) and, on a terminal only, shows progress about twice a second.
 class ProgressSink final : public sim::SampleSink {
  public:
-  ProgressSink(sim::SampleSink& inner, bool show) : inner_(inner), show_(show) {}
+  ProgressSink(io::CsvWriter& inner, bool show) : inner_(inner), show_(show) {}
   void consume(const sim::Sample& s) override {
     inner_.consume(s);
+    if (const auto now = Clock::now(); now - flushed_ >= std::chrono::milliseconds(200)) {
+      flushed_ = now;
+      inner_.flush();  // a failed write is kept by the writer and reported at commit
+    }
+    if (rows_ == 0) first_step_ = s.step;
+    last_step_ = s.step;
     ++rows_;
     if (!show_) return;
     const auto now = Clock::now();
@@ -287,39 +284,31 @@ class ProgressSink final : public sim::SampleSink {
     if (show_ && rows_ > 0) std::fprintf(stderr, "\n");
   }
   long rows() const { return rows_; }
+  long firstStep() const { return first_step_; }
+  long lastStep() const { return last_step_; }
 
  private:
-  sim::SampleSink& inner_;
+  io::CsvWriter& inner_;
   bool show_;
-  long rows_ = 0;
+  long rows_ = 0, first_step_ = -1, last_step_ = -1;
   double t0_ = 0.0;
-  Clock::time_point wall0_{}, shown_{};
+  Clock::time_point wall0_{}, shown_{}, flushed_{};
 };
 
-struct RecordArgs {
-  std::string out;
-  double duration = 0.0;
-  double timeout = 10.0;
-  std::string clock = "realtime";
-  std::string scenario;
-  std::uint32_t vehicle_id = 0;
-};
+}  // namespace
 
-int runRecord(const Global& g, const RecordArgs& a) {
+int record(const Global& g, const RecordArgs& a, runtime::Waker& waker, bool quiet) {
   auto bad = [](const std::string& m) {
     std::fprintf(stderr, "uvmsctl record: %s\n", m.c_str());
     return kUsage;
   };
   if (a.out.empty()) return bad("--out: required (FILE.csv)");
-  if (!(a.duration >= 0.0 && a.duration <= 86400.0))
-    return bad("--duration: must be in [0, 86400] seconds, 0 = until the run ends or Ctrl-C (got " +
-               std::to_string(a.duration) + ")");
-  if (!(a.timeout > 0.0 && a.timeout <= 3600.0))
-    return bad("--timeout: must be in (0, 3600] seconds (got " + std::to_string(a.timeout) + ")");
+  const double duration = a.duration.empty() ? 0.0 : runtime::parseNumber("--duration", a.duration, 0.0, 86400.0);
+  const double timeout = timeoutOf(a.timeout);
   if (a.clock != "realtime" && a.clock != "lockstep")
     return bad("--clock: must be realtime or lockstep (got '" + a.clock + "')");
   recording::RecorderOptions ro;
-  ro.vehicle_id = a.vehicle_id;
+  ro.vehicle_id = vehicleOf(a.vehicle_id);
   ro.join.clock = a.clock == "lockstep" ? recording::Clock::kLockstep : recording::Clock::kRealtime;
   if (!a.scenario.empty()) {
     try {
@@ -330,13 +319,11 @@ int runRecord(const Global& g, const RecordArgs& a) {
   } else if (ro.join.clock == recording::Clock::kLockstep) {
     return bad("--clock lockstep: needs --scenario FILE (the run's length)");
   }
-  ro.duration = std::chrono::milliseconds(static_cast<long>(a.duration * 1000.0));
-  ro.first_state_timeout = std::chrono::milliseconds(static_cast<long>(a.timeout * 1000.0));
-  runtime::Waker waker;
-  runtime::SignalWatcher signals([&waker] { waker.requestStop(); });  // Ctrl-C ends the recording and keeps what was joined
+  ro.duration = std::chrono::milliseconds(static_cast<long>(duration * 1000.0));
+  ro.first_state_timeout = std::chrono::milliseconds(static_cast<long>(timeout * 1000.0));
   auto participant = makeParticipant(g, "record");
   io::CsvWriter csv(a.out);
-  ProgressSink progress(csv, ::isatty(2) == 1);
+  ProgressSink progress(csv, !quiet && ::isatty(2) == 1);
   recording::RecordResult r;
   {
     recording::Recorder recorder(*participant, waker, ro, progress);
@@ -345,16 +332,27 @@ int runRecord(const Global& g, const RecordArgs& a) {
   progress.done();
   if (progress.rows() == 0) {
     if (r.no_state)
-      std::printf("no plant state received within %g s: nothing recorded (%s not written)\n",
-                  a.timeout, a.out.c_str());
+      std::printf("no plant state received within %g s on %s: nothing recorded (%s not written)\n",
+                  timeout, g.where().c_str(), a.out.c_str());
     else
       std::printf("no plant state received: nothing recorded (%s not written)\n", a.out.c_str());
     return kNoAnswer;  // the CsvWriter removes its temp file
   }
   csv.commit();
-  std::printf("%ld rows (%ld incomplete) from step %ld in %.2f s into %s\n", progress.rows(),
-              r.join.incomplete_rows, r.join.joined_at, r.wall_seconds, a.out.c_str());
+  if (quiet) return kOk;
+  // The steps of the first and last rows written (what the file holds), not where the join began.
+  std::printf("%ld rows (%ld incomplete) from step %ld to %ld in %.2f s into %s\n", progress.rows(),
+              r.join.incomplete_rows, progress.firstStep(), progress.lastStep(), r.wall_seconds,
+              a.out.c_str());
   return kOk;
+}
+
+namespace {
+
+int runRecord(const Global& g, const RecordArgs& a) {
+  runtime::Waker waker;
+  runtime::SignalWatcher signals([&waker] { waker.requestStop(); });  // Ctrl-C ends the recording and keeps what was joined
+  return record(g, a, waker, false);
 }
 
 }  // namespace
@@ -373,7 +371,7 @@ Command addEchoCommand(CLI::App& app) {
   sub->add_option("topic", a->topic, "topic name, e.g. uvms/plant/state")->required();
   sub->add_option("--count", a->count, "stop after N samples (default 0: until Ctrl-C)");
   sub->add_flag("--json", a->json_out, "one JSON object per line");
-  sub->add_option("--timeout", a->timeout, "exit 3 after this many seconds without a sample (default 10)");
+  addTimeout(sub, a->timeout);
   return Command{sub, [a](const Global& g) { return runEcho(g, *a); }};
 }
 
@@ -383,10 +381,10 @@ Command addRecordCommand(CLI::App& app) {
   sub->add_option("--out", a->out, "CSV file (written atomically)")->required();
   sub->add_option("--duration", a->duration,
                   "wall seconds from the first plant state (default 0: until the run ends or Ctrl-C)");
-  sub->add_option("--timeout", a->timeout, "exit 3 when no plant state arrives within S s (default 10)");
+  addTimeout(sub, a->timeout);
   sub->add_option("--clock", a->clock, "realtime (default) or lockstep join rules");
   sub->add_option("--scenario", a->scenario, "the run's scenario: stop at its final state");
-  sub->add_option("--vehicle-id", a->vehicle_id, "vehicle (default 0)");
+  addVehicle(sub, a->vehicle_id);
   return Command{sub, [a](const Global& g) { return runRecord(g, *a); }};
 }
 

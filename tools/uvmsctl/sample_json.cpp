@@ -1,5 +1,7 @@
 #include "sample_json.hpp"
 
+#include <ctime>
+
 #include <uvms/conversions/conversions.hpp>
 #include <uvms/plant/model.hpp>
 
@@ -162,6 +164,44 @@ json toJson(const ::uvms::Heartbeat& s) {
           {"state", stateName(s.state())}, {"step", s.step()},
           {"detail", std::string(s.detail().c_str())}};
 }
+double ageSeconds(std::uint64_t wall_ns) {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9 -
+         static_cast<double>(wall_ns) * 1e-9;
+}
+json toJson(const ::uvms::HealthStatus& h) {
+  json services = json::array();
+  for (std::size_t i = 0; i < h.service().size(); ++i) {
+    const std::uint32_t st = h.state()[i];
+    services.push_back({{"service", std::string(h.service()[i].c_str())},
+                        {"alive", static_cast<bool>(h.alive()[i])},
+                        {"progressing", static_cast<bool>(h.progressing()[i])},
+                        {"state", st <= static_cast<std::uint32_t>(::uvms::SERVICE_FAULT)
+                                      ? stateName(static_cast<::uvms::ServiceState>(st))
+                                      : "?"},
+                        {"step", h.service_step()[i]},
+                        {"silent_s", h.silent_s()[i]},
+                        {"losses", h.losses()[i]},
+                        {"loop_steps", h.loop_steps()[i]},
+                        {"late", h.late()[i]},
+                        {"missing", h.missing()[i]},
+                        {"deadline_misses", h.deadline_misses()[i]},
+                        {"latency_p99_us", h.latency_p99_us()[i]},
+                        {"detail", std::string(h.detail()[i].c_str())}});
+  }
+  return {{"vehicle_id", h.vehicle_id()},
+          {"seq", h.seq()},
+          {"wall_time_ns", h.wall_time_ns()},
+          {"age_s", ageSeconds(h.wall_time_ns())},
+          {"mode", conversions::toString(h.mode())},
+          {"step", h.step()},
+          {"t", h.t()},
+          {"all_alive", h.all_alive()},
+          {"tracking_error", arr(h.tracking_error())},
+          {"tracking_error_max", arr(h.tracking_error_max())},
+          {"services", services}};
+}
 json toJson(const ::uvms::DisturbanceList& s) {
   json entries = json::array();
   for (std::size_t i = 0; i < s.id().size(); ++i) {
@@ -201,6 +241,7 @@ const std::vector<EchoTopic>& echoTopics() {
       entry<::uvms::Compensation>(runtime::kCompensationTopic),
       entry<::uvms::ActuatorCommand>(runtime::kActuatorCommandTopic),
       entry<::uvms::SupervisorStatus>(runtime::kSupervisorStatusTopic),
+      entry<::uvms::HealthStatus>(runtime::kHealthStatusTopic),
       entry<::uvms::ModeRequest>(runtime::kModeRequestTopic),
       entry<::uvms::DisturbanceRequest>(runtime::kDisturbanceRequestTopic),
       entry<::uvms::DisturbanceList>(runtime::kDisturbanceListTopic),

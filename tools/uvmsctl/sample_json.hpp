@@ -24,6 +24,9 @@ nlohmann::json toJson(const ::uvms::RequestAck& s);
 nlohmann::json toJson(const ::uvms::LoopStats& s);
 nlohmann::json toJson(const ::uvms::Heartbeat& s);
 nlohmann::json toJson(const ::uvms::DisturbanceList& s);
+nlohmann::json toJson(const ::uvms::HealthStatus& s);
+/// Seconds since a CLOCK_REALTIME stamp [ns] (the health's wall_time_ns).
+double ageSeconds(std::uint64_t wall_ns);
 
 /// A reader on one topic that hands every sample over as JSON.
 class JsonTap {

@@ -1,176 +1,189 @@
-// uvmsctl status [--json] [--timeout S] [--vehicle-id N]: the latest SupervisorStatus and
-// HealthStatus (both transient-local, so a tool started late still sees them): mode, sim
-// time, each service alive or not, tracking errors, loop statistics.
+// uvmsctl status [--json] [--watch [S]] [--timeout S] [--vehicle-id N]: the latest
+// SupervisorStatus and HealthStatus (both transient-local, so a tool started late still sees
+// them) and the newest PlantState (whether the plant holds). At most 100 columns: a headline
+// (mode, time, holding or health), the tracking error, one row per service, and loop
+// statistics only for the services that publish them. --watch redraws in place like top.
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
-#include <ctime>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include <uvms/conversions/conversions.hpp>
+#include <uvms/runtime/signals.hpp>
 #include <uvms/runtime/topics.hpp>
 
+#include "sample_json.hpp"
 #include "uvmsctl.hpp"
 
 namespace uvms::ctl {
 
 namespace {
 
+constexpr std::size_t kColumns = 100;
+
 struct StatusArgs {
   bool json = false;
-  double timeout = 3.0;
-  std::uint32_t vehicle_id = 0;
+  std::string watch;  // "" = once; otherwise the refresh period [s]
+  CLI::Option* watch_option = nullptr;
+  std::string timeout, vehicle_id;
 };
 
-nlohmann::json toJson(const ::uvms::SupervisorStatus& s) {
-  return nlohmann::json{{"vehicle_id", s.vehicle_id()},
-                        {"mode", conversions::toString(s.mode())},
-                        {"previous_mode", conversions::toString(s.previous_mode())},
-                        {"step", s.step()},
-                        {"t", s.t()},
-                        {"weight", s.weight()},
-                        {"switch_count", s.switch_count()},
-                        {"switch_step", s.switch_step()},
-                        {"blend_steps", s.blend_steps()},
-                        {"blend_from", s.blend_from()},
-                        {"blend_to", s.blend_to()},
-                        {"valid_through_step", s.valid_through_step()},
-                        {"reason", std::string(s.reason().c_str())}};
+/// What one screen shows.
+struct Snapshot {
+  ::uvms::SupervisorStatus status;
+  ::uvms::HealthStatus health;
+  ::uvms::PlantState state;
+  bool have_health = false, have_state = false;
+};
+
+/// Whether the plant is in its fail-safe hold: the newest state says so, or its heartbeat
+/// reports the fault state it keeps while holding.
+bool holding(const Snapshot& s) {
+  if (s.have_state && s.state.held()) return true;
+  if (!s.have_health) return false;
+  for (std::size_t i = 0; i < s.health.service().size(); ++i)
+    if (std::string(s.health.service()[i].c_str()) == "plant" && s.health.state()[i] == ::uvms::SERVICE_FAULT)
+      return true;
+  return false;
 }
 
-const char* stateName(::uvms::ServiceState s) {
-  switch (s) {
-    case ::uvms::SERVICE_STARTING: return "starting";
-    case ::uvms::SERVICE_RUNNING: return "running";
-    case ::uvms::SERVICE_STOPPING: return "stopping";
-    case ::uvms::SERVICE_FAULT: return "fault";
+std::string fit(std::string line) {
+  if (line.size() > kColumns) line.resize(kColumns);
+  return line;
+}
+
+template <class... A>
+std::string format(const char* fmt, A... a) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf, fmt, a...);
+  return buf;
+}
+
+std::vector<std::string> screen(const Snapshot& s) {
+  std::vector<std::string> lines;
+  const auto& st = s.status;
+  const bool hold = holding(s);
+  std::string head = format("%s  t %.3f s  step %llu  weight %.3g  switches %u",
+                            conversions::toString(st.mode()), st.t(),
+                            static_cast<unsigned long long>(st.step()), st.weight(), st.switch_count());
+  if (hold) {
+    head += "  HOLDING: plant fail-safe hold (no fresh command)";
+  } else if (!s.have_health) {
+    head += "  health: none published";
+  } else {
+    const double age = ageSeconds(s.health.wall_time_ns());
+    if (age > 2.0)
+      head += format("  STALE: supervisor silent %.1f s", age);
+    else if (!s.health.all_alive())
+      head += "  DEGRADED: a service is silent or stuck";
+    else
+      head += "  ok: all alive and progressing";
   }
-  return "?";
-}
-
-double ageSeconds(std::uint64_t wall_ns) {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  const double now = static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
-  return now - static_cast<double>(wall_ns) * 1e-9;
-}
-
-const char* stateName(std::uint32_t s) {
-  return s <= static_cast<std::uint32_t>(::uvms::SERVICE_FAULT)
-             ? stateName(static_cast<::uvms::ServiceState>(s))
-             : "?";
-}
-
-nlohmann::json toJson(const ::uvms::HealthStatus& h) {
-  nlohmann::json services = nlohmann::json::array();
-  for (std::size_t i = 0; i < h.service().size(); ++i)
-    services.push_back({{"service", std::string(h.service()[i].c_str())},
-                        {"alive", static_cast<bool>(h.alive()[i])},
-                        {"progressing", static_cast<bool>(h.progressing()[i])},
-                        {"state", stateName(h.state()[i])},
-                        {"step", h.service_step()[i]},
-                        {"silent_s", h.silent_s()[i]},
-                        {"losses", h.losses()[i]},
-                        {"loop_steps", h.loop_steps()[i]},
-                        {"late", h.late()[i]},
-                        {"missing", h.missing()[i]},
-                        {"deadline_misses", h.deadline_misses()[i]},
-                        {"latency_p99_us", h.latency_p99_us()[i]},
-                        {"detail", std::string(h.detail()[i].c_str())}});
-  return nlohmann::json{{"seq", h.seq()},
-                        {"age_s", ageSeconds(h.wall_time_ns())},
-                        {"mode", conversions::toString(h.mode())},
-                        {"step", h.step()},
-                        {"t", h.t()},
-                        {"all_alive", h.all_alive()},
-                        {"tracking_error", h.tracking_error()},
-                        {"tracking_error_max", h.tracking_error_max()},
-                        {"services", services}};
-}
-
-void printHealth(const ::uvms::HealthStatus& h) {
-  const double age = ageSeconds(h.wall_time_ns());
-  std::printf("health %s at step %llu, t %.6g s (%.1f s ago%s)\n",
-              h.all_alive() ? "ok: every service alive and progressing" : "DEGRADED",
-              static_cast<unsigned long long>(h.step()), h.t(), age,
-              age > 2.0 ? ": the supervisor itself is silent" : "");
-  std::printf("  %-12s %-5s %-8s %-8s %10s %8s %8s %8s %8s %10s  %s\n", "service", "alive",
-              "progress", "state", "step", "silent_s", "late", "missing", "dl_miss", "p99_us",
-              "detail");
-  for (std::size_t i = 0; i < h.service().size(); ++i)
-    std::printf("  %-12s %-5s %-8s %-8s %10llu %8.2f %8llu %8llu %8llu %10.0f  %s\n",
-                h.service()[i].c_str(), h.alive()[i] ? "yes" : "NO",
-                h.progressing()[i] ? "yes" : "NO", stateName(h.state()[i]),
-                static_cast<unsigned long long>(h.service_step()[i]), h.silent_s()[i],
-                static_cast<unsigned long long>(h.late()[i]),
-                static_cast<unsigned long long>(h.missing()[i]),
-                static_cast<unsigned long long>(h.deadline_misses()[i]), h.latency_p99_us()[i],
-                h.detail()[i].c_str());
+  lines.push_back(head);
+  lines.push_back(format("  last switch: %s -> %s at step %llu (blend %u steps): %s",
+                         conversions::toString(st.previous_mode()), conversions::toString(st.mode()),
+                         static_cast<unsigned long long>(st.switch_step()), st.blend_steps(),
+                         st.reason().c_str()));
+  if (!s.have_health) return lines;
+  const auto& h = s.health;
   const auto& e = h.tracking_error();
   const auto& m = h.tracking_error_max();
-  std::printf("  tracking |q - q_ref|: X %.4g m, Z %.4g m, pitch %.4g rad, link %.4g rad "
-              "(max X %.4g, Z %.4g, pitch %.4g, link %.4g)\n",
-              e[0], e[1], e[2], e[3], m[0], m[1], m[2], m[3]);
+  lines.push_back(format("  |q - q_ref|  X %.3g m  Z %.3g m  pitch %.3g rad  link %.3g rad", e[0], e[1], e[2], e[3]));
+  lines.push_back(format("  max          X %.3g m  Z %.3g m  pitch %.3g rad  link %.3g rad", m[0], m[1], m[2], m[3]));
+  lines.push_back(format("  %-12s %-5s %-8s %-8s %10s %8s  %s", "service", "alive", "progress", "state", "step",
+                         "silent_s", "detail"));
+  const auto state_json = toJson(h).at("services");
+  for (std::size_t i = 0; i < h.service().size(); ++i)
+    lines.push_back(format("  %-12s %-5s %-8s %-8s %10llu %8.2f  %s", h.service()[i].c_str(),
+                           h.alive()[i] ? "yes" : "NO", h.progressing()[i] ? "yes" : "NO",
+                           state_json[i].at("state").get<std::string>().c_str(),
+                           static_cast<unsigned long long>(h.service_step()[i]), h.silent_s()[i],
+                           h.detail()[i].c_str()));
+  // Loop statistics: only services that publish them (LoopStats.steps > 0).
+  bool any = false;
+  for (std::size_t i = 0; i < h.service().size(); ++i) {
+    if (h.loop_steps()[i] == 0) continue;
+    if (!any)
+      lines.push_back(format("  %-12s %12s %10s %10s %10s %10s", "loop", "steps", "late", "missing", "dl_miss",
+                             "p99_us"));
+    any = true;
+    lines.push_back(format("  %-12s %12llu %10llu %10llu %10llu %10.0f", h.service()[i].c_str(),
+                           static_cast<unsigned long long>(h.loop_steps()[i]),
+                           static_cast<unsigned long long>(h.late()[i]),
+                           static_cast<unsigned long long>(h.missing()[i]),
+                           static_cast<unsigned long long>(h.deadline_misses()[i]), h.latency_p99_us()[i]));
+  }
+  for (auto& l : lines) l = fit(l);
+  return lines;
+}
+
+nlohmann::json snapshotJson(const Snapshot& s) {
+  nlohmann::json j = toJson(s.status);
+  j["holding"] = holding(s);
+  j["health"] = s.have_health ? toJson(s.health) : nlohmann::json(nullptr);
+  return j;
 }
 
 int runStatus(const Global& g, const StatusArgs& a) {
-  try {
-    checkTimeout(a.timeout);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "uvmsctl status: %s\n", e.what());
-    return kUsage;
-  }
+  const double timeout = timeoutOf(a.timeout);
+  const std::uint32_t vehicle = vehicleOf(a.vehicle_id);
+  const double period = a.watch_option->count() == 0 ? 0.0 : a.watch.empty() ? 1.0
+                                       : runtime::parseNumber("--watch", a.watch, 0.1, 3600.0);
   using namespace std::chrono;
-  const auto deadline = steady_clock::now() + duration_cast<steady_clock::duration>(duration<double>(a.timeout));
-  auto participant = makeParticipant(g, "status");
+  const auto deadline = steady_clock::now() + duration_cast<steady_clock::duration>(duration<double>(timeout));
   runtime::Waker waker;
-  runtime::Reader<::uvms::SupervisorStatus> reader(*participant, runtime::kSupervisorStatusTopic,
-                                               {0, &waker, 8});
-  runtime::Reader<::uvms::HealthStatus> health_reader(*participant, runtime::kHealthStatusTopic,
-                                                  {0, &waker, 8});
-  ::uvms::SupervisorStatus s;
-  ::uvms::HealthStatus h;
+  runtime::SignalWatcher signals([&waker] { waker.requestStop(); });  // Ctrl-C ends --watch
+  auto participant = makeParticipant(g, "status");
+  runtime::Reader<::uvms::SupervisorStatus> reader(*participant, runtime::kSupervisorStatusTopic, {0, &waker, 8});
+  runtime::Reader<::uvms::HealthStatus> health_reader(*participant, runtime::kHealthStatusTopic, {0, &waker, 8});
+  // No waker: 1 kHz states only need to be looked at when the screen is drawn.
+  runtime::Reader<::uvms::PlantState> states(*participant, runtime::kPlantStateTopic, {0, nullptr, 8});
+  Snapshot snap;
   // Both are transient-local and come with discovery; the health is optional (printed as
   // missing) so an older supervisor still answers.
-  auto both = [&] { return reader.latest(a.vehicle_id, s) && health_reader.latest(a.vehicle_id, h); };
-  while (!both()) {
+  auto both = [&] { return reader.latest(vehicle, snap.status) && health_reader.latest(vehicle, snap.health); };
+  while (!both() && !waker.stopRequested()) {
     const auto now = steady_clock::now();
     if (now >= deadline) break;
     waker.waitFor(std::min(duration_cast<nanoseconds>(deadline - now), nanoseconds(100ms)), both);
   }
-  if (!reader.latest(a.vehicle_id, s)) {
-    std::printf("no supervisor status within %g s\n", a.timeout);
-    return kNoAnswer;
+  if (!reader.latest(vehicle, snap.status)) return noAnswer(g, "supervisor", timeout);
+  const bool tty = ::isatty(1) == 1;
+  for (bool first = true;; first = false) {
+    reader.latest(vehicle, snap.status);
+    snap.have_health = health_reader.latest(vehicle, snap.health);
+    snap.have_state = states.latest(vehicle, snap.state);
+    if (a.json) {
+      std::printf("%s\n", snapshotJson(snap).dump().c_str());
+    } else {
+      // In place: cursor home, draw, clear what an older, longer screen left below.
+      if (period > 0.0 && tty) std::printf(first ? "\033[H\033[2J" : "\033[H");
+      for (const auto& l : screen(snap)) std::printf("%s%s\n", l.c_str(), period > 0.0 && tty ? "\033[K" : "");
+      if (period > 0.0 && tty) std::printf("\033[J");
+      else if (period > 0.0) std::printf("\n");
+    }
+    std::fflush(stdout);
+    if (period <= 0.0) return kOk;
+    waker.waitFor(duration_cast<nanoseconds>(duration<double>(period)), [] { return false; });
+    if (waker.stopRequested()) return kOk;
   }
-  const bool have_health = health_reader.latest(a.vehicle_id, h);
-  if (a.json) {
-    nlohmann::json j = toJson(s);
-    j["health"] = have_health ? toJson(h) : nlohmann::json(nullptr);
-    std::printf("%s\n", j.dump().c_str());
-  } else {
-    std::printf("mode %s (from %s at step %llu, blend %u steps), step %llu, t %.6g s, weight %.6g, "
-                "switches %u, valid through step %llu, reason: %s\n",
-                conversions::toString(s.mode()), conversions::toString(s.previous_mode()),
-                static_cast<unsigned long long>(s.switch_step()), s.blend_steps(),
-                static_cast<unsigned long long>(s.step()), s.t(), s.weight(), s.switch_count(),
-                static_cast<unsigned long long>(s.valid_through_step()), s.reason().c_str());
-    if (have_health)
-      printHealth(h);
-    else
-      std::printf("health: none published (supervisor without health monitor)\n");
-  }
-  return kOk;
 }
 
 }  // namespace
 
 Command addStatusCommand(CLI::App& app) {
   auto args = std::make_shared<StatusArgs>();
-  CLI::App* sub = app.add_subcommand("status", "print the supervisor's latest status and the health of every service");
-  sub->add_flag("--json", args->json, "one JSON object");
-  sub->add_option("--timeout", args->timeout, "seconds to wait for a status (default 3)");
-  sub->add_option("--vehicle-id", args->vehicle_id, "vehicle (default 0)");
+  CLI::App* sub = app.add_subcommand("status", "mode, time, hold and health of every service (--watch: live)");
+  sub->add_flag("--json", args->json, "one JSON object (per refresh with --watch)");
+  args->watch_option =
+      sub->add_option("--watch", args->watch, "redraw in place every S seconds (default 1) until Ctrl-C")
+          ->expected(0, 1);
+  addTimeout(sub, args->timeout);
+  addVehicle(sub, args->vehicle_id);
   return Command{sub, [args](const Global& g) { return runStatus(g, *args); }};
 }
 

@@ -43,12 +43,36 @@ Command addListCommand(CLI::App& app);    // disturbance_commands.cpp
 Command addTopicsCommand(CLI::App& app);  // monitor_commands.cpp
 Command addEchoCommand(CLI::App& app);    // monitor_commands.cpp
 Command addRecordCommand(CLI::App& app);  // monitor_commands.cpp
+Command addPlotCommand(CLI::App& app);    // plot_command.cpp
+Command addHelpCommand(CLI::App& app);    // help_command.cpp
+
+/// `uvmsctl record`'s options (text, converted strictly by record()).
+struct RecordArgs {
+  std::string out, duration, timeout;
+  std::string clock = "realtime";
+  std::string scenario, vehicle_id;
+};
+/// The code behind `uvmsctl record`: joins the vehicle's streams into a.out until the
+/// duration, the run's end or waker's stop; quiet: no progress and no summary line.
+/// Returns kOk, kNoAnswer (no plant state; nothing written) or kUsage (bad options).
+int record(const Global& g, const RecordArgs& a, runtime::Waker& waker, bool quiet);
 
 /// Participant for a tool (domain/QoS from the globals). Throws on DDS errors.
 std::unique_ptr<runtime::Participant> makeParticipant(const Global& g, const std::string& name);
 
-/// Validates a --timeout value [s]; throws CLI::ValidationError-like std::invalid_argument.
-void checkTimeout(double seconds);
+/// Adds --timeout S to a subcommand: the one wait of every command for an answer or a
+/// first sample (default runtime::kToolTimeoutS).
+void addTimeout(CLI::App* sub, std::string& text);
+/// The --timeout value [s]: a decimal number in (0, 3600]; the default when empty. Throws
+/// runtime::UsageError.
+double timeoutOf(const std::string& text);
+
+/// Adds --vehicle-id N (default 0) and converts it strictly (0..4294967295).
+void addVehicle(CLI::App* sub, std::string& text);
+std::uint32_t vehicleOf(const std::string& text);
+
+/// Prints "no <who> answered within S s on domain D (source), QoS files" and returns kNoAnswer.
+int noAnswer(const Global& g, const std::string& who, double timeout);
 
 /// Waits for `service`'s RequestAck of req until `until`, resending req (same id) every
 /// second while none came: the tool's ack reader may have matched another service's ack
