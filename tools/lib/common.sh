@@ -10,7 +10,7 @@ UVMS_APT_PACKAGES=(
   libfastrtps-dev fastddsgen fastdds-tools
   libeigen3-dev libspdlog-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev libfuzzylite-dev
-  python3 python3-matplotlib python3-numpy docker-compose
+  python3 python3-matplotlib python3-numpy docker-compose tmux
   cyclonedds-dev cyclonedds-tools tcpdump openssl iproute2 nftables
 )
 

@@ -25,3 +25,19 @@ add_test(NAME OperatorPlot.CompareFigure
           ${PROJECT_SOURCE_DIR}/tools/plot ${PROJECT_SOURCE_DIR}/config/paper.json
           ${CMAKE_CURRENT_BINARY_DIR}/plot_work)
 set_tests_properties(OperatorPlot.CompareFigure PROPERTIES TIMEOUT 120 LABELS "system;operator")
+
+# uvmsctl with nothing running: strict words and numbers (exit 2), the one 5 s timeout and the
+# domain/QoS named in every no-answer line (exit 3), help topics, the bash completion.
+add_test(NAME OperatorCli.ParsingTimeoutsHelpCompletion
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:uvmsctl>
+          ${CMAKE_BINARY_DIR}/share/bash-completion/completions/uvmsctl ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
+set_tests_properties(OperatorCli.ParsingTimeoutsHelpCompletion PROPERTIES TIMEOUT 120 LABELS "system;operator")
+
+# A live run the README's way (uvms-launch without a domain, uvmsctl in "another terminal"):
+# status, mode switches, times in the past, echo, a mid-run record, status --watch in a
+# 100-column tmux pane, uvmsctl plot --save checked against the run's own rows.
+add_test(NAME OperatorLive.ReadmeRun
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/live_run_test.sh $<TARGET_FILE_DIR:uvmsctl> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/live_work)
+set_tests_properties(OperatorLive.ReadmeRun PROPERTIES TIMEOUT 300 RESOURCE_LOCK uvms_cpu
+                     LABELS "system;operator")
