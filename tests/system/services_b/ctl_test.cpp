@@ -144,6 +144,16 @@ TEST_F(SupervisorCtl, RequestIsAckedAndChangesTheStatus) {
   EXPECT_EQ(j["mode"], "mpc");
   EXPECT_EQ(j["switch_count"], 1);
 
+  // The text view with the supervisor alone: no service publishes loop statistics, so no
+  // loop rows (once printed as late/missing/p99 = 0), the headline does not claim health,
+  // and every line fits 100 columns.
+  ASSERT_EQ(ctl({"status", "--timeout", "10"}, out, 15.0, &json_text), 0) << out;
+  EXPECT_EQ(json_text.find("\n  loop "), std::string::npos) << json_text;
+  EXPECT_EQ(json_text.find("late"), std::string::npos) << json_text;
+  EXPECT_EQ(json_text.find("ok: all alive"), std::string::npos) << json_text;
+  for (std::size_t pos = 0, nl; (nl = json_text.find('\n', pos)) != std::string::npos; pos = nl + 1)
+    EXPECT_LE(nl - pos, 100u) << json_text.substr(pos, nl - pos);
+
   ASSERT_EQ(ctl({"mode", "rmpf", "--timeout", "10"}, out), 0) << out;
   EXPECT_NE(out.find("accepted"), std::string::npos) << out;
   ASSERT_EQ(ctl({"status", "--json", "--timeout", "10"}, out, 15.0, &json_text), 0) << out;
