@@ -123,7 +123,7 @@ sleep 1.5
 tmux -L "$sock" capture-pane -p -J -t 0 >"$work/watch2.txt"
 width=$(tmux -L "$sock" display -p -t 0 '#{pane_width}')
 tmux -L "$sock" send-keys -t 0 C-c  # as a user stops it (a killed pane would leave shared memory)
-for _ in $(seq 50); do tmux -L "$sock" has-session 2>/dev/null || break; sleep 0.1; done
+for _ in $(seq 50); do tmux -L "$sock" has-session >/dev/null 2>&1 || break; sleep 0.1; done
 tmux -L "$sock" kill-server 2>/dev/null
 cat "$work/watch2.txt"
 [ "$width" = 100 ] || fail "pane width $width"
