@@ -48,6 +48,7 @@ RUN groupadd --system uvms \
 COPY --from=build /stage/bin/ /usr/local/bin/
 COPY config/ /usr/local/share/uvms/config/
 COPY docker/entrypoint.sh /usr/local/bin/uvms-entrypoint
+COPY tools/uvmsctl/uvmsctl.bash /usr/share/bash-completion/completions/uvmsctl
 COPY tools/security/gen-credentials tools/security/provision-credentials /usr/local/lib/uvms/security/
 RUN chmod 0755 /usr/local/bin/uvms-entrypoint /usr/local/lib/uvms/security/*
 

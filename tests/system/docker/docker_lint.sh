@@ -138,7 +138,7 @@ case $check in
     # Build stage = tools/lib/common.sh's list less what only tests, benchmarks, plots and
     # CI use; the runtime stage installs no development package.
     test_only=(libgtest-dev libgmock-dev libbenchmark-dev libfuzzylite-dev
-      python3 python3-matplotlib python3-numpy docker-compose
+      python3 python3-matplotlib python3-numpy docker-compose tmux
       cyclonedds-dev cyclonedds-tools tcpdump openssl iproute2 nftables)
     # shellcheck disable=SC1091,SC2016
     mapfile -t common < <(bash -c 'source "$1/tools/lib/common.sh"; printf "%s\n" "${UVMS_APT_PACKAGES[@]}"' _ "$repo")
