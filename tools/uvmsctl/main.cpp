@@ -25,7 +25,7 @@ void addTimeout(CLI::App* sub, std::string& text) {
   char help[96];
   std::snprintf(help, sizeof help, "seconds to wait for an answer or a first sample (default %g)",
                 runtime::kToolTimeoutS);
-  sub->add_option("--timeout", text, help);
+  sub->add_option("--timeout", text, help)->type_name("S");
 }
 
 double timeoutOf(const std::string& text) {
@@ -34,7 +34,7 @@ double timeoutOf(const std::string& text) {
 }
 
 void addVehicle(CLI::App* sub, std::string& text) {
-  sub->add_option("--vehicle-id", text, "vehicle addressed (default 0)");
+  sub->add_option("--vehicle-id", text, "vehicle addressed (default 0)")->type_name("N");
 }
 
 std::uint32_t vehicleOf(const std::string& text) {

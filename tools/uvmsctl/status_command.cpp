@@ -181,7 +181,8 @@ Command addStatusCommand(CLI::App& app) {
   sub->add_flag("--json", args->json, "one JSON object (per refresh with --watch)");
   args->watch_option =
       sub->add_option("--watch", args->watch, "redraw in place every S seconds (default 1) until Ctrl-C")
-          ->expected(0, 1);
+          ->expected(0, 1)
+          ->type_name("[S]");
   addTimeout(sub, args->timeout);
   addVehicle(sub, args->vehicle_id);
   return Command{sub, [args](const Global& g) { return runStatus(g, *args); }};
