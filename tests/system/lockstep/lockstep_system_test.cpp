@@ -244,7 +244,7 @@ TEST(LockstepSystem, ModeSwitchAtRuntimeInRealtime) {
   const fs::path dir = freshDir("mode_switch");
   const std::string scenario = shortScenario(dir, 12.0);
   const fs::path out = dir / "run";
-  const std::string domain_env = "UVMS_DDS_DOMAIN=175";
+  const std::string domain_env = "UVMS_DDS_DOMAIN=" + std::to_string(uvms::testing::domain());
   const pid_t launcher = start({kLaunch, "run", "--scenario", scenario, "--out", out.string(),
                                 "--clock", "realtime", "--mode-plan", "0:mpc", "--domain", std::to_string(uvms::testing::domain()),
                                 "--run-id", "lockstep-test-mode", "--timeout", "90"},
