@@ -41,7 +41,7 @@ void Compensator::step(const plant::State& x, const Reference& r,
   // How this step's command departs from eq. 29's tau_MPC - delta_est, the loop the estimator
   // is designed in: (1 - w) of the estimate left out, w of the fuzzy term added. Both go to
   // the shadow error, so the estimate converges to the perturbation whatever the blend and
-  // the fuzzy term do (docs/control.md §4).
+  // the fuzzy term do (docs/control.md §3).
   const double w = std::clamp(weight, 0.0, 1.0);
   const Vec4 unapplied = -(1.0 - w) * out.delta_est + w * out.u_fuzzy;
   estimator_.integrate(nominal.M, nominal.llt, unapplied, dt);

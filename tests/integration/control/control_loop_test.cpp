@@ -21,7 +21,7 @@ using uvms::rmpf::Controller;
 
 constexpr double kDt = 1e-3;
 
-// The designed estimator at 20 rad/s (the paper scenario's default, docs/control.md §5).
+// The designed estimator at 20 rad/s (the paper scenario's default, docs/control.md §4).
 CompensationConfig defaultConfig(bool shadow = true, bool free_response = true) {
   CompensationConfig config;
   config.prediction_time = 1.0;
@@ -236,7 +236,7 @@ TEST(ControlLoop, PaperReferenceStaysFiniteWithMassVariationAndDisturbance) {
   EXPECT_LT(rms[1], rms[0]);
 }
 
-// The initial error is not a perturbation (docs/control.md §4). Where the sampled loop is
+// The initial error is not a perturbation (docs/control.md §3). Where the sampled loop is
 // exactly the nominal linear one (exact model, no drag, no link added mass, constant mass,
 // pitch and link at rest on their setpoint, so M^ and h are constant and C q' = 0 while X and
 // Z move), the free-response subtraction leaves the estimate at zero to rounding; without it
@@ -291,7 +291,7 @@ TEST(ControlLoop, FreeResponseRemovesTheStartUpWindUpOnThePaperReference) {
   EXPECT_LT(worst, 0.01 * worst_plain);
 }
 
-// Saturation (docs/control.md §4): what the actuators withhold joins the shadow error, so the
+// Saturation (docs/control.md §3): what the actuators withhold joins the shadow error, so the
 // estimator does not integrate it. Criterion: with the withheld force reported, the estimate
 // peaks no higher than in the same run with unlimited actuators (plus 25 %: the trajectories
 // differ) and converges to the disturbance; a plant that does not report it winds the

@@ -1,4 +1,4 @@
-// Estimator gain design from a bandwidth and the sampled-loop check (docs/control.md §5).
+// Estimator gain design from a bandwidth and the sampled-loop check (docs/control.md §4).
 #include <gtest/gtest.h>
 
 #include <cmath>

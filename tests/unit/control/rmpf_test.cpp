@@ -60,7 +60,7 @@ TEST(Combine, SubtractsTheWeightedTotal) {
 
 CompensationConfig testConfig() {
   CompensationConfig config;
-  config.estimator.gain = Vec4::Constant(640.0);  // about 20 rad/s (docs/control.md §5)
+  config.estimator.gain = Vec4::Constant(640.0);  // about 20 rad/s (docs/control.md §4)
   return config;
 }
 

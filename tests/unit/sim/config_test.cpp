@@ -46,7 +46,7 @@ TEST(Config, PaperFileParses) {
 }
 
 // The paper scenario names its estimator by a bandwidth ("auto": a decade above the fastest
-// perturbation it declares, docs/control.md §5); a number or per-axis gains parse too.
+// perturbation it declares, docs/control.md §4); a number or per-axis gains parse too.
 TEST(Config, PaperEstimatorIsChosenFromItsDeclaredContent) {
   const sim::Scenario s = loadScenarioFile(kPaper);
   const sim::EstimatorDesign& d = s.estimator_design;

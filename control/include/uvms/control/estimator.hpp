@@ -1,5 +1,5 @@
 #pragma once
-/// @file Lyapunov-based perturbation estimator (paper eqs. 32-41), docs/control.md §2-5.
+/// @file Lyapunov-based perturbation estimator (paper eqs. 32-41), docs/control.md §2-4.
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <uvms/control/types.hpp>
@@ -15,7 +15,7 @@ using Vec8 = Eigen::Matrix<double, 8, 1>;
 enum class Form {
   /// The estimate is the perturbation's acceleration a^ = M^-1 delta_est, with a constant
   /// gain G = xi_a^-1: the loop of every axis is the same at every configuration, so a
-  /// bandwidth means one thing (docs/control.md §5). delta_est = M^(q) a^.
+  /// bandwidth means one thing (docs/control.md §4). delta_est = M^(q) a^.
   kAcceleration,
   /// Eq. 40 as printed: delta_est' = xi^-1 M^-1 beta^T psi e~ with the constant xi =
   /// M0^-1 G^-1 M0^-1 (M0 = M^ at q = 0): equal to kAcceleration at q = 0 only; its loop gain
@@ -35,10 +35,10 @@ struct Config {
   Vec4 limit = Vec4::Constant(1e6);
   /// The estimator integrates the error the loop would show if the full compensation were
   /// applied: what the plant did not get (blend weight < 1, actuator saturation) drives a
-  /// shadow error instead of the estimate (docs/control.md §4).
+  /// shadow error instead of the estimate (docs/control.md §3).
   bool shadow_error = true;
   /// The error at the first step (and after a hold) is an initial condition, not a
-  /// perturbation: the nominal loop's free response from it is subtracted (docs/control.md §4).
+  /// perturbation: the nominal loop's free response from it is subtracted (docs/control.md §3).
   bool free_response = true;
 };
 

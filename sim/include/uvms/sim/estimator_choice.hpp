@@ -1,7 +1,7 @@
 #pragma once
 /// @file The estimator gains a scenario runs with: from its stated bandwidth, or by default
 /// a decade above the fastest perturbation it declares, within the sampling limit
-/// (docs/control.md §5).
+/// (docs/control.md §4).
 #include <string>
 
 #include <uvms/sim/scenario.hpp>
