@@ -129,7 +129,9 @@ std::string exactNumber(double v) {
 int runDomain(int option) {
   if (option >= 0) return option;
   if (const auto env = uvms::runtime::domainFromEnvironment()) return static_cast<int>(*env);
-  return 20 + static_cast<int>(getpid() % 200);
+  // 180..199: no test suite owns these (docs/testing.md), so a run started without a domain
+  // never meets a test's participants, and two such runs rarely meet each other.
+  return 180 + static_cast<int>(getpid() % 20);
 }
 
 std::string selfDir() {

@@ -335,7 +335,12 @@ int record(const Global& g, const RecordArgs& a, runtime::Waker& waker, bool qui
       std::printf("no plant state received within %g s on %s: nothing recorded (%s not written)\n",
                   timeout, g.where().c_str(), a.out.c_str());
     else
-      std::printf("no plant state received: nothing recorded (%s not written)\n", a.out.c_str());
+      std::printf("no row recorded in %.1f s: received %llu states, %llu references, %llu commands, "
+                  "%llu compensations, %llu disturbances; %ld rows skipped (%s not written)\n",
+                  r.wall_seconds, static_cast<unsigned long long>(r.received[0]),
+                  static_cast<unsigned long long>(r.received[1]), static_cast<unsigned long long>(r.received[2]),
+                  static_cast<unsigned long long>(r.received[3]), static_cast<unsigned long long>(r.received[4]),
+                  r.join.skipped_rows, a.out.c_str());
     return kNoAnswer;  // the CsvWriter removes its temp file
   }
   csv.commit();

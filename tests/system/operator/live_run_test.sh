@@ -12,8 +12,8 @@
 #  - uvmsctl plot --save: a PNG drawn from at least 1000 rows whose plant states are this
 #    run's (equal to the launcher's recording at the same steps);
 #  - Ctrl-C (SIGINT) stops the run (exit 0) and removes the current-run file.
-# The scenario is config/paper.json with a 60 s duration (the paper's 20 s is short for the
-# checks on a loaded machine). Usage: live_run_test.sh BIN_DIR REPO WORK
+# The scenario is config/paper.json lasting 600 s, so the checks (seconds each on a loaded
+# machine) all see a running loop; the run is stopped by Ctrl-C as the README says. Usage: live_run_test.sh BIN_DIR REPO WORK
 set -u
 bin=$1 repo=$2 work=$3
 rm -rf "$work" && mkdir -p "$work/state"
@@ -33,7 +33,7 @@ trap cleanup EXIT
 /usr/bin/python3 - "$repo/config/paper.json" "$work/scenario.json" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
-s["duration"], s["link_switch_time"], s["pitch_window"] = 60.0, 30.0, 30.0
+s["duration"], s["link_switch_time"], s["pitch_window"] = 600.0, 300.0, 300.0  # stopped by Ctrl-C
 s["mode_plan"] = [{"time": 0.0, "mode": "mpc"}]
 json.dump(s, open(sys.argv[2], "w"), indent=2)
 PY
@@ -105,8 +105,13 @@ if [ -z "$mpc" ]; then fail "no uvms-mpc child of the launcher"; else
     "$work/hold.json" || fail "status --json while the plant holds: $(cat "$work/hold.json")"
 fi
 # The blend to rmpf is over (0.5 s) and the loop recovered.
-for _ in $(seq 20); do [ "$(json mode)" = rmpf ] && [ "$(json weight)" = 1.0 ] && break; sleep 1; done
-[ "$(json mode)" = rmpf ] || fail "the run is not in rmpf: $(json mode)"
+mode=
+for _ in $(seq 20); do
+  mode=$(json mode) weight=$(json weight)
+  [ "$mode" = rmpf ] && [ "$weight" = 1.0 ] && break
+  sleep 1
+done
+[ "$mode" = rmpf ] || fail "the run is not in rmpf: '$mode'"
 
 # A recording started mid-run of the RMPF run.
 out=$(uvmsctl record --out "$work/mid.csv" --duration 2 2>&1); note "record: $out"

@@ -132,9 +132,11 @@ bool StepJoiner::add(const ::uvms::DisturbanceApplied& s) {
 }
 
 bool StepJoiner::firstRowComplete(const Slot& slot) const {
-  const unsigned needed = kState | kRef | kCmd | kDist;
-  if ((slot.have & needed) != needed) return false;
-  return slot.sample.weight == 0.0 || (slot.have & kComp) != 0;
+  // The mode, weight and tracking error are the row's own; a stream whose reader matched
+  // later (the compensation, the disturbance) is held and counted as incomplete, as in any
+  // realtime row, rather than keeping the recording from starting.
+  const unsigned needed = kState | kRef | kCmd;
+  return (slot.have & needed) == needed;
 }
 
 bool StepJoiner::complete(const Slot& slot) const {

@@ -51,7 +51,8 @@ class StepJoiner {
   /// the start means the recorder joined a running loop, so the join starts at its step
   /// (otherwise a loop more than `window` steps old would be refused for ever, and a younger
   /// one would count its past steps as skipped). Call before accepts(); true if it moved.
-  /// The first row written after a late join is then one with every part its mode needs.
+  /// The first row written after a late join is then one with its own state, reference and
+  /// command, never a held default.
   bool joinLate(std::uint64_t step);
   /// Each add stores one stream's part of its step's row and writes every row that became
   /// complete. Precondition: accepts(step) (otherwise the sample is refused: returns false).
@@ -84,8 +85,8 @@ class StepJoiner {
   };
   Slot* open(std::uint64_t step, unsigned part);
   bool complete(const Slot& slot) const;
-  /// Realtime late join: the first row needs state, reference, command and disturbance, and
-  /// the compensation when its weight is not 0 (rows before it are skipped).
+  /// Realtime late join: the first row needs its state, reference and command (its mode and
+  /// weight); rows before it are skipped.
   bool firstRowComplete(const Slot& slot) const;
   void emit(Slot& slot);
   void drain();
