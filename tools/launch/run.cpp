@@ -129,9 +129,10 @@ std::string exactNumber(double v) {
 int runDomain(int option) {
   if (option >= 0) return option;
   if (const auto env = uvms::runtime::domainFromEnvironment()) return static_cast<int>(*env);
-  // 180..199: no test suite owns these (docs/testing.md), so a run started without a domain
-  // never meets a test's participants, and two such runs rarely meet each other.
-  return 180 + static_cast<int>(getpid() % 20);
+  // 1..9 and 230..232: outside the blocks the tests claim (10..229, docs/testing.md), so a
+  // run started without a domain never meets a test's participants; 0 is the containers'.
+  static constexpr int kFree[] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 230, 231, 232};
+  return kFree[static_cast<std::size_t>(getpid()) % (sizeof kFree / sizeof kFree[0])];
 }
 
 std::string selfDir() {

@@ -1,9 +1,9 @@
 # Operator tools against the real executables: uvmsctl inject/clear/list (bad input exit 2
 # and nothing changes, service-side rejection, exit 3 without an injector), and one short
 # real-time loop where each injected shape is checked in DisturbanceApplied and the plant,
-# plus topics/echo/record. Domains 60..69 (docs/testing.md).
+# plus topics/echo/record.
 add_executable(uvms_operator_test operator_test.cpp)
-target_link_libraries(uvms_operator_test PRIVATE uvms::runtime uvms::io uvms::sim
+target_link_libraries(uvms_operator_test PRIVATE uvms::test_support uvms::runtime uvms::io uvms::sim
                       nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(uvms_operator_test PRIVATE
   UVMSCTL_EXE="$<TARGET_FILE:uvmsctl>"
@@ -29,7 +29,7 @@ set_tests_properties(OperatorPlot.CompareFigure PROPERTIES TIMEOUT 120 LABELS "s
 # uvmsctl with nothing running: strict words and numbers (exit 2), the one 5 s timeout and the
 # domain/QoS named in every no-answer line (exit 3), help topics, the bash completion.
 add_test(NAME OperatorCli.ParsingTimeoutsHelpCompletion
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:uvmsctl>
+  COMMAND ${UVMS_WITH_DOMAINS} ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:uvmsctl>
           ${CMAKE_BINARY_DIR}/share/bash-completion/completions/uvmsctl ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
 set_tests_properties(OperatorCli.ParsingTimeoutsHelpCompletion PROPERTIES TIMEOUT 120 LABELS "system;operator")
 
