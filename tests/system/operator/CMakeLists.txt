@@ -29,7 +29,7 @@ set_tests_properties(OperatorPlot.CompareFigure PROPERTIES TIMEOUT 120 LABELS "s
 # uvmsctl with nothing running: strict words and numbers (exit 2), the one 5 s timeout and the
 # domain/QoS named in every no-answer line (exit 3), help topics, the bash completion.
 add_test(NAME OperatorCli.ParsingTimeoutsHelpCompletion
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:uvmsctl>
+  COMMAND ${UVMS_WITH_DOMAINS} ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:uvmsctl>
           ${CMAKE_BINARY_DIR}/share/bash-completion/completions/uvmsctl ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
 set_tests_properties(OperatorCli.ParsingTimeoutsHelpCompletion PROPERTIES TIMEOUT 120 LABELS "system;operator")
 

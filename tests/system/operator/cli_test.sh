@@ -4,9 +4,11 @@
 # line naming the domain, where it came from and the QoS files (exit 3); the domain of a
 # running launcher is taken from its current-run file, a dead launcher's file is ignored;
 # help topics and the bash completion file.
+# Runs under tests/support/with_domains: the claimed block's domains are silent ones.
 # Usage: cli_test.sh UVMSCTL COMPLETION_FILE WORK
 set -u
 ctl=$1 completion=$2 work=$3
+d0=${UVMS_TEST_DOMAIN:?run through tests/support/with_domains} d1=$((UVMS_TEST_DOMAIN + 1)) d2=$((UVMS_TEST_DOMAIN + 2))
 rm -rf "$work" && mkdir -p "$work/state"
 export UVMS_STATE_DIR=$work/state
 unset UVMS_DDS_DOMAIN UVMS_QOS_FILES
@@ -55,7 +57,7 @@ expect 2 "'nope' is not a command or topic" help nope
 
 # --- no answer: the one default timeout, on the domain of a running launcher's file (this
 # shell stands in for the launcher: the file names a live pid), named with the QoS files.
-printf 'domain=231\npid=%s\nout=/runs/x\n' $$ >"$work/state/current-run"
+printf 'domain=%s\npid=%s\nout=/runs/x\n' "$d0" $$ >"$work/state/current-run"
 pids=()
 i=0
 for cmd in "status" "mode rmpf" "list" "inject --axis x --shape step --amplitude 1" "clear --all" \
@@ -78,18 +80,18 @@ for cmd in status mode list inject clear echo record; do
   [ "$rc" = 3 ] || fail "$cmd with nothing running: exit $rc, expected 3"
   awk -v t="$took" 'BEGIN { exit !(t >= 4.9 && t < 9.5) }' || fail "$cmd gave up after $took s, not the stated 5 s"
   case $out in *"within 5 s"*|*"for 5 s"*) ;; *) fail "$cmd: the timeout is not named: $out" ;; esac
-  case $out in *"domain 231 (the running uvms-launch, pid $$, run /runs/x), QoS "*endpoints.xml*) ;;
+  case $out in *"domain $d0 (the running uvms-launch, pid $$, run /runs/x), QoS "*endpoints.xml*) ;;
     *) fail "$cmd: domain, its source or the QoS files not named: $out" ;; esac
   i=$((i + 1))
 done
 [ ! -e "$work/none.csv" ] || fail "record with nothing running wrote a file"
 
 # A launcher that died without removing its file: ignored, the default domain is named.
-printf 'domain=231\npid=999999\nout=/runs/x\n' >"$work/state/current-run"
+printf 'domain=%s\npid=999999\nout=/runs/x\n' "$d0" >"$work/state/current-run"
 expect 3 "domain 0 (the default: no uvms-launch running)" status --timeout 1
-env_out=$(UVMS_DDS_DOMAIN=7 "$ctl" status --timeout 1 2>&1)
-case $env_out in *"domain 7 (\$UVMS_DDS_DOMAIN)"*) ;; *) fail "UVMS_DDS_DOMAIN not named: $env_out" ;; esac
-expect 3 "domain 9 (--domain)" --domain 9 status --timeout 1
+env_out=$(UVMS_DDS_DOMAIN=$d1 "$ctl" status --timeout 1 2>&1)
+case $env_out in *"domain $d1 (\$UVMS_DDS_DOMAIN)"*) ;; *) fail "UVMS_DDS_DOMAIN not named: $env_out" ;; esac
+expect 3 "domain $d2 (--domain)" --domain "$d2" status --timeout 1
 
 # --- help topics
 expect 0 "chirp" help shapes
