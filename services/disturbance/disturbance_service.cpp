@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <uvms/conversions/rules.hpp>
 #include <uvms/conversions/scenario.hpp>
 #include <uvms/runtime/ahead_vehicle.hpp>
 #include <uvms/runtime/answered_requests.hpp>
@@ -16,9 +17,10 @@ class DisturbanceVehicle final : public runtime::AheadVehicle {
  public:
   DisturbanceVehicle(runtime::Process& p, std::size_t index, const sim::Scenario& scenario, std::uint64_t lookahead,
                      double max_amplitude)
-      : AheadVehicle(p, index, lookahead, p.writer<::uvms::DisturbanceApplied>(runtime::kDisturbanceAppliedTopic)),
+      : AheadVehicle(p, index, lookahead, p.writer<::uvms::DisturbanceApplied>(runtime::kDisturbanceAppliedTopic),
+                      conversions::rules<::uvms::PlantState>(conversions::limitsOf(scenario))),
         requests_("DisturbanceRequest"),
-        out_(*this, p.writer<::uvms::DisturbanceApplied>(runtime::kDisturbanceAppliedTopic)),
+        out_(*this, p.writer<::uvms::DisturbanceApplied>(runtime::kDisturbanceAppliedTopic), conversions::rules<::uvms::DisturbanceApplied>()),
         acks_(p.writer<::uvms::RequestAck>(runtime::kRequestAckTopic)),
         lists_(p.writer<::uvms::DisturbanceList>(runtime::kDisturbanceListTopic)),
         step_(scenario, max_amplitude),

@@ -1,6 +1,7 @@
 #include "fuzzy_service.hpp"
 
 #include <uvms/conversions/control_vehicle.hpp>
+#include <uvms/conversions/rules.hpp>
 #include <uvms/conversions/scenario.hpp>
 
 #include "fuzzy_step.hpp"
@@ -12,7 +13,7 @@ namespace {
 class FuzzyVehicle final : public conversions::ControlVehicle {
  public:
   FuzzyVehicle(runtime::Process& p, std::size_t index, const sim::Scenario& scenario)
-      : ControlVehicle(p, index), out_(*this, p.writer<::uvms::Compensation>(runtime::kCompensationTopic)), step_(scenario) {}
+      : ControlVehicle(p, index, conversions::limitsOf(scenario)), out_(*this, p.writer<::uvms::Compensation>(runtime::kCompensationTopic), conversions::rules<::uvms::Compensation>()), step_(scenario) {}
 
   void stats(nlohmann::json& j) const override {
     ControlVehicle::stats(j);

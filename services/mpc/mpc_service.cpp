@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <uvms/conversions/control_vehicle.hpp>
+#include <uvms/conversions/rules.hpp>
 #include <uvms/conversions/scenario.hpp>
 
 #include "mpc_step.hpp"
@@ -16,12 +17,12 @@ namespace {
 class MpcVehicle final : public conversions::ControlVehicle {
  public:
   MpcVehicle(runtime::Process& p, std::size_t index, const sim::Scenario& scenario, const MpcOptions& o)
-      : ControlVehicle(p, index),
+      : ControlVehicle(p, index, conversions::limitsOf(scenario)),
         compensation_("Compensation"),
-        out_(*this, p.writer<::uvms::ActuatorCommand>(runtime::kActuatorCommandTopic)),
+        out_(*this, p.writer<::uvms::ActuatorCommand>(runtime::kActuatorCommandTopic), conversions::rules<::uvms::ActuatorCommand>()),
         step_(scenario),
         max_age_ms_(o.max_age_ms) {
-    compensation_.rules = conversions::rules<::uvms::Compensation>();
+    compensation_.rules = conversions::rules<::uvms::Compensation>(conversions::limitsOf(scenario));
     p.port<::uvms::Compensation>(runtime::kCompensationTopic).attach(*this, compensation_);
     // "At most this old" in whole steps, rounded down: never lets an older one through.
     runtime::Staleness comp;
@@ -41,7 +42,7 @@ class MpcVehicle final : public conversions::ControlVehicle {
     j["expired_compensations"] = comp.none;
     j["compensation_expiry_episodes"] = comp.episodes;
     j["compensation_max_age_ms"] = max_age_ms_;
-    j["rejected_compensations"] = compensation_.rejected().count(runtime::Reject::kNonFinite);
+    j["rejected_compensations"] = compensation_.rejected().total();
     j["write_failures"] = out_.dropped();
     j["deferred_writes"] = out_.deferred();
   }

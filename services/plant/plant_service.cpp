@@ -48,7 +48,7 @@ class PlantVehicle final : public rt::StepVehicle {
         command_events_("ActuatorCommand", 1024),
         disturbance_events_("DisturbanceApplied", 1024),
         future_disturbance_("DisturbanceApplied", 256),
-        out_(*this, p.writer<::uvms::PlantState>(rt::kPlantStateTopic)),
+        out_(*this, p.writer<::uvms::PlantState>(rt::kPlantStateTopic), conversions::rules<::uvms::PlantState>()),
         step_(scenario),
         safety_(scenario.safety),
         pace_period_ns_(o.pace > 0.0 ? scenario.dt * 1e9 / o.pace : 0.0),
@@ -130,6 +130,9 @@ class PlantVehicle final : public rt::StepVehicle {
     j["late"] = telemetry_.late;
     j["missing"] = telemetry_.missing;
     j["deadline_misses"] = telemetry_.deadline_misses;
+    // Real time: steps never integrated because the plant was paused (resumed from now).
+    j["pauses"] = process().pauses();
+    j["skipped_steps"] = process().skippedTicks();
     j["stale"] = stale_ + command_.rejected().count(rt::Reject::kStale) + disturbance_.rejected().count(rt::Reject::kStale);
     j["duplicates"] = duplicates_ + command_.rejected().count(rt::Reject::kDuplicate) +
                       disturbance_.rejected().count(rt::Reject::kDuplicate);
@@ -452,7 +455,10 @@ bool PlantService::closeTheLoop(runtime::Process& process) {
         std::lock_guard<std::mutex> lock(process.vehicle(i).mutex());
         plantOf(process, i).clockStarted(t0);
       }
-      process.startTicker(t0, static_cast<std::int64_t>(std::llround(1e9 / process.options().rate_hz)));
+      // A tick later than the command timeout is a pause (SIGSTOP, a frozen host), not
+      // jitter: the steps missed are skipped and counted, never integrated in a burst.
+      process.startTicker(t0, static_cast<std::int64_t>(std::llround(1e9 / process.options().rate_hz)),
+                          static_cast<std::int64_t>(std::llround(scenario_.safety.command_timeout * 1e9)));
       return true;
     }
     if (acked >= 0 && !process.sleepUntil(monoNs() + 5000000)) return false;
@@ -461,13 +467,21 @@ bool PlantService::closeTheLoop(runtime::Process& process) {
 }
 
 void PlantService::shutdown(runtime::Process& process) {
-  // The last state must reach the others before the writer goes away (they end on it).
-  if (process.stopping()) return;
-  const auto t = options_.ack_timeout_ms;
-  process.writer<::uvms::PlantState>(runtime::kPlantStateTopic)
-      .native()
-      ->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(t / 1000),
-                                                                static_cast<std::uint32_t>(t % 1000) * 1000000u));
+  // The last state must reach the others before the writer goes away (they end on it). In
+  // slices, so a stop request (the launcher's SIGTERM) ends the wait at once: a reader that
+  // died stays matched until its lease ends and would hold the plant for the whole timeout.
+  auto* writer = process.writer<::uvms::PlantState>(runtime::kPlantStateTopic).native();
+  const std::int64_t deadline = monoNs() + options_.ack_timeout_ms * 1000000;
+  while (!process.stopping()) {
+    if (writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 50000000u)) ==
+        eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+      return;
+    if (monoNs() >= deadline) {
+      spdlog::warn("final state not acknowledged by every reader within {} ms: leaving anyway",
+                   options_.ack_timeout_ms);
+      return;
+    }
+  }
 }
 
 }  // namespace uvms::plant_service

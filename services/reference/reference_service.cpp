@@ -1,5 +1,6 @@
 #include "reference_service.hpp"
 
+#include <uvms/conversions/rules.hpp>
 #include <uvms/conversions/scenario.hpp>
 #include <uvms/runtime/ahead_vehicle.hpp>
 
@@ -12,8 +13,9 @@ namespace {
 class ReferenceVehicle final : public runtime::AheadVehicle {
  public:
   ReferenceVehicle(runtime::Process& p, std::size_t index, const sim::Scenario& scenario, std::uint64_t lookahead)
-      : AheadVehicle(p, index, lookahead, p.writer<::uvms::Reference>(runtime::kReferenceTopic)),
-        out_(*this, p.writer<::uvms::Reference>(runtime::kReferenceTopic)),
+      : AheadVehicle(p, index, lookahead, p.writer<::uvms::Reference>(runtime::kReferenceTopic),
+                      conversions::rules<::uvms::PlantState>(conversions::limitsOf(scenario))),
+        out_(*this, p.writer<::uvms::Reference>(runtime::kReferenceTopic), conversions::rules<::uvms::Reference>()),
         step_(scenario) {}
 
   void stats(nlohmann::json& j) const override {

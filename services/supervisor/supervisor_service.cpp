@@ -78,9 +78,18 @@ class SupervisorVehicle final : public rt::Vehicle {
     planner_ = std::make_unique<Planner>(std::move(plan), sim::blendSteps(scenario.blend_time, dt_), o.lookahead,
                                          p.lockstep());
     probes_.reserve(64);
-    states_.rules = conversions::rules<::uvms::PlantState>();
-    commands_.rules = conversions::rules<::uvms::ActuatorCommand>();
-    references_.rules = conversions::rules<::uvms::Reference>();
+    const conversions::Limits limits = conversions::limitsOf(scenario);
+    states_.rules = conversions::rules<::uvms::PlantState>(limits);
+    commands_.rules = conversions::rules<::uvms::ActuatorCommand>(limits);
+    references_.rules = conversions::rules<::uvms::Reference>(limits);
+    // Step windows: a forged far-future step neither ends the run nor moves the horizon.
+    for (rt::InputBase* in : std::initializer_list<rt::InputBase*>{&states_, &commands_, &references_}) {
+      in->setLastStep(p.steps());
+      if (!p.lockstep()) in->followNewest(p.stepPeriodNs());
+    }
+    states_.window().setAhead(rt::kStateAhead);
+    commands_.window().setAhead(rt::kStateAhead);
+    references_.window().setAhead(rt::kPromiseAhead);
     p.port<::uvms::PlantState>(rt::kPlantStateTopic).attach(*this, states_);
     p.port<::uvms::ModeRequest>(rt::kModeRequestTopic).attach(*this, requests_);
     p.port<::uvms::ActuatorCommand>(rt::kActuatorCommandTopic).attach(*this, commands_);
@@ -147,6 +156,7 @@ class SupervisorVehicle final : public rt::Vehicle {
   }
 
   void stats(nlohmann::json& j) const override {
+    j["status_withheld"] = status_withheld_;
     nlohmann::json log = nlohmann::json::array();
     const auto& applied = planner_->applied();
     for (std::size_t i = 0; i < applied.size(); ++i) {
@@ -278,6 +288,10 @@ class SupervisorVehicle final : public rt::Vehicle {
 
   void publish(std::uint64_t j) {
     planner_->fill(id(), j, dt_, status_sample_);
+    if (conversions::check(status_sample_)) {  // never sent: a status with an invalid ramp
+      if (status_withheld_++ == 0) spdlog::error("step {}: a status with invalid ramp values was withheld", j);
+      return;
+    }
     if (!status_.tryWrite(status_sample_)) {
       ++status_failures_;
       spdlog::warn("status write refused at step {}", j);
@@ -386,6 +400,7 @@ class SupervisorVehicle final : public rt::Vehicle {
     }
   }
 
+  std::uint64_t status_withheld_ = 0;
   rt::EventInput<::uvms::PlantState> states_;
   rt::EventInput<::uvms::ModeRequest> requests_;
   rt::EventInput<::uvms::ActuatorCommand> commands_;

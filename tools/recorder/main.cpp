@@ -11,6 +11,7 @@
 
 #include <uvms/app/io.hpp>
 #include <uvms/conversions/conversions.hpp>
+#include <uvms/conversions/rules.hpp>
 #include <uvms/conversions/scenario.hpp>
 #include <uvms/recording/recorder.hpp>
 #include <uvms/runtime/process.hpp>
@@ -51,7 +52,7 @@ struct RecorderArgs {
 class RecorderVehicle final : public rt::Vehicle {
  public:
   RecorderVehicle(rt::Process& p, std::size_t index, const uvms::recording::RecorderOptions& options,
-                  const std::string& csv)
+                  const std::string& csv, const uvms::conversions::Limits& limits)
       : Vehicle(p, index),
         state_("PlantState", 4096),
         ref_("Reference", 4096),
@@ -64,6 +65,23 @@ class RecorderVehicle final : public rt::Vehicle {
         sink_(csv_, std::chrono::milliseconds(100)),
         joiner_(options.join, sink_),
         end_(options) {
+    // Every sample passes its type's rules and a step window before the joiner sees it: an
+    // invalid or far-future one is counted (stats file, "rejected") and never recorded.
+    state_.rules = uvms::conversions::rules<::uvms::PlantState>(limits);
+    ref_.rules = uvms::conversions::rules<::uvms::Reference>(limits);
+    cmd_.rules = uvms::conversions::rules<::uvms::ActuatorCommand>(limits);
+    comp_.rules = uvms::conversions::rules<::uvms::Compensation>(limits);
+    dist_.rules = uvms::conversions::rules<::uvms::DisturbanceApplied>(limits);
+    status_.rules = uvms::conversions::rules<::uvms::SupervisorStatus>(limits);
+    for (rt::InputBase* in : std::initializer_list<rt::InputBase*>{&state_, &ref_, &cmd_, &comp_, &dist_, &status_}) {
+      in->setLastStep(p.steps());
+      if (!p.lockstep()) in->followNewest(p.stepPeriodNs());
+    }
+    state_.window().setAhead(rt::kStateAhead);
+    cmd_.window().setAhead(rt::kStateAhead);
+    comp_.window().setAhead(rt::kStateAhead);
+    ref_.window().setAhead(rt::kPromiseAhead);
+    dist_.window().setAhead(rt::kPromiseAhead);
     p.port<::uvms::PlantState>(rt::kPlantStateTopic).attach(*this, state_);
     p.port<::uvms::Reference>(rt::kReferenceTopic).attach(*this, ref_);
     p.port<::uvms::ActuatorCommand>(rt::kActuatorCommandTopic).attach(*this, cmd_);
@@ -211,7 +229,8 @@ class RecorderService final : public rt::Service {
     spdlog::info("recording vehicle {} on domain {} ({}, {} steps)", options_.vehicle_id, process.options().domain,
                  rt::clockName(process.clock()), scenario_.steps());
     return std::make_unique<RecorderVehicle>(process, index, options_,
-                                             rt::forVehicle(args_.csv, process.vehicleId(index)));
+                                             rt::forVehicle(args_.csv, process.vehicleId(index)),
+                                             uvms::conversions::limitsOf(scenario_));
   }
   bool startup(rt::Process& process) override {
     if (!args_.ready_file.empty()) uvms::io::writeFileAtomic(args_.ready_file, "ready\n");

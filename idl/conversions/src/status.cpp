@@ -8,7 +8,12 @@ namespace uvms::conversions {
 
 double modeWeight(::uvms::Mode mode) { return mode == ::uvms::MODE_RMPF ? 1.0 : 0.0; }
 
-void StatusTracker::absorb(const ::uvms::SupervisorStatus& s) {
+std::optional<runtime::Reject> StatusTracker::absorb(const ::uvms::SupervisorStatus& s) {
+  if (any_ && (s.step() < last_step_ || s.switch_step() < last_switch_)) return runtime::Reject::kStale;
+  // A ramp other than the newest one known comes with a new switch: its count grows.
+  if (any_ && s.switch_step() != last_switch_ && s.switch_count() <= last_count_) return runtime::Reject::kOutOfRange;
+  last_step_ = s.step();
+  last_switch_ = s.switch_step();
   ++absorbed_;
   // One status carries its ramp and the one before; a jump of more than two switches
   // means a ramp in between was never seen.
@@ -23,6 +28,7 @@ void StatusTracker::absorb(const ::uvms::SupervisorStatus& s) {
                static_cast<int>(s.mode()));
   valid_through_ = std::max(valid_through_, s.valid_through_step());
   any_ = true;
+  return std::nullopt;
 }
 
 }  // namespace uvms::conversions

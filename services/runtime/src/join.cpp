@@ -10,7 +10,7 @@ namespace uvms::runtime {
 void Join::need(InputBase& in, std::function<bool(std::uint64_t)> needed, Staleness rt) {
   // Real time: the first step is the newest state's, wherever the loop is (a late start or
   // a restart joins a running loop).
-  if (clock_ == ClockMode::kRealtime) in.followNewest();
+  if (clock_ == ClockMode::kRealtime) in.followNewest(step_ns_);
   if (n_steps_ > 0) in.setLastStep(n_steps_);  // the final state N ends the run
   needs_.push_back(Need{&in, std::move(needed), rt, Uses{}, false, false});
 }
@@ -34,10 +34,9 @@ void Join::run(std::uint64_t k, std::int64_t ready_ns, std::int64_t now, const s
   if (ready_ns > 0) latency_.add(usBetween(ready_ns, t1));
   if (last_step_ns_ > 0) period_.add(usBetween(last_step_ns_, t1));
   last_step_ns_ = t1;
-  (void)now;
   ++steps_;
   next_ = k + 1;
-  for (auto& n : needs_) n.input->setFloor(next_);
+  for (auto& n : needs_) n.input->setFloor(next_, now);
 }
 
 std::int64_t Join::advanceLockstep(std::int64_t now, const std::function<void(std::uint64_t)>& fn) {

@@ -66,7 +66,13 @@ PortBase* Process::portOf(const TopicSpec& spec) const {
   return nullptr;
 }
 
-void Process::startTicker(std::int64_t first_ns, std::int64_t period_ns) {
+void noteWithheld(const char* topic, std::uint64_t step, Reject reason) {
+  spdlog::error("step {}: a {} sample with {} values was withheld, never sent (counted in the stats file; "
+                "reported once)", step, topic, rejectName(reason));
+}
+
+void Process::startTicker(std::int64_t first_ns, std::int64_t period_ns, std::int64_t pause_ns) {
+  tick_pause_ = pause_ns;
   tick_first_ = first_ns;
   tick_period_ = period_ns;
   next_tick_k_ = 1;
@@ -142,7 +148,20 @@ void Process::flushDeferred() {
 }
 
 void Process::runTick(std::int64_t now) {
-  const std::int64_t tick = tick_first_ + static_cast<std::int64_t>(next_tick_k_) * tick_period_;
+  std::int64_t tick = tick_first_ + static_cast<std::int64_t>(next_tick_k_) * tick_period_;
+  if (tick_pause_ > 0 && now - tick > tick_pause_) {
+    // A pause, not jitter: resume from now (the tick due now), the missed ones skipped.
+    std::uint64_t k_now = static_cast<std::uint64_t>((now - tick_first_) / tick_period_);
+    if (n_steps_ > 0) k_now = std::min<std::uint64_t>(k_now, n_steps_);
+    if (k_now > next_tick_k_) {
+      spdlog::warn("tick {} came {:.1f} ms late (a pause): resuming at tick {}, {} ticks skipped", next_tick_k_,
+                   static_cast<double>(now - tick) * 1e-6, k_now, k_now - next_tick_k_);
+      skipped_ticks_ += k_now - next_tick_k_;
+      ++pauses_;
+      next_tick_k_ = k_now;
+      tick = tick_first_ + static_cast<std::int64_t>(next_tick_k_) * tick_period_;
+    }
+  }
   if (now - tick > tick_period_) ++deadline_misses_;  // woke a whole period late
   const std::int64_t jitter_ns = std::llabs((now - previous_tick_wake_) - tick_period_);
   previous_tick_wake_ = now;
@@ -371,6 +390,14 @@ void Process::writeStatsFiles() {
       for (const auto& p : ports_) foreign += p->foreign();
       j["foreign_vehicle"] = foreign;
       v.stats(j);
+      // Every refusal at a reader, by topic and reason; every sample a guard withheld.
+      nlohmann::json rejected = nlohmann::json::object();
+      for (const auto& p : ports_)
+        if (const Rejections* r = p->rejected(i)) rejected[p->topic()] = r->json();
+      j["rejected"] = rejected;
+      nlohmann::json withheld = nlohmann::json::object();
+      for (const OutputBase* o : v.outputs()) withheld[o->topic()] = o->withheld();
+      j["withheld_outputs"] = withheld;
     }
     const std::string path = outDir(i) + "/" + info_.name + ".stats.json";
     try {

@@ -19,7 +19,8 @@ using runtime::StepInput;
 constexpr std::int64_t kMs = 1000000;
 
 struct Consumer {
-  explicit Consumer(ClockMode clock) : join(clock, 1000) {}
+  // Real time: one step per millisecond of the reader's clock (it moves the windows).
+  explicit Consumer(ClockMode clock) : join(clock, 1000, clock == ClockMode::kRealtime ? kMs : 0) {}
   StepInput<Sample> state{"PlantState"};
   StepInput<Sample> ref{"Reference"};
   StepInput<Sample> comp{"Compensation"};
@@ -156,8 +157,8 @@ TEST(RuntimeJoinRealtime, AConsumerStarvedForLongerThanItsWindowCatchesUpWithThe
   ASSERT_TRUE(c.comp.offer(at(0), 0));
   c.advance(0);
   ASSERT_EQ(c.ran, std::vector<std::uint64_t>{0});
-  // Steps 1..599 were lost while it was starved; state 600 arrives.
-  ASSERT_TRUE(c.ref.offer(at(600), 0));
+  // Steps 1..599 were lost while it was starved; state 600 arrives, 600 ms on.
+  ASSERT_TRUE(c.ref.offer(at(600), 600 * kMs));
   ASSERT_TRUE(c.state.offer(at(600), 600 * kMs));
   ASSERT_TRUE(c.comp.offer(at(600), 600 * kMs));
   c.advance(600 * kMs);
@@ -165,6 +166,11 @@ TEST(RuntimeJoinRealtime, AConsumerStarvedForLongerThanItsWindowCatchesUpWithThe
   EXPECT_EQ(c.join.uses(c.ref).exact, 2u);
   EXPECT_EQ(c.state.windowMoves(), 1u);
   EXPECT_FALSE(c.state.offer(at(1001), 601 * kMs));  // beyond the final state (N = 1000)
+  // A forged state far beyond the reader's clock neither runs a step nor moves the window.
+  EXPECT_FALSE(c.state.offer(at(950), 602 * kMs));
+  c.advance(602 * kMs);
+  EXPECT_EQ(c.ran, (std::vector<std::uint64_t>{0, 600}));
+  EXPECT_EQ(c.state.windowMoves(), 1u);
 }
 
 TEST(RuntimePlantGoneWatch, EndsOnlyAfterTheLastStepWithNoPlantForTheWholeGrace) {

@@ -3,6 +3,8 @@
 /// PlantState(k), Reference(k) (in real time the newest stands in for a missing one) and a
 /// SupervisorStatus promising k; the state starts the step in real time; PlantState(N) ends
 /// the run. A service adds its own inputs after these (their `needed` may ask the status).
+#include <algorithm>
+
 #include <uvms/conversions/rules.hpp>
 #include <uvms/conversions/status.hpp>
 #include <uvms/runtime/step_vehicle.hpp>
@@ -11,11 +13,16 @@ namespace uvms::conversions {
 
 class ControlVehicle : public runtime::StepVehicle {
  public:
-  ControlVehicle(runtime::Process& p, std::size_t index)
+  /// limits: the scenario's physical ranges (limitsOf).
+  ControlVehicle(runtime::Process& p, std::size_t index, const Limits& limits)
       : StepVehicle(p, index), state_("PlantState"), reference_("Reference"), status_("SupervisorStatus") {
-    state_.rules = rules<::uvms::PlantState>();
-    reference_.rules = rules<::uvms::Reference>();
-    status_.rules = rules<::uvms::SupervisorStatus>();
+    state_.rules = rules<::uvms::PlantState>(limits);
+    reference_.rules = rules<::uvms::Reference>(limits);
+    status_.rules = rules<::uvms::SupervisorStatus>(limits);
+    // A status speaks for every step it promises: its horizon and its ramp lie in the window.
+    status_.furthest_step = [](const ::uvms::SupervisorStatus& s) {
+      return std::max({s.step(), s.valid_through_step(), s.switch_step()});
+    };
     p.port<::uvms::PlantState>(runtime::kPlantStateTopic).attach(*this, state_);
     p.port<::uvms::Reference>(runtime::kReferenceTopic).attach(*this, reference_);
     p.port<::uvms::SupervisorStatus>(runtime::kSupervisorStatusTopic).attach(*this, status_);
@@ -44,7 +51,7 @@ class ControlVehicle : public runtime::StepVehicle {
     StepVehicle::stats(j);
     j["skipped_states"] = join().superseded();
     j["stale_references"] = join().uses(reference_).older;
-    j["rejected_references"] = reference_.rejected().count(runtime::Reject::kNonFinite);
+    j["rejected_references"] = reference_.rejected().total();
     j["missed_status_ramps"] = status_.fold.missedRamps();
     j["statuses"] = status_.fold.absorbed();
   }

@@ -3,8 +3,10 @@
 /// step (bitwise the in-process runner's w(k), sim/mode_schedule.hpp), how far ahead they
 /// are promised, and the reference HOLD freezes.
 #include <cstdint>
+#include <optional>
 
 #include <uvms/control/types.hpp>
+#include <uvms/runtime/inputs.hpp>
 #include <uvms/sim/mode_schedule.hpp>
 
 #include "uvms.h"
@@ -19,7 +21,10 @@ double modeWeight(::uvms::Mode mode);
 /// It is the fold of the status input (runtime::FoldInput): absorb, has, any, newest.
 class StatusTracker {
  public:
-  void absorb(const ::uvms::SupervisorStatus& s);
+  /// Folds s in; refuses (changing nothing) a status older than the newest one folded, one
+  /// whose ramp starts before the newest ramp known (a forged past: history rewritten), or a
+  /// new ramp without a new switch count.
+  std::optional<runtime::Reject> absorb(const ::uvms::SupervisorStatus& s);
   bool any() const { return any_; }
   /// Lockstep: has the supervisor promised the ramps for step k?
   bool has(std::uint64_t k) const { return any_ && valid_through_ >= k; }
@@ -42,6 +47,8 @@ class StatusTracker {
   std::uint64_t missed_ = 0;
   std::uint64_t absorbed_ = 0;
   std::uint64_t last_count_ = 0;
+  std::uint64_t last_step_ = 0;
+  std::uint64_t last_switch_ = 0;
 };
 
 /// HOLD: the reference frozen at the position of the switch step, zero velocity and

@@ -21,8 +21,10 @@ inline constexpr double kRealtimeAheadS = 0.008;
 class AheadVehicle : public Vehicle {
  public:
   /// output: the writer whose readers must see steps 0.. (a late-matched one gets them again).
+  /// state_rules: the rule set of the plant states it follows.
   template <class T>
-  AheadVehicle(Process& p, std::size_t index, std::uint64_t lookahead, Writer<T>& output)
+  AheadVehicle(Process& p, std::size_t index, std::uint64_t lookahead, Writer<T>& output,
+               Rules<::uvms::PlantState> state_rules = nullptr)
       : Vehicle(p, index),
         state_("PlantState"),
         output_topic_(output.spec().name),
@@ -32,6 +34,9 @@ class AheadVehicle : public Vehicle {
                           : std::clamp<std::uint64_t>(
                                 static_cast<std::uint64_t>(p.options().rate_hz * kRealtimeAheadS + 1e-9), 1, lookahead);
     batch_ = std::max<std::uint64_t>(1, ahead_ / 2);
+    state_.rules = std::move(state_rules);
+    state_.setLastStep(n_steps_);  // a state beyond the final one is forged
+    if (!p.lockstep()) state_.followNewest(p.stepPeriodNs());
     p.port<::uvms::PlantState>(kPlantStateTopic).attach(*this, state_);
     telemetry_.latency = &latency_;
   }

@@ -4,6 +4,7 @@
 /// the input validates it (the rule set of its type plus the step window of the vehicle's
 /// own progress), counts a refusal by reason, and stores what it accepts. A refused sample
 /// changes nothing. No DDS here: inputs are unit-tested on their own.
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -11,6 +12,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -48,6 +50,69 @@ class Rejections {
 template <class T>
 using Rules = std::function<std::optional<Reject>(const T&)>;
 
+/// The largest lockstep horizon a supervisor may promise ahead (its --lookahead bound).
+inline constexpr std::uint64_t kMaxLookahead = 10000;
+/// How far ahead of its reader's progress a plant state may be (a StepInput's ring): 256 ms
+/// of jitter at 1 kHz.
+inline constexpr std::uint64_t kStateAhead = 256;
+/// How far ahead of its reader's progress a sample published ahead (references, forces,
+/// statuses) may be: the largest horizon plus the state's window.
+inline constexpr std::uint64_t kPromiseAhead = kMaxLookahead + kStateAhead;
+
+/// How far beyond its reader's own progress a sample's step may lie: `ahead` steps past the
+/// progress, never past the run's final step. Progress is the step the vehicle reached
+/// (setFloor) or, for a follower, the newest step it accepted. In real time the window also
+/// moves with the reader's own clock from its first step on, one step per period (+0.1 % for
+/// clock drift), and not with the samples it accepts: a stalled or restarted reader still
+/// takes the loop's samples, while a forged far-future step (2^64-1, or a finite step far
+/// ahead) is refused whatever its values and never moves the window.
+class StepWindow {
+ public:
+  explicit StepWindow(std::uint64_t ahead = std::numeric_limits<std::uint64_t>::max()) : ahead_(ahead) {}
+  void setAhead(std::uint64_t ahead) { ahead_ = ahead; }
+  void setLastStep(std::uint64_t n) { last_ = n; }
+  /// Real time: progress also advances with the clock (step_ns > 0); re-anchors at the next
+  /// progress.
+  void followClock(std::int64_t step_ns) {
+    step_ns_ = step_ns;
+    anchored_ = false;
+  }
+  /// The vehicle reached step k at now_ns.
+  void progress(std::uint64_t k, std::int64_t now_ns) {
+    if (step_ns_ > 0) {
+      if (anchored_) return;  // the clock moves it from here on
+      k_ = k;
+      t_ = now_ns;
+    } else {
+      k_ = anchored_ ? std::max(k_, k) : k;
+    }
+    anchored_ = true;
+  }
+  bool anchored() const { return anchored_; }
+  /// The furthest step admitted at now_ns.
+  std::uint64_t top(std::int64_t now_ns) const {
+    if (!anchored_) return last_;
+    std::uint64_t top = addSat(k_, ahead_);
+    if (step_ns_ > 0 && now_ns > t_) {
+      const double steps = static_cast<double>(now_ns - t_) / static_cast<double>(step_ns_) * 1.001;
+      top = addSat(top, steps >= 1e18 ? std::uint64_t{1} << 60 : static_cast<std::uint64_t>(steps));
+    }
+    return std::min(top, last_);
+  }
+  bool admits(std::uint64_t k, std::int64_t now_ns) const { return k <= top(now_ns); }
+
+ private:
+  static std::uint64_t addSat(std::uint64_t a, std::uint64_t b) {
+    return a > std::numeric_limits<std::uint64_t>::max() - b ? std::numeric_limits<std::uint64_t>::max() : a + b;
+  }
+  std::uint64_t ahead_;
+  std::uint64_t last_ = std::numeric_limits<std::uint64_t>::max();
+  std::int64_t step_ns_ = 0;
+  bool anchored_ = false;
+  std::uint64_t k_ = 0;
+  std::int64_t t_ = 0;
+};
+
 /// What every input exposes to the join and to the diagnostics.
 class InputBase {
  public:
@@ -65,16 +130,19 @@ class InputBase {
   virtual std::int64_t newest() const = 0;
   /// Arrival [ns] of the sample of step k (0 when unknown or absent).
   virtual std::int64_t arrival(std::uint64_t) const { return 0; }
-  /// The vehicle's progress: samples below are done, samples far above refused.
-  virtual void setFloor(std::uint64_t) {}
+  /// The vehicle's progress at now_ns: samples below are done, samples far above refused.
+  virtual void setFloor(std::uint64_t k, std::int64_t now_ns = 0) { window_.progress(k, now_ns); }
   /// Real time: the newest sample wins. Until the first step sets the floor any step is
   /// taken (a vehicle that joins a running loop, or rejoins after a restart, learns where
   /// the loop is from its samples); later a sample beyond the window moves the window up to
   /// it (a vehicle starved for longer than a window catches up with the loop instead of
   /// refusing it for ever; the steps passed over are abandoned, as real time does anyway).
-  virtual void followNewest() {}
+  /// step_ns: the reader's step period, which moves its window in real time (StepWindow).
+  virtual void followNewest(std::int64_t step_ns) { window_.followClock(step_ns); }
   /// Steps above n (the run's final state) are refused as out of window.
-  virtual void setLastStep(std::uint64_t) {}
+  void setLastStep(std::uint64_t n) { window_.setLastStep(n); }
+  StepWindow& window() { return window_; }
+  const StepWindow& window() const { return window_; }
   enum class Use { kExact, kOlder, kNone };
   /// The join's choice for the step being run (StepInput::used()).
   virtual void use(std::uint64_t, Use) {}
@@ -89,12 +157,21 @@ class InputBase {
   std::uint64_t received_ = 0;
   std::uint64_t accepted_ = 0;
   Rejections rejected_;
+  StepWindow window_;
 
  private:
   std::string name_;
 };
 
 /// An input of samples of type T (the process hands them over with offer()).
+/// Samples with a step() (every control stream; not requests).
+template <class T, class = void>
+struct HasStep : std::false_type {};
+template <class T>
+struct HasStep<T, std::void_t<decltype(std::declval<const T&>().step())>> : std::true_type {};
+template <class T>
+inline constexpr bool Stepped = HasStep<T>::value;
+
 template <class T>
 class InputOf : public InputBase {
  public:
@@ -104,6 +181,12 @@ class InputOf : public InputBase {
   /// Validates and stores (the vehicle's lock held). True when accepted; last() is then it.
   bool offer(const T& sample, std::int64_t arrival_ns) {
     ++received_;
+    if constexpr (Stepped<T>) {
+      if (!window_.admits(furthest(sample), arrival_ns)) {
+        rejected_.add(Reject::kOutOfWindow);
+        return false;
+      }
+    }
     if (rules) {
       if (const auto r = rules(sample)) {
         rejected_.add(*r);
@@ -119,8 +202,19 @@ class InputOf : public InputBase {
   }
   /// The sample accepted last (valid while the vehicle's lock is held).
   const T& last() const { return last_; }
+  /// The furthest step a sample speaks for (its step; a status also its promises).
+  std::function<std::uint64_t(const T&)> furthest_step;
 
  protected:
+  std::uint64_t furthest(const T& s) const {
+    if (furthest_step) return furthest_step(s);
+    if constexpr (Stepped<T>) return s.step();
+    return 0;
+  }
+  /// Followers: progress is the newest step accepted.
+  void followed(const T& s, std::int64_t arrival_ns) {
+    if constexpr (Stepped<T>) window_.progress(s.step(), arrival_ns);
+  }
   /// Stores an accepted sample; a reason when the input itself refuses it.
   virtual std::optional<Reject> store(const T& sample, std::int64_t arrival_ns) = 0;
   T last_{};
@@ -148,7 +242,8 @@ class StepInput final : public InputOf<T> {
   }
   const T* newestSample() const { return have_newest_ ? &newest_ : nullptr; }
   std::int64_t newestArrival() const { return newest_arrival_; }
-  void setFloor(std::uint64_t k) override {
+  void setFloor(std::uint64_t k, std::int64_t now_ns = 0) override {
+    this->window_.progress(k, now_ns);
     // Steps below the floor are done: free their slots (a later step of the same slot is
     // refused as out of window until then, so nothing unconsumed is overwritten).
     for (std::uint64_t s = floor_; s < k && s < floor_ + slots_.size(); ++s) {
@@ -158,15 +253,20 @@ class StepInput final : public InputOf<T> {
     if (!anchored_) {  // the first step: what was taken before it may lie anywhere
       for (Slot& slot : slots_)
         if (slot.full && (slot.step < k || slot.step - k >= slots_.size())) slot.full = false;
+      // Nor may a newest taken before it, far beyond the window, serve as a fallback.
+      if (have_newest_ && newest_.step() >= k + slots_.size()) have_newest_ = false;
+      for (const Slot& slot : slots_)
+        if (slot.full && (!have_newest_ || slot.step > newest_.step())) setNewest(slot.sample, slot.arrival);
     }
     anchored_ = true;
     floor_ = std::max(floor_, k);
   }
-  void followNewest() override {
+  void followNewest(std::int64_t step_ns) override {
+    this->window_.followClock(step_ns);
+    this->window_.setAhead(slots_.size());
     anchored_ = false;
     follow_newest_ = true;
   }
-  void setLastStep(std::uint64_t n) override { last_step_ = n; }
   std::uint64_t floor() const { return floor_; }
   /// Real time: how often the window moved up to a sample beyond it.
   std::uint64_t windowMoves() const { return window_moves_; }
@@ -185,7 +285,6 @@ class StepInput final : public InputOf<T> {
  protected:
   std::optional<Reject> store(const T& sample, std::int64_t arrival_ns) override {
     const std::uint64_t k = sample.step();
-    if (k > last_step_) return Reject::kOutOfWindow;
     if (anchored_) {
       if (k < floor_) {
         // Done already; still the best fallback when newer than anything held.
@@ -193,8 +292,9 @@ class StepInput final : public InputOf<T> {
         return Reject::kStale;
       }
       if (k - floor_ >= slots_.size()) {
+        // Real time: the window (admitted by the reader's clock, StepWindow) moves up.
         if (!follow_newest_) return Reject::kOutOfWindow;
-        setFloor(k - slots_.size() + 1);
+        setFloor(k - slots_.size() + 1, arrival_ns);
         ++window_moves_;
       }
     }
@@ -227,7 +327,6 @@ class StepInput final : public InputOf<T> {
   std::uint64_t floor_ = 0;
   bool anchored_ = true;
   bool follow_newest_ = false;
-  std::uint64_t last_step_ = std::numeric_limits<std::uint64_t>::max();
   std::uint64_t window_moves_ = 0;
   T newest_{};
   std::int64_t newest_arrival_ = 0;
@@ -237,13 +336,16 @@ class StepInput final : public InputOf<T> {
 
 /// Every accepted sample is absorbed into a Fold object that says which steps it covers
 /// (the supervisor's status: the ramps promised through some step). Fold provides
-/// absorb(const T&), bool has(k), bool any(), std::int64_t newest().
+/// std::optional<Reject> absorb(const T&) (a reason: refused, nothing changed), bool has(k),
+/// bool any(), std::int64_t newest().
 template <class T, class Fold>
 class FoldInput final : public InputOf<T> {
  public:
   template <class... Args>
   explicit FoldInput(std::string name, Args&&... args)
-      : InputOf<T>(std::move(name)), fold(std::forward<Args>(args)...) {}
+      : InputOf<T>(std::move(name)), fold(std::forward<Args>(args)...) {
+    this->window_.setAhead(kPromiseAhead);
+  }
   bool has(std::uint64_t k) const override { return fold.has(k); }
   bool any() const override { return fold.any(); }
   std::int64_t newest() const override { return fold.newest(); }
@@ -251,7 +353,7 @@ class FoldInput final : public InputOf<T> {
 
  protected:
   std::optional<Reject> store(const T& sample, std::int64_t) override {
-    fold.absorb(sample);
+    if (const auto r = fold.absorb(sample)) return r;
     this->last_ = sample;
     return std::nullopt;
   }
@@ -259,7 +361,8 @@ class FoldInput final : public InputOf<T> {
 
 /// Samples in arrival order, with their arrival time, for the vehicle to take (events such
 /// as requests; a stream the vehicle sorts itself at its own time, as the real-time plant's
-/// commands at its tick). At most capacity wait; more are refused as out of window.
+/// commands at its tick). At most capacity wait; more are refused as out of window. Its
+/// step window (unbounded unless set) follows the newest step accepted.
 template <class T>
 class EventInput final : public InputOf<T> {
  public:
@@ -285,6 +388,7 @@ class EventInput final : public InputOf<T> {
     item_.second = arrival_ns;
     if (!queue_.push(item_)) return Reject::kOutOfWindow;
     this->last_ = sample;
+    this->followed(sample, arrival_ns);
     return std::nullopt;
   }
 
@@ -298,7 +402,9 @@ class EventInput final : public InputOf<T> {
 template <class T>
 class LatestInput final : public InputOf<T> {
  public:
-  using InputOf<T>::InputOf;
+  explicit LatestInput(std::string name, std::uint64_t ahead = kStateAhead) : InputOf<T>(std::move(name)) {
+    this->window_.setAhead(ahead);
+  }
   bool has(std::uint64_t k) const override { return have_ && sample_.step() >= k; }
   bool any() const override { return have_; }
   std::int64_t newest() const override { return have_ ? static_cast<std::int64_t>(sample_.step()) : -1; }
@@ -312,6 +418,7 @@ class LatestInput final : public InputOf<T> {
     this->last_ = sample;
     arrival_ = arrival_ns;
     have_ = true;
+    this->followed(sample, arrival_ns);
     return std::nullopt;
   }
 

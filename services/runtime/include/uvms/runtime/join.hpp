@@ -32,8 +32,10 @@ struct Staleness {
 
 class Join {
  public:
-  /// n_steps: the run's N (steps 0..N-1; the final state N ends it).
-  Join(ClockMode clock, std::uint64_t n_steps) : clock_(clock), n_steps_(n_steps) {}
+  /// n_steps: the run's N (steps 0..N-1; the final state N ends it). step_ns: real time, the
+  /// shortest wall-clock period of a step (it moves the inputs' windows, StepWindow).
+  Join(ClockMode clock, std::uint64_t n_steps, std::int64_t step_ns = 0)
+      : clock_(clock), n_steps_(n_steps), step_ns_(step_ns) {}
 
   /// Declares an input step k needs when needed(k) (null: every step). Checked in
   /// declaration order, so a `needed` may rely on an input declared before it.
@@ -87,6 +89,7 @@ class Join {
 
   ClockMode clock_;
   std::uint64_t n_steps_;
+  std::int64_t step_ns_;
   std::vector<Need> needs_;
   InputBase* trigger_ = nullptr;
   std::uint64_t next_ = 0;

@@ -18,6 +18,7 @@
 /// with a deadline, heartbeats (4 Hz) and loop statistics (1 Hz) of every vehicle, the
 /// lockstep "still waiting for X at step k" lines, the end of a run whose plant left, and
 /// the writes a DDS thread could not make without waiting.
+#include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -86,6 +87,8 @@ class PortBase {
   virtual const char* topic() const = 0;
   /// Samples for vehicles this process does not serve (or does not read this topic for).
   virtual std::uint64_t foreign() const = 0;
+  /// The input of vehicle `index` on this topic: its refusals by reason (null: none attached).
+  virtual const Rejections* rejected(std::size_t index) const = 0;
 };
 
 /// One reader of a topic for every vehicle of the process: each sample goes to the input
@@ -103,6 +106,9 @@ class Port final : public PortBase {
   }
   const char* topic() const override { return spec_.name; }
   std::uint64_t foreign() const override { return foreign_.load(); }
+  const Rejections* rejected(std::size_t index) const override {
+    return index < inputs_.size() && inputs_[index] != nullptr ? &inputs_[index]->rejected() : nullptr;
+  }
   Reader<T>* reader() { return reader_.get(); }
 
  private:
@@ -139,6 +145,13 @@ class Process {
   }
   std::uint64_t steps() const { return n_steps_; }
   double dt() const { return dt_; }
+  /// Real time: the shortest wall-clock period of a step (dt, or 1 / --rate-hz when faster)
+  /// [ns]; lockstep: 0. It moves the real-time inputs' windows (StepWindow).
+  std::int64_t stepPeriodNs() const {
+    if (lockstep() || dt_ <= 0.0) return 0;
+    const double period = options_.rate_hz > 0.0 ? std::min(dt_, 1.0 / options_.rate_hz) : dt_;
+    return std::max<std::int64_t>(1, static_cast<std::int64_t>(period * 1e9));
+  }
 
   Participant& participant() { return *participant_; }
   /// The process's writer of spec (created once).
@@ -151,7 +164,13 @@ class Process {
   PortBase* portOf(const TopicSpec& spec) const;
 
   /// Real time: tick(k, ...) of every vehicle at first_ns + k * period_ns, k = 1, 2, ...
-  void startTicker(std::int64_t first_ns, std::int64_t period_ns);
+  /// A tick found more than pause_ns late (> 0; the process was stopped or starved) resumes
+  /// from now: the ticks missed are skipped (counted), never run in a burst, so step k stays
+  /// at first_ns + k * period_ns. Later by less, the ticks are caught up (jitter).
+  void startTicker(std::int64_t first_ns, std::int64_t period_ns, std::int64_t pause_ns = 0);
+  /// Ticks skipped after pauses, and the pauses.
+  std::uint64_t skippedTicks() const { return skipped_ticks_; }
+  std::uint64_t pauses() const { return pauses_; }
   std::int64_t tickPeriod() const { return tick_period_; }
   /// Ticks that came a whole period late (the loop thread was not run in time).
   std::uint64_t deadlineMisses() const { return deadline_misses_; }
@@ -209,6 +228,9 @@ class Process {
   std::int64_t tick_first_ = 0;
   std::int64_t tick_period_ = 0;
   std::uint64_t next_tick_k_ = 1;
+  std::int64_t tick_pause_ = 0;
+  std::uint64_t skipped_ticks_ = 0;
+  std::uint64_t pauses_ = 0;
   std::int64_t previous_tick_wake_ = 0;
   std::uint64_t deadline_misses_ = 0;
   std::int64_t next_beat_ = 0;
@@ -277,8 +299,16 @@ void Process::deliver(Vehicle& vehicle, Fn&& fn) {
   }
 }
 
+void noteWithheld(const char* topic, std::uint64_t step, Reject reason);
+
 template <class T>
 bool Output<T>::write(const T& sample) {
+  if (guard_) {
+    if (const auto r = guard_(sample)) {
+      if (withheld_++ == 0) noteWithheld(writer_.spec().name, sample.step(), *r);
+      return false;
+    }
+  }
   if (held_.empty() && writer_.tryWrite(sample)) {
     ++written_;
     return true;

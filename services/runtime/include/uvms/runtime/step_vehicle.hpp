@@ -15,7 +15,7 @@ namespace uvms::runtime {
 class StepVehicle : public Vehicle {
  public:
   StepVehicle(Process& process, std::size_t index)
-      : Vehicle(process, index), join_(process.clock(), process.steps()) {
+      : Vehicle(process, index), join_(process.clock(), process.steps(), process.stepPeriodNs()) {
     telemetry_.latency = &join_.latency();
   }
 

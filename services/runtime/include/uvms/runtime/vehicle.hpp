@@ -41,6 +41,9 @@ class OutputBase {
   /// Loop thread, without the vehicle's lock: writes what is pending (a lossless writer
   /// retries until accepted or stop). True when nothing is pending any more.
   virtual bool flushPending() = 0;
+  /// Samples its guard refused to send (non-finite or invalid values).
+  virtual std::uint64_t withheld() const = 0;
+  virtual const char* topic() const = 0;
 };
 
 class Vehicle {
@@ -69,6 +72,8 @@ class Vehicle {
   virtual void plantGone() {}
   /// The needed inputs the vehicle still waits for ("" when none), for "still waiting" lines.
   virtual std::string waitingFor() const { return ""; }
+  /// Its outputs (the stats file counts what each withheld).
+  const std::vector<OutputBase*>& outputs() const { return outputs_; }
   /// Service-specific entries of <service>.stats.json.
   virtual void stats(nlohmann::json&) const {}
   /// Last call, after the loop (the vehicle's outputs still exist).
@@ -116,10 +121,15 @@ class Output final : public OutputBase {
  public:
   /// Samples kept at most while refused: a step writes one, a batch ahead at most 48.
   static constexpr std::size_t kHeld = 64;
-  Output(Vehicle& vehicle, Writer<T>& writer) : vehicle_(vehicle), writer_(writer), held_(kHeld) {
+  /// guard: the rule set every sample must pass to be sent (the type's rules: nothing
+  /// non-finite ever leaves a service); a refused one is counted and never sent.
+  Output(Vehicle& vehicle, Writer<T>& writer, Rules<T> guard)
+      : vehicle_(vehicle), writer_(writer), guard_(std::move(guard)), held_(kHeld) {
     vehicle.outputs_.push_back(this);
   }
   bool write(const T& sample);
+  std::uint64_t withheld() const override { return withheld_; }
+  const char* topic() const override { return writer_.spec().name; }
   bool pending() const override { return !held_.empty(); }
   bool flushPending() override;
   std::uint64_t written() const { return written_; }
@@ -130,6 +140,8 @@ class Output final : public OutputBase {
  private:
   Vehicle& vehicle_;
   Writer<T>& writer_;
+  Rules<T> guard_;
+  std::uint64_t withheld_ = 0;
   BoundedFifo<T> held_;  // under the vehicle's lock; storage allocated once
   T front_{};
   std::uint64_t written_ = 0;
