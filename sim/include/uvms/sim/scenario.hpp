@@ -43,8 +43,10 @@ struct SafetyConfig {
   /// plant (service and in-process loop) saturates every command to it. The default is the
   /// paper vehicle's, sized at twice the worst static load (docs/model.md, "Actuator limits").
   plant::Vec4 actuator_limit = plant::Vec4(400.0, 400.0, 600.0, 200.0);
-  /// |force_i| <= disturbance_limit[i]: injected forces are saturated to it (> 0).
-  plant::Vec4 disturbance_limit = plant::Vec4::Constant(1e6);
+  /// |force_i| <= disturbance_limit[i]: injected forces are saturated to it (> 0). The
+  /// default is the actuator limit: a larger environmental force is one no controller of
+  /// this vehicle can hold against (docs/model.md, "Disturbance limits").
+  plant::Vec4 disturbance_limit = plant::Vec4(400.0, 400.0, 600.0, 200.0);
   /// Realtime: no fresh command for this long -> the plant's own hold law [s] (> 0).
   double command_timeout = 0.02;
   /// Hold law tau = h0(q) + kp (q_hold - q) - kd qd (h0: nominal gravity/buoyancy).
