@@ -19,9 +19,10 @@ x-uvms-service: &uvms-service
     dockerfile: docker/Dockerfile
   # docker-init as PID 1: forwards SIGTERM on `docker compose stop`, reaps children.
   init: true
-  # A run that ends (lockstep scenario done) exits 0 and stays down; a crash or a DDS
-  # start-up failure is retried three times.
-  restart: on-failure:3
+  # As uvms-launch (docs/reliability.md, "Supervision"): a run that ends exits 0 and stays
+  # down; a crashed service is started again at most 5 times and rejoins the running loop
+  # while the plant holds (docker's own back-off). The plant does not restart (below).
+  restart: on-failure:5
   environment:
     # UDP only: shared memory does not cross the containers' IPC namespaces.
     UVMS_QOS: ${UVMS_QOS:-udp}
@@ -51,6 +52,8 @@ services:
     # (reference, disturbance, supervisor, fuzzy, mpc) matched, or a reader that matched
     # later never sees it and the loop never starts. 6 with a recorder in the domain.
     command: ["plant", "--min-state-readers", "5"]
+    # The vehicle itself: a new plant would start the simulation over, so a crash ends it.
+    restart: "no"
     healthcheck:
       <<: *uvms-health
       test: ["CMD", "uvms-entrypoint", "health", "plant"]

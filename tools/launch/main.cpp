@@ -22,6 +22,9 @@ void addCommon(CLI::App* cmd, uvms::launch::RunConfig& rc, std::vector<std::stri
                   "config/qos/endpoints.xml,shm_udp.xml; endpoints.xml is added from the first file's "
                   "folder when not listed)");
   cmd->add_option("--late", late, "SERVICE:SECONDS: start that service this late (repeatable)");
+  cmd->add_option("--restart", rc.restart,
+                  "SERVICE=restart|stop: real time, what a crash of SERVICE does (repeatable; default: "
+                  "restart all but plant and recorder, with back-off 0.5 s doubling to 8 s, at most 5 times)");
   cmd->add_option("--timeout", rc.timeout_s, "Stop everything after S seconds (exit 4); 0 = none")
       ->check(CLI::Range(0.0, 86400.0));
   cmd->add_option("--grace", rc.grace_s, "Seconds between SIGTERM and SIGKILL")

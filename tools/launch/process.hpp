@@ -27,6 +27,9 @@ struct Child {
   Clock::time_point term_sent_at{};
   bool term_sent = false;
   bool kill_sent = false;
+  int restarts = 0;               ///< times it was started again after a crash
+  bool restart_pending = false;   ///< crashed; starts again at restart_at
+  Clock::time_point restart_at{};
   long max_rss_kb = 0;    ///< peak resident set size (wait4 rusage), once reaped
   double cpu_user_s = 0;  ///< user CPU time, once reaped
   double cpu_sys_s = 0;   ///< system CPU time, once reaped

@@ -76,6 +76,22 @@ const std::vector<std::string>& serviceNames() {
   return names;
 }
 
+bool restartPolicy(const RunConfig& cfg, const std::string& name) {
+  bool restart = name != "plant" && name != "recorder";
+  for (const std::string& r : cfg.restart) {
+    const auto eq = r.find('=');
+    const std::string who = r.substr(0, eq);
+    const std::string what = eq == std::string::npos ? "" : r.substr(eq + 1);
+    const auto& names = serviceNames();
+    if ((who != "recorder" && std::find(names.begin(), names.end(), who) == names.end()) ||
+        (what != "restart" && what != "stop"))
+      throw std::invalid_argument("--restart: '" + r + "' must be SERVICE=restart|stop with SERVICE one of "
+                                  "recorder, supervisor, reference, disturbance, fuzzy, mpc, plant");
+    if (who == name) restart = what == "restart";
+  }
+  return restart;
+}
+
 json parseModePlan(const std::string& plan) {
   json out = json::array();
   std::stringstream ss(plan);
@@ -299,6 +315,13 @@ int runOnce(const RunConfig& cfg, json* report_out) {
     delay.push_back(d);
   }
   for (auto& c : children) c.log = cfg.out + "/logs/" + c.name + ".log";
+  std::vector<bool> restartable;
+  try {
+    for (const auto& c : children) restartable.push_back(restartPolicy(cfg, c.name));
+  } catch (const std::invalid_argument& e) {
+    spdlog::error("{}", e.what());
+    return kUsage;
+  }
 
   {
     // What killed processes of this domain left in /dev/shm (files whose lock no process
@@ -409,9 +432,47 @@ int runOnce(const RunConfig& cfg, json* report_out) {
         all_done = false;
         continue;
       }
+      if (c.restart_pending) {
+        all_done = false;
+        if (stopping) {
+          c.restart_pending = false;
+        } else if (now >= c.restart_at) {
+          c.restart_pending = false;
+          c.exited = false;
+          c.term_signal = 0;
+          c.exit_code = -1;
+          c.log = cfg.out + "/logs/" + c.name + "." + std::to_string(c.restarts) + ".log";
+          last_progress = now;
+          // The dead process's /dev/shm files stay until the run ends: its peers still map
+          // its ports, and the new instance must not take its participant id (and ports).
+          if (std::string err = spawn(c, env); !err.empty()) {
+            failed = true;
+            failure = "cannot restart uvms-" + c.name + ": " + err;
+            stop_all(failure);
+          } else {
+            spdlog::warn("restarted {} (pid {}, restart {} of at most {}; log {})", c.name, c.pid, c.restarts,
+                         kRestartsMax, c.log);
+          }
+        }
+        continue;
+      }
       if (!c.exited && reap(c)) {
         spdlog::log(c.ok() ? spdlog::level::debug : spdlog::level::warn, "{} ended: {}", c.name,
                     describe(c));
+        // A crash (not a usage error, not a missing executable) of a restartable service in
+        // a real-time run: started again after the back-off, the plant holding meanwhile.
+        const bool crash = c.term_signal != 0 || (c.exit_code != kUsage && c.exit_code != kCannotStart);
+        if (!c.ok() && !stopping && !failed && crash && clock == "realtime" && restartable[i] &&
+            c.restarts < kRestartsMax) {
+          const double backoff = std::min(kRestartMaxS, kRestartFirstS * std::pow(2.0, c.restarts));
+          ++c.restarts;
+          c.restart_pending = true;
+          c.restart_at = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(backoff));
+          spdlog::warn("{} ended with {}: restart {} of at most {} in {:.1f} s (see {})", c.name, describe(c),
+                       c.restarts, kRestartsMax, backoff, c.log);
+          all_done = false;
+          continue;
+        }
         if (!c.ok() && !failed) {
           failed = true;
           failure = c.name + " ended with " + describe(c) + " (see " + c.log + ")";
@@ -462,7 +523,8 @@ int runOnce(const RunConfig& cfg, json* report_out) {
   // --- verify: nothing left in /dev/shm by this run; after a killed process, remove what
   // it left (only files whose lock nobody holds: never another live run's).
   bool died_by_signal = false;
-  for (const auto& c : children) died_by_signal = died_by_signal || c.term_signal != 0 || c.kill_sent;
+  for (const auto& c : children)
+    died_by_signal = died_by_signal || c.term_signal != 0 || c.kill_sent || c.restarts > 0;
   std::vector<std::string> shm_removed;
   if (died_by_signal && cfg.fleet_size == 1) {
     shm_removed = uvms::shm::removeLeftovers(static_cast<std::uint32_t>(domain));
@@ -521,6 +583,8 @@ int runOnce(const RunConfig& cfg, json* report_out) {
               {"signal", c.term_signal},
               {"sigterm_sent", c.term_sent},
               {"sigkill_sent", c.kill_sent},
+              {"restarts", c.restarts},
+              {"restart_policy", restartable[i] && clock == "realtime" ? "restart" : "stop"},
               {"log", c.log}};
     if (c.pid > 0) {
       k["started_s"] = secondsBetween(t0, c.started);
@@ -534,6 +598,9 @@ int runOnce(const RunConfig& cfg, json* report_out) {
     kids.push_back(k);
   }
   report["processes"] = kids;
+  int restarts = 0;
+  for (const auto& c : children) restarts += c.restarts;
+  report["restarts"] = restarts;
   report["shm"] = {{"new", shm_new}, {"left_behind", shm_left}, {"removed_after_kill", shm_removed}};
   try {
     uvms::io::writeFileAtomic(cfg.out + "/launch.json", report.dump(2) + "\n");

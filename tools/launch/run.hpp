@@ -61,7 +61,23 @@ struct RunConfig {
   double stall_s = 0.0;        ///< --stall-timeout: no new recorded step for S s = stalled (0 = off)
   int retries = 0;             ///< --retries: lockstep: start the whole run again after a stall or a failed process
   double pace = 0.0;           ///< --pace: lockstep: at most R simulated s per wall s (0 = unpaced)
+  /// --restart NAME=restart|stop (repeatable): what a crashed process does to a real-time run
+  /// (restartPolicy). A lockstep run always stops: no restarted service recomputes a step.
+  std::vector<std::string> restart;
 };
+
+/// Real time: a service that dies (a signal, or an exit code other than usage / cannot
+/// start) is started again after kRestartFirstS, then twice as long each time up to
+/// kRestartMaxS, at most kRestartsMax times per run; the plant holds the vehicle meanwhile
+/// and the service rejoins the running loop. Defaults: restart for supervisor, reference,
+/// disturbance, fuzzy and mpc; stop the run for the plant (the vehicle itself: a new one
+/// would start the simulation over) and the recorder (its recording would restart empty).
+inline constexpr double kRestartFirstS = 0.5;  // the first restart soon: one crash is one fault
+inline constexpr double kRestartMaxS = 8.0;    // a crash loop backs off instead of loading discovery
+inline constexpr int kRestartsMax = 5;          // then it is a defect: the run stops
+/// True when `name` restarts under cfg (the defaults above, overridden by --restart).
+/// Throws std::invalid_argument for a malformed --restart.
+bool restartPolicy(const RunConfig& cfg, const std::string& name);
 
 /// The six services in start order (the plant last: it starts the loop).
 const std::vector<std::string>& serviceNames();
