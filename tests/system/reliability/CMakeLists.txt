@@ -5,6 +5,11 @@ target_link_libraries(uvms_reliability_safety_test PRIVATE uvms::plant_step GTes
 uvms_set_warnings(uvms_reliability_safety_test)
 gtest_discover_tests(uvms_reliability_safety_test PROPERTIES TIMEOUT 30 LABELS "unit;reliability")
 
+add_executable(uvms_reliability_rules_test rules_test.cpp)
+target_link_libraries(uvms_reliability_rules_test PRIVATE uvms::conversions GTest::gtest_main)
+uvms_set_warnings(uvms_reliability_rules_test)
+gtest_discover_tests(uvms_reliability_rules_test PROPERTIES TIMEOUT 30 LABELS "unit;reliability")
+
 add_executable(uvms_reliability_health_test health_test.cpp)
 target_link_libraries(uvms_reliability_health_test PRIVATE uvms::supervisor_core GTest::gtest_main)
 uvms_set_warnings(uvms_reliability_health_test)
@@ -38,3 +43,34 @@ gtest_discover_tests(uvms_reliability_test TEST_FILTER "*HostileFlood*" PROPERTI
 gtest_discover_tests(uvms_reliability_test TEST_FILTER "*SupervisorRestart*" TEST_PREFIX "shm."
   PROPERTIES ENVIRONMENT "UVMS_TEST_RESTART_QOS=shm_udp.xml" TIMEOUT 120
   RESOURCE_LOCK uvms_cpu LABELS "system;reliability")
+
+
+# A whole real-time loop of real processes with the recorder, one test source each; slow.
+function(uvms_reliability_loop_test name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE uvms::runtime uvms::conversions uvms::io nlohmann_json::nlohmann_json
+    GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE ${ARGN}
+    UVMS_BIN_DIR="$<TARGET_FILE_DIR:uvms-plant>"
+    UVMS_PAPER_JSON="${PROJECT_SOURCE_DIR}/config/paper.json"
+    UVMS_QOS_DIR="${PROJECT_SOURCE_DIR}/config/qos"
+    UVMS_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work")
+  add_dependencies(${name} uvms-plant uvms-reference uvms-disturbance uvms-mpc uvms-fuzzy uvms-supervisor
+    uvms-recorder)
+  uvms_set_warnings(${name})
+  gtest_discover_tests(${name} PROPERTIES TIMEOUT 400 RESOURCE_LOCK uvms_cpu LABELS "system;reliability;slow")
+endfunction()
+
+# The hostile publisher (hostile.cpp): 10 000 bad samples of every kind on every input topic.
+add_executable(uvms_reliability_hostile hostile.cpp)
+target_link_libraries(uvms_reliability_hostile PRIVATE uvms::runtime CLI11::CLI11 nlohmann_json::nlohmann_json)
+uvms_set_warnings(uvms_reliability_hostile)
+uvms_reliability_loop_test(uvms_reliability_hostile_test hostile_test.cpp
+  UVMS_HOSTILE_EXE="$<TARGET_FILE:uvms_reliability_hostile>")
+add_dependencies(uvms_reliability_hostile_test uvms_reliability_hostile)
+# Anti-wind-up across a 5 s SIGSTOP of mpc (stall_test.cpp).
+uvms_reliability_loop_test(uvms_reliability_stall_test stall_test.cpp)
+# Chaos: uvms-launch restarts each service killed once during a real-time run.
+uvms_reliability_loop_test(uvms_reliability_chaos_test chaos_test.cpp UVMS_LAUNCH="$<TARGET_FILE:uvms-launch>")
+add_dependencies(uvms_reliability_chaos_test uvms-launch)
+
