@@ -23,6 +23,7 @@
 
 #include <uvms/runtime/endpoints.hpp>
 #include <uvms/runtime/topics.hpp>
+#include <uvms/testing/domains.hpp>
 
 extern char** environ;
 
@@ -77,20 +78,17 @@ std::string slurp(const std::string& path) {
 class SupervisorCtl : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("uvms_services_b_" + std::to_string(getpid()));
+    dir_ = fs::temp_directory_path() / ("uvms_supervisor_ctl_" + std::to_string(getpid()));
     fs::create_directories(dir_);
-    // This suite owns domains 45..59 (docs/testing.md). Tests that may run at the same time
-    // get different slots, so "no supervisor" never sees the other test's supervisor.
-    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    const int slot = name == "NoSupervisorGivesExit3" ? 0 : name == "RequestIsAckedAndChangesTheStatus" ? 1 : 2;
-    setenv("UVMS_DDS_DOMAIN", std::to_string(45 + (getpid() % 5) * 3 + slot).c_str(), 1);
+    // A domain of this test process's own, so "no supervisor" never sees another test's.
+    setenv("UVMS_DDS_DOMAIN", std::to_string(uvms::testing::domain()).c_str(), 1);
     setenv("UVMS_LOG_LEVEL", "info", 1);
-    setenv("UVMS_QOS_FILES", UVMS_B_QOS_FILE, 1);
+    setenv("UVMS_QOS_FILES", UVMS_CTL_QOS_FILE, 1);
   }
   void TearDown() override { fs::remove_all(dir_); }
 
   /// Runs uvmsctl; `out` gets stdout then stderr. A Fast DDS warning on stderr (an SHM
-  /// port of an earlier test found dead) once broke a JSON parse of the merged text (ci32),
+  /// port of an earlier test found dead) would break a JSON parse of the merged text,
   /// so `--json` output is parsed from `json_out`, stdout alone.
   int ctl(const std::vector<std::string>& args, std::string& out, double timeout = 15.0,
           std::string* json_out = nullptr) {
@@ -144,6 +142,16 @@ TEST_F(SupervisorCtl, RequestIsAckedAndChangesTheStatus) {
   EXPECT_EQ(j["mode"], "mpc");
   EXPECT_EQ(j["switch_count"], 1);
 
+  // The text view with the supervisor alone: no service publishes loop statistics, so no
+  // loop rows (once printed as late/missing/p99 = 0), the headline does not claim health,
+  // and every line fits 100 columns.
+  ASSERT_EQ(ctl({"status", "--timeout", "10"}, out, 15.0, &json_text), 0) << out;
+  EXPECT_EQ(json_text.find("\n  loop "), std::string::npos) << json_text;
+  EXPECT_EQ(json_text.find("late"), std::string::npos) << json_text;
+  EXPECT_EQ(json_text.find("ok: all alive"), std::string::npos) << json_text;
+  for (std::size_t pos = 0, nl; (nl = json_text.find('\n', pos)) != std::string::npos; pos = nl + 1)
+    EXPECT_LE(nl - pos, 100u) << json_text.substr(pos, nl - pos);
+
   ASSERT_EQ(ctl({"mode", "rmpf", "--timeout", "10"}, out), 0) << out;
   EXPECT_NE(out.find("accepted"), std::string::npos) << out;
   ASSERT_EQ(ctl({"status", "--json", "--timeout", "10"}, out, 15.0, &json_text), 0) << out;
@@ -179,7 +187,7 @@ TEST_F(SupervisorCtl, RequestIsAckedAndChangesTheStatus) {
     for (int copy = 0; copy < 3; ++copy) {
       // Resent (same id) each second until acked, as uvmsctl does: acks are VOLATILE, and
       // our reader matching the ack writer does not mean the writer has matched our reader
-      // yet, so the first ack can be written before it and lost (ci25).
+      // yet, so the first ack can be written before it and lost.
       ASSERT_TRUE(requests.write(req));
       auto resend_at = std::chrono::steady_clock::now() + std::chrono::seconds(1);
       const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
