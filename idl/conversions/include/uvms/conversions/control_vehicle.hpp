@@ -19,9 +19,11 @@ class ControlVehicle : public runtime::StepVehicle {
     state_.rules = rules<::uvms::PlantState>(limits);
     reference_.rules = rules<::uvms::Reference>(limits);
     status_.rules = rules<::uvms::SupervisorStatus>(limits);
-    // A status speaks for every step it promises: its horizon and its ramp lie in the window.
-    status_.furthest_step = [](const ::uvms::SupervisorStatus& s) {
-      return std::max({s.step(), s.valid_through_step(), s.switch_step()});
+    // A status speaks for every step it promises: its horizon and its ramp lie in the window
+    // (a horizon or a switch past the final step N promises nothing more than N).
+    status_.furthest_step = [n = p.steps()](const ::uvms::SupervisorStatus& s) {
+      return std::max({s.step(), std::min<std::uint64_t>(s.valid_through_step(), n),
+                       std::min<std::uint64_t>(s.switch_step(), n)});
     };
     p.port<::uvms::PlantState>(runtime::kPlantStateTopic).attach(*this, state_);
     p.port<::uvms::Reference>(runtime::kReferenceTopic).attach(*this, reference_);
