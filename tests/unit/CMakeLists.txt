@@ -9,4 +9,5 @@ if(UVMS_BUILD_DDS)  # the loop statistics, the recorder and the runtime live wit
   add_subdirectory(endpoints)
   add_subdirectory(supervisor)
   add_subdirectory(plant_service)
+  add_subdirectory(conversions)
 endif()
