@@ -2,7 +2,6 @@
 #   docker build -f docker/Dockerfile -t uvms-rmpf .     (repository root)
 #   docker compose -f docker/compose.yaml up
 #   docker compose -f docker/compose.yaml run --rm tools uvmsctl status
-#   UVMS_QOS=discovery docker compose -f docker/compose.yaml --profile discovery up
 #   UVMS_INSECURE=1 UVMS_QOS=discovery docker compose -f docker/compose.yaml --profile discovery up
 # Secured by default (docs/security.md): the one-shot `credentials` service generates the
 # CAs into the volume uvms-ca on first start (later starts keep them and reissue expiring
@@ -48,9 +47,8 @@ services:
   plant:
     <<: *uvms-service
     volumes: [uvms-out:/var/lib/uvms/out, uvms-creds-plant:/run/uvms/creds:ro]
-    # Lockstep topics are VOLATILE: state 0 must wait until every PlantState reader
-    # (reference, disturbance, supervisor, fuzzy, mpc) matched, or a reader that matched
-    # later never sees it and the loop never starts. 6 with a recorder in the domain.
+    # State 0 waits until every PlantState reader (reference, disturbance, supervisor,
+    # fuzzy, mpc) matched, so the loop starts with all of them. 6 with a recorder in the domain.
     command: ["plant", "--min-state-readers", "5"]
     # The vehicle itself: a new plant would start the simulation over, so a crash ends it.
     restart: "no"

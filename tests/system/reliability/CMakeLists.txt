@@ -33,7 +33,7 @@ gtest_discover_tests(uvms_reliability_test TEST_FILTER "*SupervisorRestart*" TES
 # A whole real-time loop of real processes with the recorder, one test source each; slow.
 function(uvms_reliability_loop_test name source)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE uvms::runtime uvms::conversions uvms::io nlohmann_json::nlohmann_json
+  target_link_libraries(${name} PRIVATE uvms::runtime uvms::conversions uvms::io uvms::test_support nlohmann_json::nlohmann_json
     GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE ${ARGN}
     UVMS_BIN_DIR="$<TARGET_FILE_DIR:uvms-plant>"

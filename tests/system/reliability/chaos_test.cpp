@@ -4,13 +4,14 @@
 // instance exit 0), launch.json counts the five restarts, the plant's stats show the holds
 // and their ends (the rejoins), the restarted services complete the run, and the largest
 // tracking error over the last 4 s (after the last rejoin) is within 2x the clean run's over
-// the same window. Domains 134-135. Labelled slow: two 30 s runs.
+// the same window. Labelled slow: two 30 s runs.
 #include <csignal>
 
 #include <gtest/gtest.h>
 
 #include "harness.hpp"
 #include "recording.hpp"
+#include <uvms/testing/domains.hpp>
 
 namespace uvms::reliability_test {
 namespace {
@@ -78,8 +79,8 @@ ChaosRun launch(const std::string& name, std::uint32_t domain, bool chaos) {
 }
 
 TEST(ChaosRealtime, EveryServiceKilledOnceRestartsRejoinsAndTrackingRecovers) {
-  const ChaosRun clean = launch("chaos_clean", 134, false);
-  const ChaosRun chaos = launch("chaos_kill", 135, true);
+  const ChaosRun clean = launch("chaos_clean", uvms::testing::domain(0), false);
+  const ChaosRun chaos = launch("chaos_kill", uvms::testing::domain(1), true);
   EXPECT_EQ(clean.exit_code, 0);
   EXPECT_EQ(chaos.exit_code, 0) << "see the run's launch.log";
   EXPECT_TRUE(chaos.not_killed.empty()) << "not found to kill: " << chaos.not_killed.size();
@@ -124,8 +125,8 @@ TEST(SharedMemoryRuns, AKilledRunsFilesGoNeverALiveRunsAndALaunchNeverFailsBecau
         r.dir + "/launch.log");
     return std::make_pair(std::move(c), r.dir);
   };
-  auto [a, a_dir] = launchRun("shm_a", 136, 30.0);
-  auto [b, b_dir] = launchRun("shm_b", 137, 20.0);
+  auto [a, a_dir] = launchRun("shm_a", uvms::testing::domain(2), 30.0);
+  auto [b, b_dir] = launchRun("shm_b", uvms::testing::domain(3), 20.0);
   std::this_thread::sleep_for(6s);
   for (const char* s : {"uvms-plant", "uvms-mpc", "uvms-fuzzy", "uvms-reference", "uvms-disturbanc",
                         "uvms-supervisor", "uvms-recorder"}) {
@@ -133,14 +134,14 @@ TEST(SharedMemoryRuns, AKilledRunsFilesGoNeverALiveRunsAndALaunchNeverFailsBecau
     if (pid > 0) kill(pid, SIGKILL);
   }
   a->crash();
-  auto [c, c_dir] = launchRun("shm_c", 136, 6.0);
+  auto [c, c_dir] = launchRun("shm_c", uvms::testing::domain(2), 6.0);
   EXPECT_EQ(c->waitExit(120s), 0) << "a launch on the killed run's domain failed (see " << c_dir << ")";
   EXPECT_EQ(b->waitExit(120s), 0) << "the live run failed beside the others (see " << b_dir << ")";
   const nlohmann::json lc = readJson(c_dir + "/run/launch.json");
   const std::string log = fileText(c_dir + "/launch.log");
   std::printf("REPORT shm: run C %s\n", log.find("removed") != std::string::npos ? "removed the dead run's files"
                                                                                  : "found nothing to remove");
-  EXPECT_NE(log.find("file(s) of dead processes of domain 136"), std::string::npos)
+  EXPECT_NE(log.find("file(s) of dead processes of domain " + std::to_string(uvms::testing::domain(2))), std::string::npos)
       << "C removed none of A's files (see " << c_dir << "/launch.log)";
   ASSERT_TRUE(lc.is_object());
   EXPECT_TRUE(lc.at("shm").at("left_behind").empty()) << lc.at("shm").dump();

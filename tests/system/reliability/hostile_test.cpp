@@ -16,7 +16,7 @@
 // Rows are reported, not asserted here: under the flood rows go missing: the flood
 // shares the DDS instance (vehicle id) with the real samples and evicts them from the
 // readers' KEEP_LAST histories on a loaded machine; that is reported, not asserted.
-// Domains 130-131. Labelled slow: two 90 s runs (the flood took 28-53 s on a loaded machine).
+// Labelled slow: two 90 s runs (the flood took 28-53 s on a loaded machine).
 #include <cstdlib>
 
 #include <gtest/gtest.h>
@@ -29,6 +29,7 @@
 
 #include "harness.hpp"
 #include "recording.hpp"
+#include <uvms/testing/domains.hpp>
 
 namespace uvms::reliability_test {
 namespace {
@@ -185,9 +186,9 @@ std::uint64_t rejected(const nlohmann::json& stats, const std::string& type, con
 }
 
 TEST(HostileRealtime, TenThousandBadSamplesOfEveryKindOnEveryTopicChangeNothingLasting) {
-  const RunResult dirty = realtimeRun("hostile_rt_flood", 131, true);
+  const RunResult dirty = realtimeRun("hostile_rt_flood", uvms::testing::domain(1), true);
   ASSERT_LE(dirty.flood_end + 6.0, dirty.tail_from) << "the flood outlasted the run: no window after it to compare";
-  const RunResult clean = realtimeRun("hostile_rt_clean", 130, false);
+  const RunResult clean = realtimeRun("hostile_rt_clean", uvms::testing::domain(0), false);
 
   ASSERT_TRUE(dirty.hostile.is_object()) << "no report from the hostile publisher";
   std::printf("REPORT hostile sent: %s\n", dirty.hostile.at("sent").dump().c_str());

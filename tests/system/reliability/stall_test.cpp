@@ -3,13 +3,14 @@
 // before the first run (issue "No input can hurt the vehicle"): on every axis the commands of
 // the first 250 ms after the plant leaves its hold are within 1.5x the largest command of a
 // clean run of the same scenario. The scenario is the paper's at 250 Hz with its physical
-// actuator limits. Domains 132-133. Labelled slow: two 16 s runs.
+// actuator limits. Labelled slow: two 16 s runs.
 #include <csignal>
 
 #include <gtest/gtest.h>
 
 #include "harness.hpp"
 #include "recording.hpp"
+#include <uvms/testing/domains.hpp>
 
 namespace uvms::reliability_test {
 namespace {
@@ -54,8 +55,8 @@ StallRun run(const std::string& name, std::uint32_t domain, const std::string& v
 }
 
 TEST(StallRealtime, AfterAFiveSecondStallOfMpcTheFirstCommandsStayWithinOneAndAHalfTimesTheCleanPeak) {
-  const StallRun clean = run("stall_clean", 132, "");
-  const StallRun stalled = run("stall_mpc", 133, "mpc");
+  const StallRun clean = run("stall_clean", uvms::testing::domain(0), "");
+  const StallRun stalled = run("stall_mpc", uvms::testing::domain(1), "mpc");
   for (const StallRun* r : {&clean, &stalled})
     for (const auto& [service, code] : r->exits) EXPECT_EQ(code, 0) << service;
   ASSERT_FALSE(clean.rows.empty());
@@ -106,7 +107,7 @@ TEST(StallRealtime, AfterAFiveSecondStallOfMpcTheFirstCommandsStayWithinOneAndAH
 // the run completes.
 TEST(PauseRealtime, APausedPlantSkipsTheMissedStepsInsteadOfABurstAndRecordsEveryStepItIntegrates) {
   const double pause = 2.5;
-  const StallRun paused = run("pause_plant", 132, "plant", pause);
+  const StallRun paused = run("pause_plant", uvms::testing::domain(0), "plant", pause);
   for (const auto& [service, code] : paused.exits) EXPECT_EQ(code, 0) << service;
   ASSERT_TRUE(paused.plant.is_object());
   EXPECT_TRUE(paused.plant.at("completed").get<bool>());
