@@ -255,7 +255,7 @@ int runOnce(const RunConfig& cfg, json* report_out) {
   int ready_s = fleet > 1 ? 30 + 5 * fleet : 30;
   if (!security_dir.empty()) ready_s = std::max(ready_s, 90);
   // One argument set for every process: the runtime gives every service the same options.
-  auto common_args = [&](const std::string& exe) {
+  auto commonArgs = [&](const std::string& exe) {
     std::vector<std::string> a = {bin + "/" + exe,  "--scenario", scenario_copy,
                                   "--vehicle-id",   std::to_string(cfg.vehicle_id),
                                   "--clock",        clock,
@@ -281,7 +281,7 @@ int runOnce(const RunConfig& cfg, json* report_out) {
   {
     Child rec;
     rec.name = "recorder";
-    rec.argv = common_args("uvms-recorder");
+    rec.argv = commonArgs("uvms-recorder");
     for (const char* a : {"--csv"}) rec.argv.push_back(a);
     rec.argv.push_back(shared ? vehicle_dir + "/run.csv" : cfg.out + "/run.csv");
     rec.argv.push_back("--ready-file");
@@ -296,7 +296,7 @@ int runOnce(const RunConfig& cfg, json* report_out) {
   for (const auto& s : serviceNames()) {
     Child c;
     c.name = s;
-    c.argv = common_args("uvms-" + s);
+    c.argv = commonArgs("uvms-" + s);
     if (s == "plant") {
       // Every process that reads PlantState: reference, disturbance, supervisor, fuzzy,
       // mpc, recorder. A process's readers serve all its vehicles, and each vehicle's
@@ -357,7 +357,7 @@ int runOnce(const RunConfig& cfg, json* report_out) {
 
   bool failed = false, timed_out = false, interrupted = false, stopping = false, stalled = false;
   std::string failure;
-  auto stop_all = [&](const std::string& why) {
+  auto stopAll = [&](const std::string& why) {
     if (!stopping) spdlog::info("stopping every process ({})", why);
     stopping = true;
     for (auto& c : children) {
@@ -392,7 +392,7 @@ int runOnce(const RunConfig& cfg, json* report_out) {
   const auto services_t0 = Clock::now();
   Clock::time_point others_started_at{};
   const std::string matched_file = ready_file + ".matched";
-  if (failed || interrupted) stop_all(failed ? failure : "signal");
+  if (failed || interrupted) stopAll(failed ? failure : "signal");
 
   // --- watch.
   const double total_s = scenario_json.value("duration", 0.0);
@@ -414,7 +414,7 @@ int runOnce(const RunConfig& cfg, json* report_out) {
     const int sig = waitSignal(std::chrono::milliseconds(20));
     if ((sig == SIGINT || sig == SIGTERM) && !stopping) {
       interrupted = true;
-      stop_all(std::string("launcher got ") + strsignal(sig));
+      stopAll(std::string("launcher got ") + strsignal(sig));
     }
     const auto now = Clock::now();
     bool others_started = true;
@@ -431,7 +431,7 @@ int runOnce(const RunConfig& cfg, json* report_out) {
           failed = true;
           failure = "the recorder did not match the services' writers within " +
                     std::to_string(static_cast<int>(match_wait_s)) + " s";
-          stop_all(failure);
+          stopAll(failure);
           continue;
         }
       }
@@ -440,7 +440,7 @@ int runOnce(const RunConfig& cfg, json* report_out) {
       if (std::string err = spawn(children[i], env); !err.empty()) {
         failed = true;
         failure = "cannot start uvms-" + children[i].name + ": " + err;
-        stop_all(failure);
+        stopAll(failure);
       } else {
         spdlog::debug("started {} (pid {})", children[i].name, children[i].pid);
       }
@@ -469,7 +469,7 @@ int runOnce(const RunConfig& cfg, json* report_out) {
           if (std::string err = spawn(c, env); !err.empty()) {
             failed = true;
             failure = "cannot restart uvms-" + c.name + ": " + err;
-            stop_all(failure);
+            stopAll(failure);
           } else {
             spdlog::warn("restarted {} (pid {}, restart {} of at most {}; log {})", c.name, c.pid, c.restarts,
                          kRestartsMax, c.log);
@@ -497,7 +497,7 @@ int runOnce(const RunConfig& cfg, json* report_out) {
         if (!c.ok() && !failed) {
           failed = true;
           failure = c.name + " ended with " + describe(c) + " (see " + c.log + ")";
-          stop_all(failure);
+          stopAll(failure);
         }
       }
       if (!c.exited) all_done = false;
@@ -528,14 +528,14 @@ int runOnce(const RunConfig& cfg, json* report_out) {
             "stalled: no new step recorded for {:g} s ({} rows so far; the services' logs say "
             "which input each step still waits for)",
             cfg.stall_s, rows_seen);
-        stop_all(failure);
+        stopAll(failure);
       }
     }
     const Child& plant = children.back();
-    if (!stopping && plant.exited && children[0].exited) stop_all("plant and recorder finished");
+    if (!stopping && plant.exited && children[0].exited) stopAll("plant and recorder finished");
     if (!stopping && cfg.timeout_s > 0.0 && secondsBetween(t0, now) > cfg.timeout_s) {
       timed_out = true;
-      stop_all(fmt::format("timeout {:g} s", cfg.timeout_s));
+      stopAll(fmt::format("timeout {:g} s", cfg.timeout_s));
     }
   }
 

@@ -126,7 +126,7 @@ int runVehicles(const RunConfig& cfg) {
   bool interrupted = false, stopping = false;
   // A vehicle's launcher stops its own services within its grace; allow it that and more.
   const double parent_grace = 3.0 * cfg.grace_s + 10.0;
-  auto stop_all = [&](const std::string& why) {
+  auto stopAll = [&](const std::string& why) {
     if (!stopping) spdlog::info("stopping every vehicle ({})", why);
     stopping = true;
     for (auto& c : runs) {
@@ -140,7 +140,7 @@ int runVehicles(const RunConfig& cfg) {
   for (auto& c : runs) {
     if (std::string err = spawn(c, {}); !err.empty()) {
       spdlog::error("cannot start {}: {}", c.name, err);
-      stop_all("start failure");
+      stopAll("start failure");
       break;
     }
   }
@@ -148,7 +148,7 @@ int runVehicles(const RunConfig& cfg) {
     const int sig = waitSignal(std::chrono::milliseconds(50));
     if ((sig == SIGINT || sig == SIGTERM) && !stopping) {
       interrupted = true;
-      stop_all(std::string("launcher got ") + strsignal(sig));
+      stopAll(std::string("launcher got ") + strsignal(sig));
     }
     bool all_done = true;
     const auto now = Clock::now();
