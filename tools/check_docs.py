@@ -3,7 +3,7 @@
 
   narration  no line narrates who did what when (work sessions, people, briefs, private
              build folders, this machine's paths)
-  docs       docs/ totals at most 80 KiB; every doc opens with a title and two lines of purpose
+  docs       docs/ totals at most 80 KB; every doc opens with a title and two lines of purpose
   links      every relative link in README.md and docs/ points at a file that exists
 
 Usage: tools/check_docs.py [--root DIR] CHECK [CHECK...]   (exit 1 naming each problem)
@@ -29,7 +29,7 @@ NARRATION = [
 ]
 # The checker names the patterns; the tests of the checker need examples.
 SKIP = {"tools/check_docs.py"}
-DOCS_LIMIT = 80 * 1024
+DOCS_LIMIT = 80_000  # 80 KB
 
 
 def tracked(root):
@@ -74,7 +74,7 @@ def check_docs(root):
     problems = []
     total = sum(os.path.getsize(f) for f in docs(root))
     if total > DOCS_LIMIT:
-        problems.append(f"docs/: {total} bytes, more than {DOCS_LIMIT} (80 KiB)")
+        problems.append(f"docs/: {total} bytes, more than {DOCS_LIMIT} (80 KB)")
     for f in docs(root):
         with open(f, encoding="utf-8") as fh:
             head = [fh.readline().rstrip("\n") for _ in range(4)]
