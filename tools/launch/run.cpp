@@ -143,6 +143,10 @@ std::string exactNumber(double v) {
 }
 
 int runDomain(int option) {
+  if (option > static_cast<int>(uvms::runtime::kMaxDomain))
+    throw uvms::runtime::UsageError("--domain: must be a whole number 0.." +
+                                    std::to_string(uvms::runtime::kMaxDomain) + " (got " +
+                                    std::to_string(option) + ")");
   if (option >= 0) return option;
   if (const auto env = uvms::runtime::domainFromEnvironment()) return static_cast<int>(*env);
   // 1..9 and 230..232: outside the blocks the tests claim (10..229, docs/testing.md), so a
@@ -198,10 +202,6 @@ int runOnce(const RunConfig& cfg, json* report_out) {
     domain = runDomain(cfg.domain);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
-    return kUsage;
-  }
-  if (domain < 0 || domain > static_cast<int>(uvms::runtime::kMaxDomain)) {
-    spdlog::error("--domain: must be a whole number 0..{} (got {})", uvms::runtime::kMaxDomain, domain);
     return kUsage;
   }
   std::string security_dir;

@@ -99,7 +99,7 @@ std::string selfDir();
 
 /// The run's domain: --domain when given (>= 0), else $UVMS_DDS_DOMAIN, else one picked
 /// from the launcher's pid (20..219, so two runs side by side rarely share one). Throws
-/// runtime::UsageError for a bad $UVMS_DDS_DOMAIN.
+/// runtime::UsageError for a bad $UVMS_DDS_DOMAIN or an option above the largest domain.
 int runDomain(int option);
 
 /// v as a command-line argument that parses back to the same double (std::to_string

@@ -83,10 +83,6 @@ int runVehicles(const RunConfig& cfg) {
     spdlog::error("{}", e.what());
     return kUsage;
   }
-  if (domain < 0 || domain > static_cast<int>(uvms::runtime::kMaxDomain)) {
-    spdlog::error("--domain: must be a whole number 0..{} (got {})", uvms::runtime::kMaxDomain, domain);
-    return kUsage;
-  }
   std::error_code ec;
   fs::create_directories(cfg.out, ec);
   if (ec) {
