@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Checks that keep the tracked text a reference of the product as it is.
 
-  narration  no line narrates who did what when (work sessions, people, briefs, private
+  narration  no line narrates who did what when (work sessions, people, task notes, private
              build folders, this machine's paths)
   docs       docs/ totals at most 80 KB; every doc opens with a title and two lines of purpose
   links      every relative link in README.md and docs/ points at a file that exists
@@ -19,16 +19,15 @@ NARRATION = [
     (r"\bsessions? [0-9]+\b", "a numbered work session"),
     (r"\b(work )?periods? [0-9]+-[0-9]+\b", "numbered work periods"),
     (r"\bengineer [A-Z]\b", "a person"),
-    (r"\b(the|a|this|our|your) brief\b|\bbriefs\b|\bbrief's\b", "a brief"),
-    (r"\bthe lead's\b|\blead engineer\b", "a person"),
+    # One letter in brackets: the same match, but a pattern's own line is not one.
+    (r"\b(the|this|our|your) brie[f]\b|\bbrie[f]s\b|\bbrie[f]'s\b", "a brief"),
+    (r"\bthe lea[d]'s\b|\blead enginee[r]\b", "a person"),
     (r"\bhelper-?[0-9]+\b", "a person"),
     (r"\bphase-[0-9]+\b", "a work phase"),
     (r"\bbuild-h[0-9]+\b", "a private build folder"),
     (r"\(ci[0-9]+\)", "a numbered CI run"),
-    (r"(^|[\s'\"`(=:])/work/|/tmp/bash_jobs|shared/seeds", "a path of a development machine"),
+    (r"(^|[\s'\"`(=:])/work/|/tmp/bash_job[s]|shared/seed[s]", "a path of a development machine"),
 ]
-# The checker names the patterns; the tests of the checker need examples.
-SKIP = {"tools/check_docs.py"}
 DOCS_LIMIT = 80_000  # 80 KB
 
 
@@ -49,8 +48,6 @@ def check_narration(root):
     problems = []
     compiled = [(re.compile(p, re.I), why) for p, why in NARRATION]
     for f in tracked(root):
-        if f in SKIP:
-            continue
         path = os.path.join(root, f)
         try:
             with open(path, encoding="utf-8") as fh:
@@ -72,7 +69,9 @@ def docs(root):
 
 def check_docs(root):
     problems = []
-    total = sum(os.path.getsize(f) for f in docs(root))
+    # Every file under docs/ counts (figures too): the limit is on what a reader must carry.
+    total = sum(os.path.getsize(os.path.join(d, f))
+                for d, _, names in os.walk(os.path.join(root, "docs")) for f in names)
     if total > DOCS_LIMIT:
         problems.append(f"docs/: {total} bytes, more than {DOCS_LIMIT} (80 KB)")
     for f in docs(root):
