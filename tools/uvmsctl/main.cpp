@@ -18,6 +18,7 @@ std::unique_ptr<runtime::Participant> makeParticipant(const Global& g, const std
   o.domain_id = g.domain;
   o.name = "uvmsctl_" + name;
   o.qos = g.qos;
+  o.shared_memory = false;  // a tool comes and goes: UDP leaves no mapping in the services
   return std::make_unique<runtime::Participant>(o);
 }
 

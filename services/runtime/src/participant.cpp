@@ -62,6 +62,27 @@ bool usesShm(const fdds::DomainParticipantQos& qos) {
   return false;
 }
 
+// Removes the SHM transport (ParticipantOptions::shared_memory). Built-in transports become
+// UDPv4 alone; a QoS with no other transport keeps SHM, since the tool must still reach
+// the services.
+void dropSharedMemory(fdds::DomainParticipantQos& qos) {
+  auto& transport = qos.transport();
+  if (transport.use_builtin_transports) {
+    transport.use_builtin_transports = false;
+    transport.user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+    return;
+  }
+  auto& list = transport.user_transports;
+  std::vector<std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface>> kept;
+  for (const auto& t : list)
+    if (!std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t)) kept.push_back(t);
+  if (kept.empty()) {
+    spdlog::warn("dds: the QoS has no transport besides shared memory; keeping it");
+    return;
+  }
+  list = kept;
+}
+
 // Ids this process's participants hold; the mutex spans choice and creation, so two
 // participants created at once in one process never pick the same id.
 std::mutex g_ids_mutex;
@@ -84,6 +105,7 @@ Participant::Participant(const ParticipantOptions& options)
     qos = factory->get_default_participant_qos();
   }
   qos.name(options.name);
+  if (!options.shared_memory) dropSharedMemory(qos);
   // Security comes from the environment (docs/security.md): one credentials folder for
   // every process, each picking its own identity, with any QoS file.
   const SecuritySettings security = applySecurity(qos, options.name);

@@ -146,6 +146,38 @@ TEST_F(Operator, StatisticsFlagPublishesStatisticsTopics) {
 
 // ---------------------------------------------------------------------------------------
 
+/// Shared-memory files pid maps (/proc/pid/maps lines naming /dev/shm).
+int shmMappings(pid_t pid) {
+  std::ifstream maps("/proc/" + std::to_string(pid) + "/maps");
+  int n = 0;
+  for (std::string line; std::getline(maps, line);)
+    if (line.find("/dev/shm/") != std::string::npos) ++n;
+  return n;
+}
+
+// A tool call leaves nothing in a service: uvmsctl talks UDP, so the service maps no port of
+// it (Fast DDS keeps a peer's SHM port mapped for the life of the process: over SHM every
+// call added mappings, and the services' memory grew for as long as tools were used).
+TEST_F(Operator, ToolCallsLeaveNoMappingInTheService) {
+  setenv("UVMS_DDS_DOMAIN", std::to_string(domainFor(2)).c_str(), 1);
+  const std::string scen = scenario(1000.0, json::array());
+  Proc inj = spawn({UVMS_DISTURBANCE_EXE, "--scenario", scen, "--clock", "realtime", "--out",
+                    (dir_ / "stats").string(), "--ready-timeout", "60"},
+                   (dir_ / "disturbance.log").string());
+  ASSERT_GT(inj.pid, 0);
+  std::string out;
+  ASSERT_EQ(ctl({"list"}, out), 0) << out;  // the first answer: the injector is up
+  const int before = shmMappings(inj.pid);
+  ASSERT_GT(before, 0) << "the injector itself maps its own segments";
+  for (int i = 0; i < 6; ++i) ASSERT_EQ(ctl({"list"}, out), 0) << out;
+  const int after = shmMappings(inj.pid);
+  RecordProperty("shm_mappings", std::to_string(before) + " -> " + std::to_string(after));
+  EXPECT_EQ(after, before) << "shared-memory mappings of the injector grew with 6 tool calls";
+  EXPECT_EQ(stop(inj), 0) << slurp((dir_ / "disturbance.log").string());
+}
+
+// ---------------------------------------------------------------------------------------
+
 struct Bad {
   std::vector<std::string> args;
   std::string names;  ///< the one line must name this

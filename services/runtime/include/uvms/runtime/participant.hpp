@@ -44,6 +44,11 @@ struct ParticipantOptions {
   /// process's vehicles, while a tool in the default partition sees every vehicle. Empty:
   /// the default partition only (tools).
   std::vector<std::uint32_t> vehicles;
+  /// False for short-lived participants (uvmsctl): the shared-memory transport is dropped
+  /// from the QoS's transports. Fast DDS 2.9 keeps every peer's SHM port mapped for the
+  /// life of the process, so each tool call over SHM would add a mapping to every service
+  /// for ever (their RSS grew with every call); over UDP a tool leaves nothing behind.
+  bool shared_memory = true;
 };
 
 /// One DomainParticipant. Registers every IDL type's TypeObject once per process (tools
