@@ -55,6 +55,7 @@ std::string spawn(Child& child, const std::vector<std::pair<std::string, std::st
   sigemptyset(&defaults);
   sigaddset(&defaults, SIGINT);
   sigaddset(&defaults, SIGTERM);
+  sigaddset(&defaults, SIGHUP);
   sigaddset(&defaults, SIGCHLD);
   sigaddset(&defaults, SIGPIPE);
   posix_spawnattr_setsigdefault(&attr, &defaults);
@@ -107,6 +108,7 @@ void blockSignals() {
   sigemptyset(&set);
   sigaddset(&set, SIGINT);
   sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGHUP);
   sigaddset(&set, SIGCHLD);
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
 }
@@ -116,10 +118,14 @@ int waitSignal(std::chrono::milliseconds timeout) {
   sigemptyset(&set);
   sigaddset(&set, SIGINT);
   sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGHUP);
   sigaddset(&set, SIGCHLD);
   const long ms = static_cast<long>(timeout.count());
   const timespec ts{ms / 1000, (ms % 1000) * 1000000L};
   const int sig = sigtimedwait(&set, nullptr, &ts);
+  // A closed terminal stops the run like SIGTERM does, instead of killing the launcher
+  // uncleanly and leaving its services and their shared memory behind.
+  if (sig == SIGHUP) return SIGTERM;
   return sig > 0 ? sig : 0;
 }
 

@@ -19,6 +19,7 @@ SignalWatcher::SignalWatcher(std::function<void()> on_signal) : on_signal_(std::
   sigemptyset(&set);
   sigaddset(&set, SIGINT);
   sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGHUP);  // a closed terminal: stop cleanly, never leave shared memory behind
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
   thread_ = std::thread([this, set] {
     // sigtimedwait, so the destructor can end the thread without sending a signal.

@@ -282,12 +282,12 @@ TEST(LockstepSystem, ModeSwitchAtRuntimeInRealtime) {
 #endif
 }
 
-// (3) SIGTERM to the launcher mid-run: every service exits 0 within 2 s, no process of
-// the run is left, no Fast DDS SHM file is left behind.
-TEST(LockstepSystem, SigtermToLauncherStopsEverythingCleanly) {
-  const fs::path dir = freshDir("shutdown");
+// (3) SIGTERM (or SIGHUP, a closed terminal) to the launcher mid-run: every service exits 0
+// within 2 s, no process of the run is left, no Fast DDS SHM file is left behind.
+static void expectSignalStopsEverythingCleanly(int sig, const std::string& tag) {
+  const fs::path dir = freshDir(tag);
   const fs::path out = dir / "run";
-  const std::string run_id = "lockstep-test-shutdown-" + std::to_string(getpid());
+  const std::string run_id = "lockstep-test-" + tag + "-" + std::to_string(getpid());
   const pid_t launcher = start({kLaunch, "run", "--scenario", kPaper, "--out", out.string(),
                                 "--mode-plan", "0:rmpf", "--domain", std::to_string(uvms::testing::domain()), "--run-id", run_id,
                                 "--timeout", "120"},
@@ -296,7 +296,7 @@ TEST(LockstepSystem, SigtermToLauncherStopsEverythingCleanly) {
   while (!fs::exists(out / "stats/recorder.ready") && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(50ms);
   std::this_thread::sleep_for(4s);
-  ASSERT_EQ(kill(launcher, SIGTERM), 0);
+  ASSERT_EQ(kill(launcher, sig), 0);
   const auto t_term = std::chrono::steady_clock::now();
   const int code = waitExit(launcher, 20s);
   const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_term).count();
@@ -314,6 +314,14 @@ TEST(LockstepSystem, SigtermToLauncherStopsEverythingCleanly) {
   }
   EXPECT_EQ(started, 7);
   EXPECT_TRUE(processesOfRun(run_id).empty());
+}
+
+TEST(LockstepSystem, SigtermToLauncherStopsEverythingCleanly) {
+  expectSignalStopsEverythingCleanly(SIGTERM, "shutdown");
+}
+
+TEST(LockstepSystem, SighupToLauncherStopsEverythingCleanly) {
+  expectSignalStopsEverythingCleanly(SIGHUP, "hangup");
 }
 
 // (4) A late joiner: the MPC starts 2 s after the others; lockstep waits for it and the

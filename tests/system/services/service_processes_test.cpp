@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -248,11 +249,15 @@ TEST(ServiceProcesses, BadArgumentsExitTwoWithOneLine) {
   }
 }
 
-TEST(ServiceProcesses, SigtermStopsAWaitingServiceCleanly) {
-  const Workdir w("sigterm", 0.1);
-  Child reference(UVMS_REFERENCE_EXE, common(w, domainFor(2)));
-  ASSERT_TRUE(reference.started());
-  std::this_thread::sleep_for(1500ms);
-  reference.signal(SIGTERM);
-  EXPECT_EQ(reference.waitExit(3s), 0) << reference.output();
+// SIGINT, SIGTERM and SIGHUP (a closed terminal) each stop a service with exit 0, so it
+// releases its entities and shared memory instead of dying by the signal's default action.
+TEST(ServiceProcesses, StopSignalsStopAWaitingServiceCleanly) {
+  for (const int sig : {SIGTERM, SIGINT, SIGHUP}) {
+    const Workdir w("stop-signal-" + std::to_string(sig), 0.1);
+    Child reference(UVMS_REFERENCE_EXE, common(w, domainFor(2)));
+    ASSERT_TRUE(reference.started());
+    std::this_thread::sleep_for(1500ms);
+    reference.signal(sig);
+    EXPECT_EQ(reference.waitExit(3s), 0) << strsignal(sig) << "\n" << reference.output();
+  }
 }

@@ -1,6 +1,6 @@
 #pragma once
-/// @file SIGINT and SIGTERM as a stop request. Construct a SignalWatcher first in main:
-/// it blocks both signals in the calling thread, so every thread created afterwards
+/// @file SIGINT, SIGTERM and SIGHUP as a stop request. Construct a SignalWatcher first in
+/// main: it blocks the three signals in the calling thread, so every thread created afterwards
 /// (Fast DDS's included) inherits the mask, and one thread of its own waits for them.
 #include <atomic>
 #include <functional>
