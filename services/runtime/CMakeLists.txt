@@ -3,9 +3,9 @@
 # and loop statistics, exit codes. Every service, the recorder and uvmsctl build on it. It
 # knows the IDL types but no control core (those meet in uvms::conversions).
 
-# uvms::shm: the files a run keeps in /dev/shm and the removal of what dead processes left
-# (plain POSIX: uvms-launch links it without DDS).
-add_library(uvms_shm STATIC src/shm.cpp)
+# uvms::shm: the files a run keeps in /dev/shm, the removal of what dead processes left, the
+# participant-id and domain choice (plain POSIX: uvms-launch links it without DDS).
+add_library(uvms_shm STATIC src/shm.cpp src/participant_slot.cpp)
 add_library(uvms::shm ALIAS uvms_shm)
 target_include_directories(uvms_shm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 uvms_set_warnings(uvms_shm)
@@ -30,7 +30,6 @@ add_library(uvms_runtime
   src/qos.cpp
   src/security.cpp
   src/fastdds_security_fixes.cpp
-  src/participant_slot.cpp
   src/participant.cpp
   src/endpoints.cpp
   src/stats.cpp

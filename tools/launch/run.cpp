@@ -20,6 +20,7 @@
 
 #include <uvms/runtime/current_run.hpp>
 #include <uvms/runtime/parse.hpp>
+#include <uvms/runtime/participant_slot.hpp>
 #include <uvms/runtime/shm.hpp>
 
 #include "process.hpp"
@@ -151,8 +152,21 @@ int runDomain(int option) {
   if (const auto env = uvms::runtime::domainFromEnvironment()) return static_cast<int>(*env);
   // 1..9 and 230..232: outside the blocks the tests claim (10..229, docs/testing.md), so a
   // run started without a domain never meets a test's participants; 0 is the containers'.
+  // The first one no live participant of this host uses, from a pid-based start, so two
+  // runs started without a domain never share one.
   static constexpr int kFree[] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 230, 231, 232};
-  return kFree[static_cast<std::size_t>(getpid()) % (sizeof kFree / sizeof kFree[0])];
+  constexpr std::size_t n = sizeof kFree / sizeof kFree[0];
+  const std::size_t start = static_cast<std::size_t>(getpid()) % n;
+  const std::set<std::string> shm_in_use = uvms::shm::namesInUse();
+  for (std::size_t i = 0; i < n; ++i) {
+    const int d = kFree[(start + i) % n];
+    if (!uvms::runtime::domainInUse("/dev/shm", static_cast<std::uint32_t>(d), uvms::runtime::PortNumbers{},
+                                    shm_in_use))
+      return d;
+  }
+  spdlog::warn("every domain a launcher picks (1..9, 230..232) has live participants; sharing domain {} "
+               "(give --domain to choose)", kFree[start]);
+  return kFree[start];
 }
 
 std::string selfDir() {

@@ -97,8 +97,9 @@ int runDistributed(const RunConfig& config, nlohmann::json* report = nullptr);
 /// Directory of the running executable.
 std::string selfDir();
 
-/// The run's domain: --domain when given (>= 0), else $UVMS_DDS_DOMAIN, else one picked
-/// from the launcher's pid (20..219, so two runs side by side rarely share one). Throws
+/// The run's domain: --domain when given (>= 0), else $UVMS_DDS_DOMAIN, else the first of
+/// 1..9, 230..232 (from a pid-based start) that no live participant of this host uses
+/// (runtime::domainInUse), so two runs started side by side never share one. Throws
 /// runtime::UsageError for a bad $UVMS_DDS_DOMAIN or an option above the largest domain.
 int runDomain(int option);
 

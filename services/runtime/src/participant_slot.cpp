@@ -91,6 +91,24 @@ std::vector<std::string> removeStaleClaims(const std::string& dir, std::uint32_t
   return removed;
 }
 
+bool domainInUse(const std::string& dir, std::uint32_t domain, const PortNumbers& ports,
+                 const std::set<std::string>& shm_in_use) {
+  const std::uint32_t first = ports.base + ports.domain_gain * domain;
+  for (std::uint32_t port = first; port < first + ports.domain_gain; ++port)
+    if (shm_in_use.count("fastrtps_port" + std::to_string(port)) > 0) return true;
+  std::error_code ec;
+  const std::string prefix = claimPrefix(domain);
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    if (e.path().filename().string().rfind(prefix, 0) != 0) continue;
+    const int fd = ::open(e.path().c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) continue;
+    const bool held = ::flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+    ::close(fd);  // releases the probe's shared lock
+    if (held) return true;
+  }
+  return udpPortInUse(ports.metatraffic(domain, 0));
+}
+
 bool udpPortInUse(std::uint32_t port) {
   const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   if (fd < 0) return false;  // cannot tell: let Fast DDS find out

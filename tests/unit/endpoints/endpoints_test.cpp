@@ -11,6 +11,8 @@
 #include <uvms/runtime/participant_slot.hpp>
 #include <uvms/runtime/waker.hpp>
 
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -321,6 +323,41 @@ TEST(ParticipantSlot, SkipsIdsWhosePortsALiveProcessMaps) {
   EXPECT_EQ(unusedParticipantId(7, ports, dir, {}, [&](int) { return ++asked, true; }), -1);
   EXPECT_EQ(ports.user(7, static_cast<std::uint32_t>(asked - 1)) < ports.base + ports.domain_gain * 8, true);
   EXPECT_GE(ports.user(7, static_cast<std::uint32_t>(asked)), ports.base + ports.domain_gain * 8);
+  std::filesystem::remove_all(dir);
+}
+
+// The launcher's domain choice (tools/launch runDomain): a domain is in use while a live
+// process holds a claim, maps one of its SHM ports, or binds its id-0 UDP port.
+TEST(ParticipantSlot, ADomainIsInUseWhileALiveParticipantHoldsIt) {
+  const std::string dir = ::testing::TempDir() + "/inuse_" + std::to_string(getpid());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  PortNumbers ports;
+  ports.base = 41000;  // ports nothing else on the host uses
+  EXPECT_FALSE(domainInUse(dir, 5, ports, {}));
+  // A claim of a killed process (file left, no lock) does not count; a held one does.
+  std::ofstream(dir + "/uvms_participant_5_1.lock") << "";
+  EXPECT_FALSE(domainInUse(dir, 5, ports, {}));
+  const ParticipantClaim claim = claimParticipantId(dir, 5, 2);
+  ASSERT_GE(claim.fd, 0);
+  EXPECT_TRUE(domainInUse(dir, 5, ports, {}));
+  EXPECT_FALSE(domainInUse(dir, 6, ports, {}));  // another domain's claim
+  releaseParticipantClaim(claim);
+  EXPECT_FALSE(domainInUse(dir, 5, ports, {}));
+  // A mapped SHM port of the domain counts; one of the next domain does not.
+  EXPECT_TRUE(domainInUse(dir, 5, ports, {"fastrtps_port" + std::to_string(ports.user(5, 7))}));
+  EXPECT_FALSE(domainInUse(dir, 5, ports, {"fastrtps_port" + std::to_string(ports.metatraffic(6, 0))}));
+  // A UDP-only participant (id 0's metatraffic port bound).
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_ANY);
+  addr.sin_port = htons(static_cast<std::uint16_t>(ports.metatraffic(5, 0)));
+  ASSERT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr), 0);
+  EXPECT_TRUE(domainInUse(dir, 5, ports, {}));
+  ::close(fd);
+  EXPECT_FALSE(domainInUse(dir, 5, ports, {}));
   std::filesystem::remove_all(dir);
 }
 

@@ -59,6 +59,12 @@ void releaseParticipantClaim(const ParticipantClaim& claim);
 /// process); returns their names. A held claim is never touched.
 std::vector<std::string> removeStaleClaims(const std::string& dir, std::uint32_t domain);
 
+/// True when a live process of this host has a participant in `domain`: a participant-id
+/// claim in `dir` that a process holds, one of the domain's SHM port files in `shm_in_use`,
+/// or the UDP metatraffic port of participant id 0 bound (a UDP-only participant).
+bool domainInUse(const std::string& dir, std::uint32_t domain, const PortNumbers& ports,
+                 const std::set<std::string>& shm_in_use);
+
 /// True when a UDP socket cannot bind `port` on every interface right now (another
 /// participant, or anything else, holds it).
 bool udpPortInUse(std::uint32_t port);
