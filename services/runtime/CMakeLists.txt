@@ -35,6 +35,7 @@ add_library(uvms_runtime
   src/endpoints.cpp
   src/stats.cpp
   src/inputs.cpp
+  src/refusal_log.cpp
   src/join.cpp
   src/process.cpp)
 add_library(uvms::runtime ALIAS uvms_runtime)

@@ -79,6 +79,7 @@ void HealthTable::evaluate(std::int64_t now, ::uvms::HealthStatus& out) {
   out.missing().clear();
   out.deadline_misses().clear();
   out.latency_p99_us().clear();
+  out.rejected().clear();
   out.detail().clear();
   bool all = true;
   unhealthy_.clear();
@@ -119,6 +120,7 @@ void HealthTable::evaluate(std::int64_t now, ::uvms::HealthStatus& out) {
     out.missing().push_back(e.have_stats ? e.stats.missing() : 0);
     out.deadline_misses().push_back(e.have_stats ? e.stats.deadline_misses() : 0);
     out.latency_p99_us().push_back(e.have_stats ? e.stats.latency_p99_us() : 0.0);
+    out.rejected().push_back(e.have_stats ? e.stats.rejected() : 0);
     out.detail().push_back(detail.substr(0, 127).c_str());
   }
   out.all_alive(all);

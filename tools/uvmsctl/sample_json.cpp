@@ -156,7 +156,16 @@ json toJson(const ::uvms::LoopStats& s) {
           {"latency_p50_us", s.latency_p50_us()},
           {"latency_p99_us", s.latency_p99_us()},
           {"latency_max_us", s.latency_max_us()},
-          {"deadline_misses", s.deadline_misses()}};
+          {"deadline_misses", s.deadline_misses()},
+          {"rejected", s.rejected()},
+          {"rejected_by_reason",
+           {{"non_finite", s.rejected_non_finite()},
+            {"out_of_range", s.rejected_out_of_range()},
+            {"out_of_window", s.rejected_out_of_window()},
+            {"stale", s.rejected_stale()},
+            {"duplicate", s.rejected_duplicate()},
+            {"not_monotone", s.rejected_not_monotone()},
+            {"wrong_vehicle", s.rejected_wrong_vehicle()}}}};
 }
 json toJson(const ::uvms::Heartbeat& s) {
   return {{"vehicle_id", s.vehicle_id()}, {"service", std::string(s.service().c_str())},
@@ -188,6 +197,7 @@ json toJson(const ::uvms::HealthStatus& h) {
                         {"missing", h.missing()[i]},
                         {"deadline_misses", h.deadline_misses()[i]},
                         {"latency_p99_us", h.latency_p99_us()[i]},
+                        {"rejected", i < h.rejected().size() ? h.rejected()[i] : 0},
                         {"detail", std::string(h.detail()[i].c_str())}});
   }
   return {{"vehicle_id", h.vehicle_id()},

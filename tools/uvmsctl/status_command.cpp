@@ -108,14 +108,15 @@ std::vector<std::string> screen(const Snapshot& s) {
   for (std::size_t i = 0; i < h.service().size(); ++i) {
     if (h.loop_steps()[i] == 0) continue;
     if (!any)
-      lines.push_back(format("  %-12s %12s %10s %10s %10s %10s", "loop", "steps", "late", "missing", "dl_miss",
-                             "p99_us"));
+      lines.push_back(format("  %-12s %12s %10s %10s %10s %10s %10s", "loop", "steps", "late", "missing", "dl_miss",
+                             "p99_us", "rejected"));
     any = true;
-    lines.push_back(format("  %-12s %12llu %10llu %10llu %10llu %10.0f", h.service()[i].c_str(),
+    lines.push_back(format("  %-12s %12llu %10llu %10llu %10llu %10.0f %10llu", h.service()[i].c_str(),
                            static_cast<unsigned long long>(h.loop_steps()[i]),
                            static_cast<unsigned long long>(h.late()[i]),
                            static_cast<unsigned long long>(h.missing()[i]),
-                           static_cast<unsigned long long>(h.deadline_misses()[i]), h.latency_p99_us()[i]));
+                           static_cast<unsigned long long>(h.deadline_misses()[i]), h.latency_p99_us()[i],
+                           static_cast<unsigned long long>(i < h.rejected().size() ? h.rejected()[i] : 0)));
   }
   for (auto& l : lines) l = fit(l);
   return lines;

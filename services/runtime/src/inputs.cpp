@@ -9,6 +9,8 @@ const char* rejectName(Reject reason) {
     case Reject::kOutOfWindow: return "out_of_window";
     case Reject::kStale: return "stale";
     case Reject::kDuplicate: return "duplicate";
+    case Reject::kNotMonotone: return "not_monotone";
+    case Reject::kWrongVehicle: return "wrong_vehicle";
     case Reject::kCount: break;
   }
   return "unknown";

@@ -71,6 +71,25 @@ void noteWithheld(const char* topic, std::uint64_t step, Reject reason) {
                 "reported once)", step, topic, rejectName(reason));
 }
 
+namespace {
+void logRefusal(const RefusalLog::Line& line) {
+  if (line.warning) spdlog::warn("{}", line.text);
+  else spdlog::info("{}", line.text);
+}
+}  // namespace
+
+void Process::noteRefused(const WriterId& writer, const char* topic, std::uint32_t vehicle, Reject reason,
+                          std::int64_t now) {
+  RefusalLog::Line line;  // built only when a burst opens: no allocation per refused sample
+  if (refusals_.refused(writer, topic, vehicle, reason, now, line)) logRefusal(line);
+}
+
+void Process::endRefusalBursts(std::int64_t now, bool all) {
+  refusal_lines_.clear();
+  refusals_.expire(now, refusal_lines_, all);
+  for (const auto& l : refusal_lines_) logRefusal(l);
+}
+
 void Process::startTicker(std::int64_t first_ns, std::int64_t period_ns, std::int64_t pause_ns) {
   tick_pause_ = pause_ns;
   tick_first_ = first_ns;
@@ -175,9 +194,31 @@ void Process::runTick(std::int64_t now) {
   }
 }
 
+void Process::fillRejections(std::size_t index, ::uvms::LoopStats& out) const {
+  // The vehicle's lock held (its inputs count under it).
+  Rejections sum;
+  std::uint64_t wrong_vehicle = 0;
+  for (const auto& p : ports_) {
+    wrong_vehicle += p->wrongVehicle();  // process-wide: no vehicle of this process owns them
+    if (const Rejections* r = p->rejected(index))
+      for (std::size_t k = 0; k < static_cast<std::size_t>(Reject::kCount); ++k)
+        sum.add(static_cast<Reject>(k), r->count(static_cast<Reject>(k)));
+  }
+  sum.add(Reject::kWrongVehicle, wrong_vehicle);
+  out.rejected(sum.total());
+  out.rejected_non_finite(sum.count(Reject::kNonFinite));
+  out.rejected_out_of_range(sum.count(Reject::kOutOfRange));
+  out.rejected_out_of_window(sum.count(Reject::kOutOfWindow));
+  out.rejected_stale(sum.count(Reject::kStale));
+  out.rejected_duplicate(sum.count(Reject::kDuplicate));
+  out.rejected_not_monotone(sum.count(Reject::kNotMonotone));
+  out.rejected_wrong_vehicle(sum.count(Reject::kWrongVehicle));
+}
+
 void Process::publishTelemetry(std::int64_t now, bool stats, bool final) {
   (void)now;
-  for (auto& v : vehicles_) {
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+    auto& v = vehicles_[i];
     {
       std::lock_guard<std::mutex> lock(v->mutex());
       LoopTelemetry& t = v->telemetry();
@@ -202,6 +243,7 @@ void Process::publishTelemetry(std::int64_t now, bool stats, bool final) {
         loop_stats_.latency_p99_us(l.p99);
         loop_stats_.latency_max_us(l.max);
         loop_stats_.deadline_misses(t.deadline_misses);
+        fillRejections(i, loop_stats_);
       }
     }
     if (stats) stats_writer_->write(loop_stats_);
@@ -294,6 +336,7 @@ void Process::loop(Service& service) {
     }
     if (now >= next_watch_) {
       watch(now, service);
+      endRefusalBursts(now, false);
       next_watch_ = now + kWatchPeriodNs;
     }
     if (std::all_of(vehicles_.begin(), vehicles_.end(), [](const auto& v) { return v->done(); })) break;
@@ -398,6 +441,7 @@ void Process::writeStatsFiles() {
       nlohmann::json withheld = nlohmann::json::object();
       for (const OutputBase* o : v.outputs()) withheld[o->topic()] = o->withheld();
       j["withheld_outputs"] = withheld;
+      j["refusal_bursts"] = refusals_.opened();  // process-wide: log lines, not samples
     }
     const std::string path = outDir(i) + "/" + info_.name + ".stats.json";
     try {
@@ -461,6 +505,7 @@ int Process::runService(Service& service) {
     v->finish();
   }
   if (participant_) publishTelemetry(monoNs(), true, true);
+  endRefusalBursts(monoNs(), true);  // the summaries of the bursts still open
   writeStatsFiles();
   if (code == kExitOk) code = service.exitCode(*this);
   const bool failed = failed_.load();

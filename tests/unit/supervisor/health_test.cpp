@@ -112,6 +112,7 @@ TEST(HealthTable, TrackingErrorAndStats) {
   ls.steps(42);
   ls.late(3);
   ls.latency_p99_us(123.0);
+  ls.rejected(10007);
   t.loopStats(ls);
   ::uvms::HealthStatus h;
   t.evaluate(0, h);
@@ -123,6 +124,9 @@ TEST(HealthTable, TrackingErrorAndStats) {
   EXPECT_EQ(row(h, "plant").loop_steps, 42u);
   EXPECT_EQ(row(h, "plant").late, 3u);
   EXPECT_EQ(row(h, "plant").latency_p99_us, 123.0);
+  ASSERT_EQ(h.rejected().size(), h.service().size());  // one column per service
+  for (std::size_t i = 0; i < h.service().size(); ++i)
+    EXPECT_EQ(h.rejected()[i], std::string(h.service()[i].c_str()) == "plant" ? 10007u : 0u) << i;
 }
 
 }  // namespace

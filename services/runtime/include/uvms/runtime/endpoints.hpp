@@ -20,6 +20,7 @@
 #include <uvms/runtime/signals.hpp>
 #include <uvms/runtime/time.hpp>
 #include <uvms/runtime/waker.hpp>
+#include <uvms/runtime/writer_steps.hpp>
 
 namespace uvms::runtime {
 
@@ -39,6 +40,14 @@ bool waitMatched(const eprosima::fastdds::dds::DataWriter* writer, const eprosim
 void warnWriteRetry(const TopicSpec& spec);
 void notePolled(const char* topic, std::uint64_t times);
 bool isLossless(const TopicSpec& spec);
+/// The GUID of the DataWriter that wrote a sample.
+inline WriterId writerOf(const eprosima::fastdds::dds::SampleInfo& info) {
+  const auto& guid = info.sample_identity.writer_guid();
+  WriterId w;
+  for (std::size_t i = 0; i < 12; ++i) w.bytes[i] = guid.guidPrefix.value[i];
+  for (std::size_t i = 0; i < 4; ++i) w.bytes[12 + i] = guid.entityId.value[i];
+  return w;
+}
 /// Looks into a queue-mode reader's DDS history at most every 50 ms when its FIFO is empty:
 /// a missed on_data_available would otherwise leave a sample in DDS that a waiting tool
 /// never sees.
@@ -159,8 +168,9 @@ struct ReaderCounters {
 template <class T>
 class Reader {
  public:
-  /// Called in the DDS thread for every valid sample with its arrival time [ns, monotonic].
-  using Sink = std::function<void(const T&, std::int64_t)>;
+  /// Called in the DDS thread for every valid sample with its arrival time [ns, monotonic]
+  /// and its writer.
+  using Sink = std::function<void(const T&, std::int64_t, const WriterId&)>;
 
   /// Queue mode: the listener takes samples into the latest box / FIFO and notifies the waker.
   Reader(Participant& participant, const TopicSpec& spec, const ReaderOptions& options = ReaderOptions())
@@ -314,7 +324,7 @@ class Reader {
       if (!info.valid_data) continue;  // dispose/unregister notifications
       sunk_.fetch_add(1, std::memory_order_relaxed);
       ++n;
-      sink_(scratch, monoNs());
+      sink_(scratch, monoNs(), detail::writerOf(info));
     }
     return n;
   }

@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include <uvms/runtime/waker.hpp>
+#include <uvms/runtime/writer_steps.hpp>
 
 namespace uvms::runtime {
 
@@ -29,6 +30,8 @@ enum class Reject : std::uint8_t {
   kOutOfWindow,  ///< its step is too far ahead of this vehicle's own progress
   kStale,        ///< its step is already done
   kDuplicate,    ///< a second sample for a step already held
+  kNotMonotone,  ///< older than the newest step accepted from its writer (WriterSteps)
+  kWrongVehicle, ///< in a vehicle's partition, for a vehicle the process does not serve (Port)
   kCount
 };
 const char* rejectName(Reject reason);
@@ -36,7 +39,7 @@ const char* rejectName(Reject reason);
 /// Refusals of one input, by reason.
 class Rejections {
  public:
-  void add(Reject r) { ++n_[static_cast<std::size_t>(r)]; }
+  void add(Reject r, std::uint64_t n = 1) { n_[static_cast<std::size_t>(r)] += n; }
   std::uint64_t count(Reject r) const { return n_[static_cast<std::size_t>(r)]; }
   std::uint64_t total() const;
   /// {"non_finite": n, ...}: only the reasons that occurred.
@@ -179,27 +182,16 @@ class InputOf : public InputBase {
   /// The type's rule set (null: none beyond what the input itself checks).
   Rules<T> rules;
   /// Validates and stores (the vehicle's lock held). True when accepted; last() is then it.
-  bool offer(const T& sample, std::int64_t arrival_ns) {
-    ++received_;
-    if constexpr (Stepped<T>) {
-      if (!window_.admits(furthest(sample), arrival_ns)) {
-        rejected_.add(Reject::kOutOfWindow);
-        return false;
-      }
-    }
-    if (rules) {
-      if (const auto r = rules(sample)) {
-        rejected_.add(*r);
-        return false;
-      }
-    }
-    if (const auto r = store(sample, arrival_ns)) {
-      rejected_.add(*r);
-      return false;
-    }
-    ++accepted_;
-    return true;
+  bool offer(const T& sample, std::int64_t arrival_ns) { return !admit(sample, arrival_ns, WriterId{}); }
+  /// offer() of a sample from writer (unknown: all zero): the reason it was refused, or none.
+  std::optional<Reject> admit(const T& sample, std::int64_t arrival_ns, const WriterId& writer) {
+    const auto r = check(sample, arrival_ns, writer);
+    if (r) rejected_.add(*r);
+    return r;
   }
+  /// Refuse a sample older than the newest accepted from its writer (WriterSteps): the
+  /// per-step streams, whose steps only grow.
+  void checkWriterSteps() { writer_steps_on_ = true; }
   /// The sample accepted last (valid while the vehicle's lock is held).
   const T& last() const { return last_; }
   /// The furthest step a sample speaks for (its step; a status also its promises).
@@ -217,7 +209,33 @@ class InputOf : public InputBase {
   }
   /// Stores an accepted sample; a reason when the input itself refuses it.
   virtual std::optional<Reject> store(const T& sample, std::int64_t arrival_ns) = 0;
+  /// False when store() would refuse the sample anyway (stale, duplicate): it keeps that
+  /// reason rather than "not monotone" (a start window republished to a late reader).
+  virtual bool fresh(const T&) const { return true; }
   T last_{};
+
+ private:
+  std::optional<Reject> check(const T& sample, std::int64_t arrival_ns, const WriterId& writer) {
+    ++received_;
+    if constexpr (Stepped<T>) {
+      if (!window_.admits(furthest(sample), arrival_ns)) return Reject::kOutOfWindow;
+    }
+    if (rules) {
+      if (const auto r = rules(sample)) return r;
+    }
+    if constexpr (Stepped<T>) {
+      if (writer_steps_on_ && writer_steps_.backwards(writer, sample.step()) && fresh(sample))
+        return Reject::kNotMonotone;
+    }
+    if (const auto r = store(sample, arrival_ns)) return r;
+    if constexpr (Stepped<T>) {
+      if (writer_steps_on_) writer_steps_.accepted(writer, sample.step());
+    }
+    ++accepted_;
+    return std::nullopt;
+  }
+  bool writer_steps_on_ = false;
+  WriterSteps writer_steps_;
 };
 
 /// Samples by step in a fixed ring over the window [floor, floor + capacity) of the
@@ -283,6 +301,12 @@ class StepInput final : public InputOf<T> {
   const T* used() const { return used_; }
 
  protected:
+  bool fresh(const T& sample) const override {
+    const std::uint64_t k = sample.step();
+    if (anchored_ && k < floor_) return false;
+    const Slot& slot = slots_[k % slots_.size()];
+    return !(slot.full && slot.step >= k);
+  }
   std::optional<Reject> store(const T& sample, std::int64_t arrival_ns) override {
     const std::uint64_t k = sample.step();
     if (anchored_) {

@@ -34,6 +34,7 @@
 #include <uvms/runtime/logging.hpp>
 #include <uvms/runtime/options.hpp>
 #include <uvms/runtime/participant.hpp>
+#include <uvms/runtime/refusal_log.hpp>
 #include <uvms/runtime/run_end.hpp>
 #include <uvms/runtime/scheduling.hpp>
 #include <uvms/runtime/vehicle.hpp>
@@ -87,17 +88,38 @@ class PortBase {
   virtual const char* topic() const = 0;
   /// Samples for vehicles this process does not serve (or does not read this topic for).
   virtual std::uint64_t foreign() const = 0;
+  /// Of those, samples in a vehicle's partition for a vehicle the process does not serve
+  /// (refused as kWrongVehicle; requests reach every vehicle's service, so not theirs).
+  virtual std::uint64_t wrongVehicle() const = 0;
   /// The input of vehicle `index` on this topic: its refusals by reason (null: none attached).
   virtual const Rejections* rejected(std::size_t index) const = 0;
 };
 
+/// The per-step streams, whose steps only grow per writer (WriterSteps, "not monotone").
+template <class T>
+inline constexpr bool kGrowingSteps = false;
+template <>
+inline constexpr bool kGrowingSteps<::uvms::PlantState> = true;
+template <>
+inline constexpr bool kGrowingSteps<::uvms::Reference> = true;
+template <>
+inline constexpr bool kGrowingSteps<::uvms::DisturbanceApplied> = true;
+template <>
+inline constexpr bool kGrowingSteps<::uvms::Compensation> = true;
+template <>
+inline constexpr bool kGrowingSteps<::uvms::ActuatorCommand> = true;
+
 /// One reader of a topic for every vehicle of the process: each sample goes to the input
-/// its vehicle attached (the vehicle's lock held), then to the vehicle's onSample().
+/// its vehicle attached (the vehicle's lock held), then to the vehicle's onSample(); a
+/// refusal goes to the process's RefusalLog with the sample's writer.
 template <class T>
 class Port final : public PortBase {
  public:
   Port(Process& process, const TopicSpec& spec, const char* profile);
-  void attach(Vehicle& vehicle, InputOf<T>& input) { inputs_.at(vehicle.index()) = &input; }
+  void attach(Vehicle& vehicle, InputOf<T>& input) {
+    inputs_.at(vehicle.index()) = &input;
+    if constexpr (kGrowingSteps<T>) input.checkWriterSteps();
+  }
   void open() override;
   void close() override { reader_.reset(); }
   int matched() const override { return reader_ ? reader_->matched() : 0; }
@@ -106,19 +128,21 @@ class Port final : public PortBase {
   }
   const char* topic() const override { return spec_.name; }
   std::uint64_t foreign() const override { return foreign_.load(); }
+  std::uint64_t wrongVehicle() const override { return wrong_vehicle_.load(); }
   const Rejections* rejected(std::size_t index) const override {
     return index < inputs_.size() && inputs_[index] != nullptr ? &inputs_[index]->rejected() : nullptr;
   }
   Reader<T>* reader() { return reader_.get(); }
 
  private:
-  void sink(const T& sample, std::int64_t arrival_ns);
+  void sink(const T& sample, std::int64_t arrival_ns, const WriterId& writer);
   Process& process_;
   TopicSpec spec_;
   const char* profile_;
   std::vector<InputOf<T>*> inputs_;
   std::unique_ptr<Reader<T>> reader_;
   std::atomic<std::uint64_t> foreign_{0};
+  std::atomic<std::uint64_t> wrong_vehicle_{0};
 };
 
 class Process {
@@ -186,6 +210,9 @@ class Process {
   // ---- for Vehicle and Port (internal)
   void wake(std::int64_t t);
   void deferred(Vehicle& vehicle);
+  /// A sample of topic for vehicle from writer was refused (RefusalLog: a line per burst).
+  void noteRefused(const WriterId& writer, const char* topic, std::uint32_t vehicle, Reject reason,
+                   std::int64_t now);
   template <class Fn>
   void deliver(Vehicle& vehicle, Fn&& fn);
 
@@ -198,8 +225,10 @@ class Process {
   void flushDeferred();
   void runTick(std::int64_t now);
   void publishTelemetry(std::int64_t now, bool stats, bool final);
+  void fillRejections(std::size_t index, ::uvms::LoopStats& out) const;
   void watch(std::int64_t now, Service& service);
   void writeStatsFiles();
+  void endRefusalBursts(std::int64_t now, bool all);
   void teardown();
 
   ServiceInfo info_;
@@ -214,6 +243,8 @@ class Process {
   std::unique_ptr<Writer<::uvms::LoopStats>> stats_writer_;
   ::uvms::Heartbeat beat_;
   ::uvms::LoopStats loop_stats_;
+  RefusalLog refusals_;
+  std::vector<RefusalLog::Line> refusal_lines_;  // the loop thread's
 
   std::mutex loop_mutex_;
   std::condition_variable loop_cv_;
@@ -269,21 +300,30 @@ Port<T>::Port(Process& process, const TopicSpec& spec, const char* profile)
 template <class T>
 void Port<T>::open() {
   reader_ = std::make_unique<Reader<T>>(process_.participant(), spec_,
-                                        [this](const T& s, std::int64_t t) { sink(s, t); }, profile_);
+                                        [this](const T& s, std::int64_t t, const WriterId& w) { sink(s, t, w); },
+                                        profile_);
 }
 
 template <class T>
-void Port<T>::sink(const T& sample, std::int64_t arrival_ns) {
+void Port<T>::sink(const T& sample, std::int64_t arrival_ns, const WriterId& writer) {
   const std::uint32_t first = process_.vehicleId(0);
   const std::uint32_t id = sample.vehicle_id();
-  if (id < first || id - first >= inputs_.size() || inputs_[id - first] == nullptr) {
+  const bool served = id >= first && id - first < inputs_.size();
+  if (!served || inputs_[id - first] == nullptr) {
     foreign_.fetch_add(1, std::memory_order_relaxed);
+    if (!served && spec_.vehicle_partition) {
+      wrong_vehicle_.fetch_add(1, std::memory_order_relaxed);
+      process_.noteRefused(writer, spec_.name, id, Reject::kWrongVehicle, arrival_ns);
+    }
     return;
   }
   InputOf<T>& input = *inputs_[id - first];
   Vehicle& v = process_.vehicle(id - first);
   process_.deliver(v, [&] {
-    if (input.offer(sample, arrival_ns)) v.onSample(input, arrival_ns);
+    if (const auto r = input.admit(sample, arrival_ns, writer))
+      process_.noteRefused(writer, spec_.name, id, *r, arrival_ns);
+    else
+      v.onSample(input, arrival_ns);
   });
 }
 
