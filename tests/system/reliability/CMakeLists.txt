@@ -59,3 +59,10 @@ uvms_reliability_loop_test(uvms_reliability_stall_test stall_test.cpp)
 uvms_reliability_loop_test(uvms_reliability_chaos_test chaos_test.cpp UVMS_LAUNCH="$<TARGET_FILE:uvms-launch>")
 add_dependencies(uvms_reliability_chaos_test uvms-launch)
 
+# The hostile flood's rejections in LoopStats, HealthStatus, `uvmsctl status` and a few log
+# lines per writer (refusal_report_test.cpp).
+if(TARGET uvmsctl)
+  uvms_reliability_loop_test(uvms_reliability_refusal_test refusal_report_test.cpp
+    UVMS_HOSTILE_EXE="$<TARGET_FILE:uvms_reliability_hostile>" UVMS_CTL="$<TARGET_FILE:uvmsctl>")
+  add_dependencies(uvms_reliability_refusal_test uvms_reliability_hostile uvmsctl)
+endif()
