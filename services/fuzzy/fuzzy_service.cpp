@@ -3,6 +3,7 @@
 #include <uvms/conversions/control_vehicle.hpp>
 #include <uvms/conversions/rules.hpp>
 #include <uvms/conversions/scenario.hpp>
+#include <uvms/runtime/time.hpp>
 
 #include "fuzzy_step.hpp"
 
@@ -13,7 +14,17 @@ namespace {
 class FuzzyVehicle final : public conversions::ControlVehicle {
  public:
   FuzzyVehicle(runtime::Process& p, std::size_t index, const sim::Scenario& scenario)
-      : ControlVehicle(p, index, conversions::limitsOf(scenario)), out_(*this, p.writer<::uvms::Compensation>(runtime::kCompensationTopic), conversions::rules<::uvms::Compensation>()), step_(scenario) {}
+      : ControlVehicle(p, index, conversions::limitsOf(scenario)),
+        command_("ActuatorCommand"),
+        out_(*this, p.writer<::uvms::Compensation>(runtime::kCompensationTopic), conversions::rules<::uvms::Compensation>()),
+        step_(scenario) {
+    // mpc's commands tell the weight it applied to the last compensation (not an input the
+    // step waits for; its window is the fuzzy's own progress, set in runStep).
+    command_.rules = conversions::rules<::uvms::ActuatorCommand>(conversions::limitsOf(scenario));
+    command_.setLastStep(p.steps());
+    if (!p.lockstep()) command_.followNewest(p.stepPeriodNs());
+    p.port<::uvms::ActuatorCommand>(runtime::kActuatorCommandTopic).attach(*this, command_);
+  }
 
   void stats(nlohmann::json& j) const override {
     ControlVehicle::stats(j);
@@ -23,12 +34,16 @@ class FuzzyVehicle final : public conversions::ControlVehicle {
 
  protected:
   void runStep(std::uint64_t k) override {
-    step_.step(*state_.used(), *reference_.used(), status().weight(k), status().mode(k), status().modeStart(k), sample_);
+    const ::uvms::ActuatorCommand* previous = k > 0 ? command_.get(k - 1) : nullptr;
+    step_.step(*state_.used(), *reference_.used(), status().weight(k), status().mode(k), status().modeStart(k),
+               previous, sample_);
     out_.write(sample_);
+    command_.setFloor(k, runtime::monoNs());  // command k is the next one needed
     stepped(k);
   }
 
  private:
+  runtime::StepInput<::uvms::ActuatorCommand> command_;
   runtime::Output<::uvms::Compensation> out_;
   CompensatorStep step_;
   ::uvms::Compensation sample_;
@@ -50,6 +65,7 @@ void FuzzyService::configure(runtime::Process& process) {
 void FuzzyService::open(runtime::Process& process) {
   process.writer<::uvms::Compensation>(runtime::kCompensationTopic);
   conversions::ControlVehicle::openPorts(process);
+  process.port<::uvms::ActuatorCommand>(runtime::kActuatorCommandTopic);
 }
 
 std::unique_ptr<runtime::Vehicle> FuzzyService::makeVehicle(runtime::Process& process, std::size_t index) {

@@ -20,13 +20,25 @@ CompensatorStep::CompensatorStep(const sim::Scenario& scenario)
     : dt_(scenario.dt), compensator_(makeCompensator(scenario)) {}
 
 void CompensatorStep::step(const ::uvms::PlantState& state, const ::uvms::Reference& reference, double weight,
-                           ::uvms::Mode mode, std::uint64_t hold_start, ::uvms::Compensation& out) {
+                           ::uvms::Mode mode, std::uint64_t hold_start, const ::uvms::ActuatorCommand* command,
+                           ::uvms::Compensation& out) {
   conversions::fromIdl(state, x_);
   conversions::fromIdl(reference, r_);
   conversions::fromIdl(state, previous_);  // what the plant did with the last command
+  // The estimator's loop assumes the last compensation went out with the ramp's weight. When
+  // mpc applied another (plain MPC: the compensation late, expired or refused), the
+  // difference was withheld from the command like saturation; untold, the estimator
+  // integrates a loop it is not in and winds up past what mpc accepts (docs/reliability.md).
+  if (command != nullptr && stepped_ && command->step() == last_step_ && command->step() + 1 == state.step() &&
+      command->weight() != last_weight_)
+    previous_.withheld += (command->weight() - last_weight_) * last_total_;
   const control::Reference& used = hold_.apply(mode, hold_start, r_);
   compensator_.step(x_, used, previous_, weight, dt_, c_);
   conversions::toIdl(c_, weight, conversions::Stamp{state.vehicle_id(), state.step(), state.t()}, out);
+  stepped_ = true;
+  last_step_ = state.step();
+  last_weight_ = weight;
+  last_total_ = c_.total;
 }
 
 }  // namespace uvms::fuzzy

@@ -17,8 +17,11 @@ class CompensatorStep {
   /// Throws std::invalid_argument (one line) for a controller configuration it cannot run.
   explicit CompensatorStep(const sim::Scenario& scenario);
   /// weight, mode and hold_start: the supervisor's ramp in force at the state's step.
+  /// command: mpc's command for the step before (null when none arrived): the blend weight it
+  /// applied, which departs from the ramp's when mpc ran without this compensation.
   void step(const ::uvms::PlantState& state, const ::uvms::Reference& reference, double weight,
-            ::uvms::Mode mode, std::uint64_t hold_start, ::uvms::Compensation& out);
+            ::uvms::Mode mode, std::uint64_t hold_start, const ::uvms::ActuatorCommand* command,
+            ::uvms::Compensation& out);
 
  private:
   double dt_;
@@ -28,6 +31,10 @@ class CompensatorStep {
   control::Reference r_;
   control::Actuation previous_;
   rmpf::Compensation c_;
+  bool stepped_ = false;       // the last step's output, for the weight mpc applied to it
+  std::uint64_t last_step_ = 0;
+  double last_weight_ = 0.0;
+  plant::Vec4 last_total_ = plant::Vec4::Zero();
 };
 
 }  // namespace uvms::fuzzy

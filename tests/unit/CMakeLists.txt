@@ -9,5 +9,6 @@ if(UVMS_BUILD_DDS)  # the loop statistics, the recorder and the runtime live wit
   add_subdirectory(endpoints)
   add_subdirectory(supervisor)
   add_subdirectory(plant_service)
+  add_subdirectory(fuzzy_service)
   add_subdirectory(conversions)
 endif()

@@ -337,3 +337,44 @@ TEST(ControlLoop, SaturationDoesNotWindTheEstimateUp) {
 }
 
 }  // namespace
+
+namespace {
+
+// The controller falls back to plain MPC (the service's compensation refused or expired)
+// while the compensator was told weight 1. Told what was applied (the command's departure
+// from the blend reaches it as withheld, like saturation), the estimate stays the
+// perturbation; not told, it integrates the loop it is not in and winds up to its limit,
+// past what a reader accepts (2 x (actuator + disturbance limit)), so every later
+// compensation would be refused: a lasting plain-MPC fallback.
+TEST(ControlLoop, AFallbackToPlainMpcToldToTheEstimatorDoesNotWindItUp) {
+  const Reference r = setpoint();
+  Loop clean(defaultConfig(), constantMass()), told(defaultConfig(), constantMass()),
+      silent(defaultConfig(), constantMass());
+  Vec4 peak_clean = Vec4::Zero(), peak_told = Vec4::Zero(), peak_silent = Vec4::Zero();
+  for (long k = 0; k < 40000; ++k) {
+    const bool fallback = k >= 10000 && k < 20000;  // 10 s of plain MPC from 10 s
+    for (Loop* l : {&clean, &told, &silent}) {
+      const double t = static_cast<double>(l->k) * kDt;
+      l->controller.step(l->x, r, l->actuation, 1.0, kDt, l->out);
+      const Vec4 applied = fallback && l != &clean ? l->out.tau_mpc : l->out.tau;
+      l->plant.step(l->x, t, kDt, applied, kDisturbance);
+      const Vec4 withheld = l == &silent ? Vec4::Zero() : (l->out.tau - applied).eval();
+      l->actuation = {applied, withheld, false};
+      ++l->k;
+    }
+    peak_clean = peak_clean.cwiseMax(clean.out.compensation.delta_est.cwiseAbs());
+    peak_told = peak_told.cwiseMax(told.out.compensation.delta_est.cwiseAbs());
+    peak_silent = peak_silent.cwiseMax(silent.out.compensation.delta_est.cwiseAbs());
+  }
+  std::printf("10 s plain-MPC fallback: peak |delta_est| told [%.2f %.2f %.2f %.2f], no fallback [%.2f %.2f %.2f "
+              "%.2f], not told [%.3g %.3g %.3g %.3g]\n",
+              peak_told(0), peak_told(1), peak_told(2), peak_told(3), peak_clean(0), peak_clean(1), peak_clean(2),
+              peak_clean(3), peak_silent(0), peak_silent(1), peak_silent(2), peak_silent(3));
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_LE(peak_told(i), 1.25 * peak_clean(i)) << uvms::plant::kAxisNames[i];
+    EXPECT_GT(peak_silent(i), 100.0 * peak_clean(i)) << uvms::plant::kAxisNames[i];
+  }
+  EXPECT_LT((told.out.compensation.delta_est - kDisturbance).cwiseAbs().maxCoeff(), 1e-3 * kDisturbance.norm());
+}
+
+}  // namespace

@@ -185,11 +185,10 @@ std::uint64_t rejected(const nlohmann::json& stats, const std::string& type, con
   return stats.at("rejected").at(topic).value(reason, std::uint64_t{0});
 }
 
-// Disabled: an open defect (docs/reliability.md, "Open defects"). In one run of a fresh clone
-// mpc accepted no compensation after the flood ended (step 11 817 of 22 500: plain MPC to the
-// end, link error 1.70 rad against the clean run's 0.059), so the flood had a lasting effect.
-// Run it by name with --gtest_also_run_disabled_tests.
-TEST(HostileRealtime, DISABLED_TenThousandBadSamplesOfEveryKindOnEveryTopicChangeNothingLasting) {
+// A lasting effect this test once caught: mpc fell back to plain MPC after the flood for the
+// rest of the run; the compensator, not told, wound its estimate up past what mpc accepts
+// (the fuzzy now reads the weight mpc applied from its commands, docs/reliability.md).
+TEST(HostileRealtime, TenThousandBadSamplesOfEveryKindOnEveryTopicChangeNothingLasting) {
   const RunResult dirty = realtimeRun("hostile_rt_flood", uvms::testing::domain(1), true);
   ASSERT_LE(dirty.flood_end + 6.0, dirty.tail_from) << "the flood outlasted the run: no window after it to compare";
   const RunResult clean = realtimeRun("hostile_rt_clean", uvms::testing::domain(0), false);
