@@ -29,6 +29,7 @@ class FuzzyVehicle final : public conversions::ControlVehicle {
   void stats(nlohmann::json& j) const override {
     ControlVehicle::stats(j);
     j["write_failures"] = out_.dropped();
+    j["reweighted_compensations"] = step_.reweighted();
     j["deferred_writes"] = out_.deferred();
   }
 

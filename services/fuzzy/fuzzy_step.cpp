@@ -17,7 +17,7 @@ rmpf::Compensator makeCompensator(const sim::Scenario& scenario) {
 }  // namespace
 
 CompensatorStep::CompensatorStep(const sim::Scenario& scenario)
-    : dt_(scenario.dt), compensator_(makeCompensator(scenario)) {}
+    : dt_(scenario.dt), actuator_limit_(scenario.safety.actuator_limit), compensator_(makeCompensator(scenario)) {}
 
 void CompensatorStep::step(const ::uvms::PlantState& state, const ::uvms::Reference& reference, double weight,
                            ::uvms::Mode mode, std::uint64_t hold_start, const ::uvms::ActuatorCommand* command,
@@ -29,9 +29,14 @@ void CompensatorStep::step(const ::uvms::PlantState& state, const ::uvms::Refere
   // mpc applied another (plain MPC: the compensation late, expired or refused), the
   // difference was withheld from the command like saturation; untold, the estimator
   // integrates a loop it is not in and winds up past what mpc accepts (docs/reliability.md).
+  // Only when the plant applied that very command (its saturated torque, bitwise): a late
+  // one leaves an older command in force, whose weight is not known here.
   if (command != nullptr && stepped_ && command->step() == last_step_ && command->step() + 1 == state.step() &&
-      command->weight() != last_weight_)
+      command->weight() != last_weight_ && !previous_.held &&
+      conversions::commandTau(*command).cwiseMax(-actuator_limit_).cwiseMin(actuator_limit_) == previous_.applied) {
     previous_.withheld += (command->weight() - last_weight_) * last_total_;
+    ++reweighted_;
+  }
   const control::Reference& used = hold_.apply(mode, hold_start, r_);
   compensator_.step(x_, used, previous_, weight, dt_, c_);
   conversions::toIdl(c_, weight, conversions::Stamp{state.vehicle_id(), state.step(), state.t()}, out);

@@ -22,15 +22,19 @@ class CompensatorStep {
   void step(const ::uvms::PlantState& state, const ::uvms::Reference& reference, double weight,
             ::uvms::Mode mode, std::uint64_t hold_start, const ::uvms::ActuatorCommand* command,
             ::uvms::Compensation& out);
+  /// Steps whose compensation mpc applied with another weight than the ramp's.
+  std::uint64_t reweighted() const { return reweighted_; }
 
  private:
   double dt_;
+  plant::Vec4 actuator_limit_;  // the plant's saturation, to tell which command it applied
   rmpf::Compensator compensator_;
   conversions::HoldReference hold_;
   plant::State x_;
   control::Reference r_;
   control::Actuation previous_;
   rmpf::Compensation c_;
+  std::uint64_t reweighted_ = 0;
   bool stepped_ = false;       // the last step's output, for the weight mpc applied to it
   std::uint64_t last_step_ = 0;
   double last_weight_ = 0.0;

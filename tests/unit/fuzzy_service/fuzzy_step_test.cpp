@@ -62,6 +62,8 @@ TEST(CompensatorStep, APlainMpcCommandReachesTheEstimatorAndTheRampsWeightChange
     }
   }
   EXPECT_GT(diverged, 0.0) << "the fallback never reached the estimator";
+  EXPECT_EQ(fallback.reweighted(), 8u);  // the commands of steps 2..9
+  EXPECT_EQ(applied.reweighted(), 0u);
   // A command for another step than the last output (a skipped step, a forged stale one) is
   // no account of that output: ignored.
   CompensatorStep skipped(scenario), plain(scenario);
@@ -73,6 +75,17 @@ TEST(CompensatorStep, APlainMpcCommandReachesTheEstimatorAndTheRampsWeightChange
     plain.step(stateAt(k, scenario.dt), r, 1.0, ::uvms::MODE_RMPF, 0, nullptr, e);
     EXPECT_EQ(d.delta_est()[0], e.delta_est()[0]) << "step " << k;
   }
+  EXPECT_EQ(skipped.reweighted(), 0u);
+  // The plant applied another command than that step's (a late one left an older in force):
+  // the torque it reports is not that command's, so its weight tells nothing.
+  CompensatorStep late(scenario);
+  for (std::uint64_t k = 0; k < 6; ++k) {
+    r.step(k);
+    ::uvms::ActuatorCommand other = commandAt(k > 0 ? k - 1 : 0, 0.0);
+    other.tau({1.0, 0.0, 0.0, 0.0});  // the states report tau_applied 0
+    late.step(stateAt(k, scenario.dt), r, 1.0, ::uvms::MODE_RMPF, 0, k > 0 ? &other : nullptr, d);
+  }
+  EXPECT_EQ(late.reweighted(), 0u);
 }
 
 }  // namespace
