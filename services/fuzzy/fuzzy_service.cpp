@@ -18,12 +18,16 @@ class FuzzyVehicle final : public conversions::ControlVehicle {
         command_("ActuatorCommand"),
         out_(*this, p.writer<::uvms::Compensation>(runtime::kCompensationTopic), conversions::rules<::uvms::Compensation>()),
         step_(scenario) {
-    // mpc's commands tell the weight it applied to the last compensation (not an input the
-    // step waits for; its window is the fuzzy's own progress, set in runStep).
+    // Real time: mpc's commands tell the weight it applied to the last compensation (not an
+    // input the step waits for; its window is the fuzzy's own progress, set in runStep).
+    // Lockstep needs none: mpc waits for compensation(k), so it always applies the ramp's
+    // weight, and the run stays independent of when a command arrives.
+    if (p.lockstep()) return;
     command_.rules = conversions::rules<::uvms::ActuatorCommand>(conversions::limitsOf(scenario));
     command_.setLastStep(p.steps());
-    if (!p.lockstep()) command_.followNewest(p.stepPeriodNs());
+    command_.followNewest(p.stepPeriodNs());
     p.port<::uvms::ActuatorCommand>(runtime::kActuatorCommandTopic).attach(*this, command_);
+    reads_commands_ = true;
   }
 
   void stats(nlohmann::json& j) const override {
@@ -35,16 +39,17 @@ class FuzzyVehicle final : public conversions::ControlVehicle {
 
  protected:
   void runStep(std::uint64_t k) override {
-    const ::uvms::ActuatorCommand* previous = k > 0 ? command_.get(k - 1) : nullptr;
+    const ::uvms::ActuatorCommand* previous = reads_commands_ && k > 0 ? command_.get(k - 1) : nullptr;
     step_.step(*state_.used(), *reference_.used(), status().weight(k), status().mode(k), status().modeStart(k),
                previous, sample_);
     out_.write(sample_);
-    command_.setFloor(k, runtime::monoNs());  // command k is the next one needed
+    if (reads_commands_) command_.setFloor(k, runtime::monoNs());  // command k is the next one needed
     stepped(k);
   }
 
  private:
   runtime::StepInput<::uvms::ActuatorCommand> command_;
+  bool reads_commands_ = false;
   runtime::Output<::uvms::Compensation> out_;
   CompensatorStep step_;
   ::uvms::Compensation sample_;
@@ -66,7 +71,7 @@ void FuzzyService::configure(runtime::Process& process) {
 void FuzzyService::open(runtime::Process& process) {
   process.writer<::uvms::Compensation>(runtime::kCompensationTopic);
   conversions::ControlVehicle::openPorts(process);
-  process.port<::uvms::ActuatorCommand>(runtime::kActuatorCommandTopic);
+  if (!process.lockstep()) process.port<::uvms::ActuatorCommand>(runtime::kActuatorCommandTopic);
 }
 
 std::unique_ptr<runtime::Vehicle> FuzzyService::makeVehicle(runtime::Process& process, std::size_t index) {
