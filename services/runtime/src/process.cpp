@@ -85,9 +85,12 @@ void Process::noteRefused(const WriterId& writer, const char* topic, std::uint32
 }
 
 void Process::endRefusalBursts(std::int64_t now, bool all) {
-  refusal_lines_.clear();
-  refusals_.expire(now, refusal_lines_, all);
-  for (const auto& l : refusal_lines_) logRefusal(l);
+  if (refusal_lines_.size() != refusals_.maxLines()) {  // once, before the loop's first watch
+    refusal_lines_.resize(refusals_.maxLines());
+    for (auto& l : refusal_lines_) l.text.reserve(RefusalLog::kLineChars);
+  }
+  const std::size_t n = refusals_.expireInto(now, refusal_lines_, all);
+  for (std::size_t i = 0; i < n; ++i) logRefusal(refusal_lines_[i]);
 }
 
 void Process::startTicker(std::int64_t first_ns, std::int64_t period_ns, std::int64_t pause_ns) {
@@ -310,6 +313,7 @@ void Process::loop(Service& service) {
   next_beat_ = start;
   next_stats_ = start + kStatsPeriodNs;
   next_watch_ = start + kWatchPeriodNs;
+  endRefusalBursts(start, false);  // sizes the summary lines before the loop runs
   for (;;) {
     if (stop_.load()) break;
     std::int64_t now = monoNs();

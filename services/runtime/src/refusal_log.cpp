@@ -4,13 +4,15 @@
 
 namespace uvms::runtime {
 
+void WriterId::format(char* out, std::size_t size) const {
+  std::snprintf(out, size, "%02x.%02x.%02x.%02x.%02x.%02x.%02x.%02x.%02x.%02x.%02x.%02x|%x.%x.%x.%x", bytes[0],
+                bytes[1], bytes[2], bytes[3], bytes[4], bytes[5], bytes[6], bytes[7], bytes[8], bytes[9], bytes[10],
+                bytes[11], bytes[12], bytes[13], bytes[14], bytes[15]);
+}
+
 std::string WriterId::str() const {
   char buf[64];
-  int n = 0;
-  for (std::size_t i = 0; i < 12; ++i)
-    n += std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), i < 11 ? "%02x." : "%02x", bytes[i]);
-  std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), "|%x.%x.%x.%x", bytes[12], bytes[13], bytes[14],
-                bytes[15]);
+  format(buf, sizeof buf);
   return buf;
 }
 
@@ -70,23 +72,38 @@ bool RefusalLog::refused(const WriterId& w, const char* topic, std::uint32_t veh
 }
 
 RefusalLog::Line RefusalLog::summary(const Burst& b, bool other) const {
+  Line line;
+  summaryInto(b, other, line);
+  return line;
+}
+
+void RefusalLog::summaryInto(const Burst& b, bool other, Line& line) const {
+  // Fixed buffers only: the loop thread calls this while the loop runs.
   std::uint64_t total = 0;
-  std::string reasons;
+  char reasons[128];
+  std::size_t used = 0;
+  reasons[0] = '\0';
   bool warning = false;
   for (std::size_t i = 0; i < b.n.size(); ++i) {
     if (b.n[i] == 0) continue;
     total += b.n[i];
     warning = warning || !timingOnly(static_cast<Reject>(i));
-    reasons += (reasons.empty() ? "" : ", ") + std::string(rejectName(static_cast<Reject>(i))) + " " +
-               std::to_string(b.n[i]);
+    if (used < sizeof reasons) {
+      const int n = std::snprintf(reasons + used, sizeof reasons - used, "%s%s %llu", used == 0 ? "" : ", ",
+                                  rejectName(static_cast<Reject>(i)), static_cast<unsigned long long>(b.n[i]));
+      if (n > 0) used += static_cast<std::size_t>(n);
+    }
   }
-  char span[32];
-  std::snprintf(span, sizeof span, "%.1f", static_cast<double>(b.last_ns - b.first_ns) * 1e-9);
-  const std::string who = (other ? "other writers (the first " : "writer ") + b.writer.str() + " on " +
-                          b.topic + (other ? ")" : "");
-  return Line{who + ": " + std::to_string(total) + " sample" + (total == 1 ? "" : "s") + " refused over " + span +
-                  " s (" + reasons + "); burst over",
-              warning};
+  char guid[64];
+  b.writer.format(guid, sizeof guid);
+  char text[kLineChars];
+  // The counts by reason last: a line longer than kLineChars loses only their tail.
+  std::snprintf(text, sizeof text, "%s%s on %s%s: %llu sample%s refused over %.1f s, burst over (%s)",
+                other ? "other writers (the first " : "writer ", guid, b.topic, other ? ")" : "",
+                static_cast<unsigned long long>(total), total == 1 ? "" : "s",
+                static_cast<double>(b.last_ns - b.first_ns) * 1e-9, reasons);
+  line.text.assign(text);
+  line.warning = warning;
 }
 
 void RefusalLog::expire(std::int64_t now, std::vector<Line>& lines, bool all) {
@@ -100,6 +117,21 @@ void RefusalLog::expire(std::int64_t now, std::vector<Line>& lines, bool all) {
     lines.push_back(summary(other_, true));
     other_.open = false;
   }
+}
+
+std::size_t RefusalLog::expireInto(std::int64_t now, std::vector<Line>& lines, bool all) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::size_t n = 0;
+  for (Burst& b : bursts_) {
+    if (!b.open || (!all && now - b.last_ns < options_.quiet_ns) || n >= lines.size()) continue;
+    summaryInto(b, false, lines[n++]);
+    b.open = false;
+  }
+  if (other_.open && n < lines.size() && (all || now - other_.last_ns >= options_.quiet_ns)) {
+    summaryInto(other_, true, lines[n++]);
+    other_.open = false;
+  }
+  return n;
 }
 
 std::uint64_t RefusalLog::opened() const {

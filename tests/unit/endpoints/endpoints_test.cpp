@@ -408,12 +408,15 @@ TEST(EndpointReader, SinkModeHandsEverySampleOverOnceInOrder) {
   std::vector<std::uint64_t> steps;
   std::int64_t last_arrival = 0;
   bool arrivals_monotonic = true;
-  Reader<uvms::PlantState> reader(participant, kPlantStateTopic, [&](const uvms::PlantState& s, std::int64_t t) {
-    std::lock_guard<std::mutex> lock(m);
-    steps.push_back(s.step());
-    arrivals_monotonic = arrivals_monotonic && t >= last_arrival;
-    last_arrival = t;
-  });
+  std::vector<WriterId> writers;  // the sink is told each sample's writer (its GUID)
+  Reader<uvms::PlantState> reader(participant, kPlantStateTopic,
+                                  [&](const uvms::PlantState& s, std::int64_t t, const WriterId& w) {
+                                    std::lock_guard<std::mutex> lock(m);
+                                    steps.push_back(s.step());
+                                    arrivals_monotonic = arrivals_monotonic && t >= last_arrival;
+                                    last_arrival = t;
+                                    if (writers.empty() || writers.back() != w) writers.push_back(w);
+                                  });
   Writer<uvms::PlantState> writer(participant, kPlantStateTopic);
   ASSERT_TRUE(writer.waitForMatched(1, std::chrono::seconds(10)));
   constexpr int kCount = 500;
@@ -435,6 +438,8 @@ TEST(EndpointReader, SinkModeHandsEverySampleOverOnceInOrder) {
   ASSERT_EQ(steps.size(), static_cast<std::size_t>(kCount));
   for (int k = 0; k < kCount; ++k) EXPECT_EQ(steps[static_cast<std::size_t>(k)], static_cast<std::uint64_t>(k));
   EXPECT_TRUE(arrivals_monotonic);
+  ASSERT_EQ(writers.size(), 1u);  // one writer, named on every sample
+  EXPECT_TRUE(writers[0].known());
   EXPECT_EQ(reader.counters().received, static_cast<std::uint64_t>(kCount));
   EXPECT_EQ(reader.native()->get_unread_count(), 0u);
 }

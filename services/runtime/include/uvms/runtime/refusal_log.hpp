@@ -44,6 +44,12 @@ class RefusalLog {
   /// Ends the bursts quiet since now - quiet_ns (every open one when `all`: the end of the
   /// run) and appends their summary lines.
   void expire(std::int64_t now, std::vector<Line>& lines, bool all = false);
+  /// As expire, but into lines[0..n) of a vector the caller sized to maxLines() once, and
+  /// returns n: the loop thread's call, which allocates nothing (each text keeps its
+  /// capacity; a summary is at most kLineChars).
+  std::size_t expireInto(std::int64_t now, std::vector<Line>& lines, bool all = false);
+  std::size_t maxLines() const { return options_.writers + 1; }
+  static constexpr std::size_t kLineChars = 210;  // with the log prefix within spdlog's 250-char inline buffer
 
   /// Bursts opened since start (the "other writers" one included), and those open now.
   std::uint64_t opened() const;
@@ -60,6 +66,7 @@ class RefusalLog {
     std::array<std::uint64_t, static_cast<std::size_t>(Reject::kCount)> n{};
   };
   Line summary(const Burst& b, bool other) const;
+  void summaryInto(const Burst& b, bool other, Line& line) const;
   static void start(Burst& b, const WriterId& w, const char* topic, std::uint32_t vehicle, std::int64_t now);
 
   Options options_;

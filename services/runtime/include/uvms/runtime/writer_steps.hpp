@@ -23,6 +23,8 @@ struct WriterId {
   /// As Fast DDS prints a GUID: "01.0f.3c.…|0.0.1.3" (prefix, two hex digits per byte, then
   /// the entity id), so a log line matches what DDS tools show.
   std::string str() const;
+  /// The same into out (at most size chars with the terminating 0): no allocation.
+  void format(char* out, std::size_t size) const;
 };
 
 /// The newest step accepted from each writer of one input (a vehicle's stream of one
