@@ -1,5 +1,6 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+include(UvmsDiscoverTests)
 add_subdirectory(support)
 add_subdirectory(unit)
 add_subdirectory(integration)
@@ -16,3 +17,13 @@ foreach(_check narration docs links)
                    --root ${PROJECT_SOURCE_DIR} ${_check})
   set_tests_properties(docs.${_check} PROPERTIES LABELS lint TIMEOUT 60)
 endforeach()
+
+# Labels of discovered tests arrive whole (a plain "a;b" list in gtest_discover_tests'
+# PROPERTIES is flattened into property names): `ctest -LE slow` must leave out the long
+# real-time fault tests.
+if(UVMS_BUILD_DDS)
+  add_test(NAME ctest.labels
+           COMMAND ${CMAKE_CTEST_COMMAND} --test-dir ${PROJECT_BINARY_DIR} -N -L "^slow$" -R "^HostileRealtime\\.")
+  set_tests_properties(ctest.labels PROPERTIES LABELS lint TIMEOUT 60
+                       PASS_REGULAR_EXPRESSION "Total Tests: [1-9]")
+endif()

@@ -18,4 +18,4 @@ target_compile_definitions(uvms_dds_system_test PRIVATE
   UVMS_QOS_DUMP="$<TARGET_FILE:uvms_dds_qos_dump>")
 add_dependencies(uvms_dds_system_test uvms_dds_smoke_pub uvms_dds_smoke_sub uvms_dds_qos_dump)
 uvms_set_warnings(uvms_dds_system_test)
-gtest_discover_tests(uvms_dds_system_test PROPERTIES TIMEOUT 30 LABELS "system;dds")
+uvms_discover_tests(uvms_dds_system_test PROPERTIES TIMEOUT 30 LABELS "system;dds")

@@ -27,5 +27,5 @@ target_compile_definitions(uvms_interop_test PRIVATE
 add_dependencies(uvms_interop_test uvms_cyclone_reader uvms-launch uvms-recorder uvms-plant
   uvms-reference uvms-disturbance uvms-mpc uvms-fuzzy uvms-supervisor)
 uvms_set_warnings(uvms_interop_test)
-gtest_discover_tests(uvms_interop_test PROPERTIES
+uvms_discover_tests(uvms_interop_test PROPERTIES
   TIMEOUT 200 RESOURCE_LOCK uvms_cpu LABELS "system;interop")

@@ -16,5 +16,5 @@ if(TARGET uvmsctl)
 endif()
 add_dependencies(uvms_lockstep_system_test ${_uvms_lockstep_deps})
 uvms_set_warnings(uvms_lockstep_system_test)
-gtest_discover_tests(uvms_lockstep_system_test PROPERTIES
+uvms_discover_tests(uvms_lockstep_system_test PROPERTIES
   TIMEOUT 1500 RESOURCE_LOCK uvms_cpu LABELS "system;lockstep")

@@ -16,7 +16,7 @@ add_dependencies(uvms_operator_test uvmsctl uvms-launch uvms-recorder uvms-plant
 uvms_set_warnings(uvms_operator_test)
 # One of them runs the six services: RESOURCE_LOCK on all (the others take seconds), since
 # discovered tests cannot get properties one by one at configure time.
-gtest_discover_tests(uvms_operator_test PROPERTIES TIMEOUT 150 RESOURCE_LOCK uvms_cpu
+uvms_discover_tests(uvms_operator_test PROPERTIES TIMEOUT 150 RESOURCE_LOCK uvms_cpu
                      LABELS "system;operator")
 
 # tools/plot compare on real recordings (python3-matplotlib from UVMS_APT_PACKAGES).

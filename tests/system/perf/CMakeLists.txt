@@ -16,7 +16,7 @@ target_compile_definitions(uvms_perf_system_test PRIVATE
 add_dependencies(uvms_perf_system_test uvms_alloc_counter uvms-launch uvms-recorder uvms-plant
   uvms-reference uvms-disturbance uvms-mpc uvms-fuzzy uvms-supervisor)
 uvms_set_warnings(uvms_perf_system_test)
-gtest_discover_tests(uvms_perf_system_test PROPERTIES
+uvms_discover_tests(uvms_perf_system_test PROPERTIES
   TIMEOUT 240 RESOURCE_LOCK uvms_cpu LABELS "system;perf")
 
 # tools/bench_ab.py (the side-by-side comparison docs/performance.md quotes) end to end: one

@@ -18,14 +18,14 @@ uvms_set_warnings(uvms_reliability_test)
 # The hostile flood alone: it loads both cores by design (8 processes and ~2000 garbage
 # samples a second), and beside another heavy test it measured the machine, not the product
 # (docs/reliability.md, "Open points"). Discovered twice, split by filter.
-gtest_discover_tests(uvms_reliability_test TEST_FILTER "-*HostileFlood*" PROPERTIES
+uvms_discover_tests(uvms_reliability_test TEST_FILTER "-*HostileFlood*" PROPERTIES
   TIMEOUT 120 RESOURCE_LOCK uvms_cpu LABELS "system;reliability")
-gtest_discover_tests(uvms_reliability_test TEST_FILTER "*HostileFlood*" PROPERTIES
+uvms_discover_tests(uvms_reliability_test TEST_FILTER "*HostileFlood*" PROPERTIES
   TIMEOUT 150 RUN_SERIAL TRUE LABELS "system;reliability")
 # The supervisor restart again over SHM + UDP (the default profile): the restarted
 # instance must take a fresh participant id (harness.hpp, shortLeaseQos; the runs above
 # use UDP only).
-gtest_discover_tests(uvms_reliability_test TEST_FILTER "*SupervisorRestart*" TEST_PREFIX "shm."
+uvms_discover_tests(uvms_reliability_test TEST_FILTER "*SupervisorRestart*" TEST_PREFIX "shm."
   PROPERTIES ENVIRONMENT "UVMS_TEST_RESTART_QOS=shm_udp.xml" TIMEOUT 120
   RESOURCE_LOCK uvms_cpu LABELS "system;reliability")
 
@@ -43,7 +43,7 @@ function(uvms_reliability_loop_test name source)
   add_dependencies(${name} uvms-plant uvms-reference uvms-disturbance uvms-mpc uvms-fuzzy uvms-supervisor
     uvms-recorder)
   uvms_set_warnings(${name})
-  gtest_discover_tests(${name} PROPERTIES TIMEOUT 400 RESOURCE_LOCK uvms_cpu LABELS "system;reliability;slow")
+  uvms_discover_tests(${name} PROPERTIES TIMEOUT 400 RESOURCE_LOCK uvms_cpu LABELS "system;reliability;slow")
 endfunction()
 
 # The hostile publisher (hostile.cpp): 10 000 bad samples of every kind on every input topic.

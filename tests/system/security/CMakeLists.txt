@@ -15,7 +15,7 @@ add_executable(uvms_security_fixes_test security_fixes_test.cpp)
 target_link_libraries(uvms_security_fixes_test PRIVATE uvms::runtime OpenSSL::Crypto GTest::gtest_main
   ${CMAKE_DL_LIBS})
 uvms_set_warnings(uvms_security_fixes_test)
-gtest_discover_tests(uvms_security_fixes_test PROPERTIES LABELS "security")
+uvms_discover_tests(uvms_security_fixes_test PROPERTIES LABELS "security")
 
 set(_uvms_security_env
   "UVMS_ROOT=${PROJECT_SOURCE_DIR}"

@@ -7,4 +7,4 @@ add_executable(uvms_test_control
   allocation_test.cpp)
 target_link_libraries(uvms_test_control PRIVATE uvms::rmpf GTest::gtest_main)
 uvms_set_warnings(uvms_test_control)
-gtest_discover_tests(uvms_test_control)
+uvms_discover_tests(uvms_test_control LABELS "unit;control")

@@ -5,4 +5,4 @@ target_link_libraries(uvms_test_endpoints PRIVATE uvms::runtime uvms::conversion
                       GTest::gtest_main)
 target_compile_definitions(uvms_test_endpoints PRIVATE UVMS_QOS_DIR="${UVMS_QOS_DIR}")
 uvms_set_warnings(uvms_test_endpoints)
-gtest_discover_tests(uvms_test_endpoints PROPERTIES TIMEOUT 60 LABELS "unit;dds")
+uvms_discover_tests(uvms_test_endpoints PROPERTIES TIMEOUT 60 LABELS "unit;dds")

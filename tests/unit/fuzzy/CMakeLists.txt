@@ -6,4 +6,4 @@ add_executable(uvms_test_fuzzy
   fuzzy_compensator_test.cpp)
 target_link_libraries(uvms_test_fuzzy PRIVATE uvms::fuzzy PkgConfig::fuzzylite GTest::gtest_main)
 uvms_set_warnings(uvms_test_fuzzy)
-gtest_discover_tests(uvms_test_fuzzy)
+uvms_discover_tests(uvms_test_fuzzy LABELS "unit;fuzzy")

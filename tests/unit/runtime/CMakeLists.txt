@@ -5,4 +5,4 @@
 add_executable(uvms_test_runtime inputs_test.cpp join_test.cpp options_test.cpp shm_test.cpp refusals_test.cpp)
 target_link_libraries(uvms_test_runtime PRIVATE uvms::runtime uvms::shm GTest::gtest_main)
 uvms_set_warnings(uvms_test_runtime)
-gtest_discover_tests(uvms_test_runtime PROPERTIES LABELS "unit;runtime")
+uvms_discover_tests(uvms_test_runtime PROPERTIES LABELS "unit;runtime")

@@ -6,4 +6,4 @@ target_link_libraries(uvms_test_supervisor PRIVATE uvms::supervisor_core uvms::c
 target_compile_definitions(uvms_test_supervisor PRIVATE
   UVMS_PAPER_SCENARIO="${PROJECT_SOURCE_DIR}/config/paper.json")
 uvms_set_warnings(uvms_test_supervisor)
-gtest_discover_tests(uvms_test_supervisor PROPERTIES TIMEOUT 30 LABELS "unit;supervisor")
+uvms_discover_tests(uvms_test_supervisor PROPERTIES TIMEOUT 30 LABELS "unit;supervisor")
