@@ -364,15 +364,52 @@ void Process::loop(Service& service) {
 }
 
 bool Process::waitReady(Service& service, int& code) {
-  const auto conditions = service.readiness(*this);
-  if (conditions.empty()) return true;
+  auto conditions = service.readiness(*this);
+  // Lockstep: PlantState is subscribed to only once every vehicle holds step 0 of the
+  // streams it integrates from there (Vehicle::startInputs); the plant, which waits for its
+  // state readers, cannot run ahead of a follower that matched a writer late.
+  PortBase* clock = lockstep() ? portOf(kPlantStateTopic) : nullptr;
+  std::vector<std::string> held_names;
+  if (clock != nullptr) {
+    for (auto& v : vehicles_)
+      for (const InputBase* in : v->startInputs())
+        if (std::find(held_names.begin(), held_names.end(), in->name()) == held_names.end())
+          held_names.push_back(in->name());
+    for (const auto& name : held_names) {
+      conditions.emplace_back(name + "(0) for every vehicle (its writer publishes it before the plant starts)",
+                              [this, name] {
+                                for (auto& v : vehicles_) {
+                                  std::lock_guard<std::mutex> lock(v->mutex());
+                                  for (const InputBase* in : v->startInputs())
+                                    if (in->name() == name && !in->has(0)) return false;
+                                }
+                                return true;
+                              });
+    }
+  }
+  const auto subscribe = [&] {
+    if (clock == nullptr) return;
+    clock->open();
+    if (!held_names.empty()) {
+      std::string list;
+      for (const auto& n : held_names) list += (list.empty() ? "" : ", ") + n;
+      spdlog::info("subscribed to {}: step 0 of {} held", kPlantStateTopic.name, list);
+    }
+  };
+  if (conditions.empty()) {
+    subscribe();
+    return true;
+  }
   const std::int64_t deadline = monoNs() + static_cast<std::int64_t>(options_.ready_timeout_s * 1e9);
   std::vector<std::string> missing;
   for (;;) {
     missing.clear();
     for (const auto& [name, ready] : conditions)
       if (!ready()) missing.push_back(name);
-    if (missing.empty()) return true;
+    if (missing.empty()) {
+      subscribe();
+      return true;
+    }
     if (stop_.load()) {
       code = kExitOk;
       return false;
@@ -410,7 +447,10 @@ bool Process::open(Service& service) {
     }
     deferred_vehicles_.reserve(vehicles_.size());
     deferred_todo_.reserve(vehicles_.size());
-    for (auto& p : ports_) p->open();  // samples may flow from here on
+    // Samples may flow from here on; lockstep's PlantState after waitReady.
+    const PortBase* clock = lockstep() ? portOf(kPlantStateTopic) : nullptr;
+    for (auto& p : ports_)
+      if (p.get() != clock) p->open();
   } catch (const std::exception& e) {
     spdlog::error("cannot start DDS: {}", e.what());
     return false;

@@ -12,11 +12,13 @@ target_compile_definitions(uvms_test_service_processes PRIVATE
   UVMS_PLANT_EXE="$<TARGET_FILE:uvms-plant>"
   UVMS_REFERENCE_EXE="$<TARGET_FILE:uvms-reference>"
   UVMS_DISTURBANCE_EXE="$<TARGET_FILE:uvms-disturbance>"
+  UVMS_FUZZY_EXE="$<TARGET_FILE:uvms-fuzzy>"
   UVMS_PEER_EXE="$<TARGET_FILE:uvms_test_peer>"
   UVMS_QOS_DIR="${UVMS_QOS_DIR}")
-add_dependencies(uvms_test_service_processes uvms-plant uvms-reference uvms-disturbance uvms_test_peer)
+add_dependencies(uvms_test_service_processes uvms-plant uvms-reference uvms-disturbance uvms-fuzzy
+                 uvms_test_peer)
 uvms_set_warnings(uvms_test_service_processes)
-gtest_discover_tests(uvms_test_service_processes PROPERTIES TIMEOUT 30 LABELS "system;services")
+uvms_discover_tests(uvms_test_service_processes PROPERTIES TIMEOUT 30 LABELS "system;services")
 
 add_executable(uvms_test_supervisor_ctl supervisor_ctl_test.cpp)
 target_link_libraries(uvms_test_supervisor_ctl PRIVATE uvms::conversions uvms::runtime
@@ -28,4 +30,4 @@ target_compile_definitions(uvms_test_supervisor_ctl PRIVATE
   UVMS_CTL_QOS_FILE="${PROJECT_SOURCE_DIR}/config/qos/shm_udp.xml")
 add_dependencies(uvms_test_supervisor_ctl uvmsctl uvms-supervisor)
 uvms_set_warnings(uvms_test_supervisor_ctl)
-gtest_discover_tests(uvms_test_supervisor_ctl PROPERTIES TIMEOUT 30 LABELS "system;services")
+uvms_discover_tests(uvms_test_supervisor_ctl PROPERTIES TIMEOUT 30 LABELS "system;services")

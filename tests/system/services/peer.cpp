@@ -1,4 +1,4 @@
-// Test peer for the plant/reference/disturbance smoke tests. Two modes:
+// Test peer for the plant/reference/disturbance smoke tests. Modes:
 //  command: answers every PlantState(k), k < steps, with ActuatorCommand(k) (PD on the
 //           reference it receives, or zero without one), optionally after a delay, sent twice
 //           (duplicate) and with a stale repeat every 100 steps; exits 0 on PlantState(steps).
@@ -11,6 +11,8 @@
 //           after writing what it sent to --report. Everything it sends must be filtered:
 //           a finite in-range sample for a pending step is indistinguishable from the real
 //           controller's without DDS Security (docs/reliability.md).
+//  state-readers: a PlantState writer that writes nothing; prints "READERS n AT t" (t: s since
+//           it started) whenever its matched reader count changes, for --seconds.
 #include <chrono>
 #include <cstdio>
 #include <limits>
@@ -255,6 +257,21 @@ int runRequests(d::Participant& p, d::Waker& waker, std::uint32_t vehicle) {
   std::fflush(stdout);
   return answered == 4 ? 0 : 1;
 }
+int runStateReaders(d::Participant& p, d::Waker& waker, double seconds) {
+  d::Writer<uvms::PlantState> states(p, d::kPlantStateTopic);
+  const auto start = std::chrono::steady_clock::now();
+  int last = -1;
+  while (!waker.stopRequested() && std::chrono::steady_clock::now() - start < std::chrono::duration<double>(seconds)) {
+    const int m = states.matched();
+    if (m != last) {
+      std::printf("READERS %d AT %.3f\n", m,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      last = m;
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  return 0;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -267,7 +284,7 @@ int main(int argc, char** argv) {
   int delay_us = 0;
   bool duplicate = false;
   CLI::App app{"test peer: commands, requests and hostile samples"};
-  app.add_option("mode", mode)->check(CLI::IsMember({"command", "request", "flood"}));
+  app.add_option("mode", mode)->check(CLI::IsMember({"command", "request", "flood", "state-readers"}));
   std::string report;
   app.add_option("--report", report, "flood: JSON file of the counts sent");
   std::string qos;
@@ -277,6 +294,8 @@ int main(int argc, char** argv) {
   app.add_option("--steps", steps);
   app.add_option("--delay-us", delay_us);
   app.add_flag("--duplicate", duplicate);
+  double seconds = 10.0;
+  app.add_option("--seconds", seconds, "state-readers: how long to watch");
   CLI11_PARSE(app, argc, argv);
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   d::ParticipantOptions popts;
@@ -286,6 +305,7 @@ int main(int argc, char** argv) {
   popts.vehicles = {vehicle};  // inside the vehicle's partition, where its services listen
   d::Participant participant(popts);
   if (mode == "flood") return runFlood(participant, waker, vehicle, steps, report);
+  if (mode == "state-readers") return runStateReaders(participant, waker, seconds);
   return mode == "command" ? runCommand(participant, waker, vehicle, steps, delay_us, duplicate)
                            : runRequests(participant, waker, vehicle);
 }

@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -247,6 +248,43 @@ TEST(ServiceProcesses, BadArgumentsExitTwoWithOneLine) {
     Child bad_level(exe, {"--scenario", w.scenario.string(), "--log-level", "loud"});
     EXPECT_EQ(bad_level.waitExit(5s), 2) << bad_level.output();
   }
+}
+
+// Lockstep: a follower subscribes to PlantState only once it holds Reference(0). The plant
+// starts when its state readers matched, and a reference writer keeps only a history's
+// worth of acknowledged samples: a compensator that matched the reference late (seen with
+// a secured discovery) waited for Reference(0) for ever while the loop ran on in plain MPC.
+TEST(ServiceProcesses, LockstepFollowerSubscribesToTheClockOnlyWithReferenceZero) {
+  const Workdir w("start-inputs", 0.5);
+  const std::string domain = domainFor(3);
+  Child states(UVMS_PEER_EXE, {"state-readers", "--qos", w.qos.string(), "--domain", domain, "--seconds", "12"});
+  Child fuzzy(UVMS_FUZZY_EXE, common(w, domain));
+  ASSERT_TRUE(states.started() && fuzzy.started());
+  // Discovery between two local participants takes well under a second: a fuzzy that
+  // subscribed at once would be matched long before the reference exists.
+  std::this_thread::sleep_for(4s);
+  Child reference(UVMS_REFERENCE_EXE, common(w, domain));
+  ASSERT_TRUE(reference.started());
+  EXPECT_EQ(states.waitExit(20s), 0) << states.output();
+  fuzzy.signal(SIGTERM);
+  reference.signal(SIGTERM);
+  EXPECT_EQ(fuzzy.waitExit(5s), 0) << fuzzy.output();
+  EXPECT_EQ(reference.waitExit(5s), 0) << reference.output();
+  // READERS n AT t: none before the reference started (t < 4 s), both after it did.
+  std::istringstream lines(states.output());
+  std::string word;
+  int readers = 0;
+  double at = 0.0;
+  double first_at = -1.0;
+  int most = 0;
+  while (lines >> word) {
+    if (word != "READERS" || !(lines >> readers >> word >> at)) continue;
+    if (readers > 0 && first_at < 0) first_at = at;
+    most = std::max(most, readers);
+  }
+  EXPECT_GE(first_at, 3.5) << states.output();
+  EXPECT_EQ(most, 2) << states.output();  // the fuzzy's and the reference's state readers
+  EXPECT_NE(fuzzy.output().find("step 0 of Reference held"), std::string::npos) << fuzzy.output();
 }
 
 // SIGINT, SIGTERM and SIGHUP (a closed terminal) each stop a service with exit 0, so it

@@ -32,6 +32,9 @@ class ControlVehicle : public runtime::StepVehicle {
     join().need(reference_);
     join().need(status_);
     join().trigger(state_);
+    // Written ahead of the clock from step 0 and integrated from there (the compensator's
+    // estimate): lockstep subscribes to PlantState only once Reference(0) is here.
+    needAtStart(reference_);
   }
 
   /// The ports these inputs arrive on (the service's open()).

@@ -74,6 +74,11 @@ class Vehicle {
   virtual std::string waitingFor() const { return ""; }
   /// Its outputs (the stats file counts what each withheld).
   const std::vector<OutputBase*>& outputs() const { return outputs_; }
+  /// Lockstep: inputs whose step 0 the vehicle must hold before its process subscribes to
+  /// PlantState (Process::waitReady): streams written ahead of the clock that it integrates
+  /// from step 0. A writer drops acknowledged samples once its history is full, so a reader
+  /// matched after the plant moved on would wait for step 0 for ever.
+  const std::vector<const InputBase*>& startInputs() const { return start_inputs_; }
   /// Service-specific entries of <service>.stats.json.
   virtual void stats(nlohmann::json&) const {}
   /// Last call, after the loop (the vehicle's outputs still exist).
@@ -91,6 +96,7 @@ class Vehicle {
   /// Ask for onWake() at t [ns, monotonic] (the earliest request wins until it is due).
   void wakeAt(std::int64_t t);
   void markDone() { done_.store(true); }
+  void needAtStart(const InputBase& input) { start_inputs_.push_back(&input); }
   /// A step (or output) completed: the stuck report re-arms.
   void progressed() { progress_.fetch_add(1, std::memory_order_relaxed); }
   LoopTelemetry telemetry_;
@@ -108,6 +114,7 @@ class Vehicle {
   std::atomic<std::uint64_t> progress_{0};
   std::atomic<std::int64_t> due_{0};
   std::vector<OutputBase*> outputs_;
+  std::vector<const InputBase*> start_inputs_;
   bool deferred_ = false;  // under mutex_: queued for the loop thread's flush
 };
 
