@@ -84,6 +84,7 @@ void HealthTable::evaluate(std::int64_t now, ::uvms::HealthStatus& out) {
   bool all = true;
   unhealthy_.clear();
   for (Entry& e : entries_) {
+    if (e.expected.optional && !e.heard) continue;
     bool alive = false;
     std::string why;
     if (!e.heard) {

@@ -27,6 +27,9 @@ class HealthTable {
   struct Expected {
     std::string name;
     LivenessSource source;
+    /// A participant a run may go without (the recorder): no row, and not unhealthy,
+    /// until it is first heard; judged like the others from then on.
+    bool optional = false;
   };
   HealthTable(std::vector<Expected> services, HealthWindows windows);
 

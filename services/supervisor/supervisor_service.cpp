@@ -65,7 +65,11 @@ class SupervisorVehicle final : public rt::Vehicle {
                  {"reference", LivenessSource::kHeartbeat},
                  {"disturbance", LivenessSource::kHeartbeat},
                  {"mpc", LivenessSource::kHeartbeat},
-                 {"fuzzy", LivenessSource::kHeartbeat}},
+                 {"fuzzy", LivenessSource::kHeartbeat},
+                 // Its own row: DDS delivers its heartbeat and LoopStats to its own readers,
+                 // so its rejections and loop figures are in the table like the others'.
+                 {"supervisor", LivenessSource::kHeartbeat},
+                 {"recorder", LivenessSource::kHeartbeat, true}},
                 HealthWindows{}) {
     recovered_ = !journal_.empty();
     // A restarted instance's answers to the requests it accepted before (a requester

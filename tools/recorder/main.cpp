@@ -1,11 +1,13 @@
 // uvms-recorder: records the vehicles of a distributed run (state, reference, command,
 // compensation, disturbance, status) into the in-process CSV format, streaming, atomically:
 // a runtime service (off the critical path) whose vehicles feed a StepJoiner each.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <type_traits>
 
 #include <spdlog/spdlog.h>
 
@@ -108,6 +110,11 @@ class RecorderVehicle final : public rt::Vehicle {
     feed(cmd_);
     feed(state_);
     end_.fed(state, now);
+    // The heartbeat's step: the supervisor judges the recorder's progress by it.
+    if (state && newest_state_ > telemetry_.step) {
+      telemetry_.step = newest_state_;
+      progressed();
+    }
     check(now);
   }
 
@@ -161,6 +168,7 @@ class RecorderVehicle final : public rt::Vehicle {
       // Lockstep streams of one vehicle cannot be a window apart (each step waits for the
       // one before), so a refusal means a sample from outside the run: counted, dropped.
       if (!joiner_.accepts(s.step()) || !joiner_.add(s)) ++refused_;
+      else if constexpr (std::is_same_v<T, ::uvms::PlantState>) newest_state_ = std::max(newest_state_, s.step());
     }
   }
   void check(std::int64_t now) {
@@ -183,6 +191,7 @@ class RecorderVehicle final : public rt::Vehicle {
   uvms::recording::StepJoiner joiner_;
   RecordingEnd end_;
   std::uint64_t refused_ = 0;
+  std::uint64_t newest_state_ = 0;
   ::uvms::Mode last_mode_ = ::uvms::MODE_MPC;
   std::uint32_t switch_count_ = 0;
   bool complete_ = false;

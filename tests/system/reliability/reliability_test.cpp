@@ -207,7 +207,7 @@ TEST(Reliability, RealtimeSupervisorRestartRecoversMode) {
     std::printf("REPORT uvmsctl status (late tool): %s\n", j.dump().c_str());
     EXPECT_EQ(j.value("mode", ""), "mpc");
     ASSERT_TRUE(j.contains("health") && j.at("health").is_object());
-    EXPECT_EQ(j.at("health").at("services").size(), 5u);
+    EXPECT_EQ(j.at("health").at("services").size(), 6u);  // five services and the supervisor (no recorder here)
   }
 #endif
 

@@ -47,6 +47,29 @@ TEST(HealthTable, NeverHeardIsNotAlive) {
   EXPECT_STREQ(row(h, "mpc").detail.c_str(), "never heard");
 }
 
+// The recorder is optional: a run without one is healthy, and once heard it is judged
+// like any service (its heartbeat lost makes the table unhealthy).
+TEST(HealthTable, AnOptionalServiceHasNoRowUntilHeardThenCounts) {
+  HealthTable t({{"plant", LivenessSource::kHeartbeat}, {"recorder", LivenessSource::kHeartbeat, true}},
+                HealthWindows{1000 * kMs, 1000 * kMs});
+  ::uvms::HealthStatus h;
+  t.heard("plant", 0, 1, ::uvms::SERVICE_RUNNING, "");
+  t.plantStep(0, 1);
+  t.evaluate(100 * kMs, h);
+  EXPECT_TRUE(h.all_alive()) << t.unhealthy();
+  ASSERT_EQ(h.service().size(), 1u);
+  t.heard("recorder", 200 * kMs, 1, ::uvms::SERVICE_RUNNING, "");
+  t.evaluate(300 * kMs, h);
+  EXPECT_TRUE(h.all_alive()) << t.unhealthy();
+  ASSERT_EQ(h.service().size(), 2u);
+  EXPECT_TRUE(row(h, "recorder").alive);
+  t.heard("plant", 1500 * kMs, 2, ::uvms::SERVICE_RUNNING, "");
+  t.plantStep(1500 * kMs, 2);
+  t.evaluate(1600 * kMs, h);  // recorder silent for 1.4 s
+  EXPECT_FALSE(h.all_alive());
+  EXPECT_FALSE(row(h, "recorder").alive);
+}
+
 TEST(HealthTable, HeartbeatAndStreamLivenessAndProgress) {
   HealthTable t = table();
   ::uvms::HealthStatus h;
