@@ -4,6 +4,7 @@
 #include <vector>
 
 #include <uvms/recording/joiner.hpp>
+#include <uvms/recording/recorder.hpp>
 
 namespace uvms::recording {
 namespace {
@@ -102,6 +103,70 @@ TEST(StepJoiner, RealtimeLateJoinBeginsWithARowThatHasItsCommand) {
     EXPECT_EQ(r.weight, 1.0) << r.step;
   }
   EXPECT_EQ(j.counters().skipped_rows, static_cast<long>(commands_from - first));
+}
+
+// A real-time `uvmsctl record --duration 2 --timeout 5` from its start (t = 0).
+constexpr std::int64_t kMsNs = 1000000;
+struct EndOfRecording {
+  static RecorderOptions options() {
+    RecorderOptions o;
+    o.join.clock = Clock::kRealtime;
+    o.duration = std::chrono::milliseconds(2000);
+    o.first_state_timeout = std::chrono::milliseconds(5000);
+    return o;
+  }
+  Rows rows;
+  RecorderOptions o = options();
+  StepJoiner joiner{o.join, rows};
+  RecordingEnd end{o};
+  EndOfRecording() { end.start(0); }
+};
+
+// `uvmsctl record --duration 2` joining a busy loop whose command writer it discovers 3 s
+// after the first state: the 2 s count from the first row, so the file holds 2 s of rows,
+// not none; with no row at all it ends first_state_timeout after the first state.
+TEST(RecordingEnd, TheDurationCountsFromTheFirstRowWritten) {
+  EndOfRecording e;
+  StepJoiner& j = e.joiner;
+  RecordingEnd& end = e.end;
+  const std::uint64_t first = 60000;
+  std::int64_t first_row_ns = 0;
+  for (std::uint64_t k = first; k < first + 6000; ++k) {
+    const std::int64_t now = static_cast<std::int64_t>(k - first + 1) * kMsNs;  // 1 kHz from t = 1 ms
+    feed(j, ref(k));
+    feed(j, dist(k));
+    feed(j, comp(k));
+    if (k >= first + 3000) feed(j, cmd(k));
+    feed(j, state(k));
+    end.fed(true, now);
+    const bool running = end.check(j, now) == RecordingEnd::State::kRunning;
+    if (first_row_ns == 0 && j.counters().rows > 0) first_row_ns = now;
+    if (!running) {
+      EXPECT_GE(first_row_ns, 3000 * kMsNs);
+      EXPECT_EQ(now, first_row_ns + 2000 * kMsNs) << "ended " << now / kMsNs << " ms after the first state";
+      EXPECT_GE(j.counters().rows, 1950);
+      return;
+    }
+  }
+  ADD_FAILURE() << "never ended";
+}
+
+TEST(RecordingEnd, WithoutARowItEndsAtTheFirstStateTimeout) {
+  EndOfRecording e;
+  StepJoiner& j = e.joiner;
+  RecordingEnd& end = e.end;
+  for (std::uint64_t k = 1000; k < 9000; ++k) {
+    const std::int64_t now = static_cast<std::int64_t>(k - 999) * kMsNs;
+    feed(j, ref(k));
+    feed(j, state(k));  // never a command: no row
+    end.fed(true, now);
+    if (end.check(j, now) != RecordingEnd::State::kRunning) {
+      EXPECT_EQ(now, 5001 * kMsNs);  // the first state at 1 ms
+      EXPECT_EQ(j.counters().rows, 0);
+      return;
+    }
+  }
+  ADD_FAILURE() << "never ended";
 }
 
 TEST(StepJoiner, RealtimeRecorderFromTheStartIsNotMoved) {

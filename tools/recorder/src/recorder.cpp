@@ -26,8 +26,12 @@ RecordingEnd::State RecordingEnd::check(const StepJoiner& joiner, std::int64_t n
                  joiner.next_step(), options_.finish_grace.count());
     return options_.join.clock == Clock::kRealtime ? State::kComplete : State::kIncomplete;
   }
-  if (options_.duration.count() > 0 && first_state_ns_ != 0 && now - first_state_ns_ >= ns(options_.duration))
-    return State::kComplete;
+  if (options_.duration.count() > 0 && first_state_ns_ != 0) {
+    if (first_row_ns_ == 0 && joiner.counters().rows > 0) first_row_ns_ = now;
+    if (first_row_ns_ != 0) return now - first_row_ns_ >= ns(options_.duration) ? State::kComplete : State::kRunning;
+    const auto no_row = options_.first_state_timeout.count() > 0 ? options_.first_state_timeout : options_.duration;
+    if (now - first_state_ns_ >= ns(no_row)) return State::kComplete;  // no row: the caller says so
+  }
   return State::kRunning;
 }
 

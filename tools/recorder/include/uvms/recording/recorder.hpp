@@ -16,8 +16,10 @@ namespace uvms::recording {
 struct RecorderOptions {
   std::uint32_t vehicle_id = 0;  ///< only this vehicle's samples are recorded
   JoinOptions join;
-  /// Wall-clock limit (real-time --duration), counted from the first plant state received
-  /// (discovery of a busy loop can take seconds); zero = none.
+  /// Wall-clock limit (real-time --duration), counted from the first row written: a tool
+  /// joining a busy loop discovers its writers one by one over seconds, and a row needs
+  /// every stream. Without a row first_state_timeout (else the duration) after the first
+  /// state it ends with none. Zero = none.
   std::chrono::milliseconds duration{0};
   /// Give up when no plant state arrived this long after the start; zero = wait for ever.
   std::chrono::milliseconds first_state_timeout{0};
@@ -41,6 +43,7 @@ class RecordingEnd {
   RecorderOptions options_;
   std::int64_t start_ns_ = 0;
   std::int64_t first_state_ns_ = 0;
+  std::int64_t first_row_ns_ = 0;
   std::int64_t last_fed_ns_ = 0;
 };
 
