@@ -412,6 +412,12 @@ class Parser {
                               [](double v) { return v > 0.0 && v < 1.0; },
                               " > 0 and < 1 (a fraction of the reference's travel)");
 
+    // The estimate stands for a perturbation force: beyond the thrust plus the largest
+    // admitted disturbance it is wind-up, and mpc refuses a compensation past twice that
+    // (rules.cpp; |u_fuzzy| <= |delta_est|, so the total stays inside then).
+    s.controller.estimator.limit =
+        s.controller.estimator.limit.cwiseMin(s.safety.actuator_limit + s.safety.disturbance_limit);
+
     // Last: the default bandwidth depends on dt, the gains and everything declared above.
     if (std::string err = sim::chooseEstimatorGains(s, s.estimator_design); !err.empty())
       fail("controller.estimator.bandwidth", err,

@@ -213,5 +213,15 @@ TEST(Config, SafetySectionIsRead) {
   EXPECT_EQ(s.safety.hold_kd, plant::Vec4(5, 6, 7, 8));
 }
 
+// The estimator's clamp never lets a compensation exceed what mpc accepts (twice the
+// actuator plus disturbance limit): a larger configured limit is cut to their sum.
+TEST(Config, EstimatorLimitIsCutToActuatorPlusDisturbanceLimit) {
+  nlohmann::json j = paperJson();
+  j["safety"] = {{"actuator_limit", {500, 600, 70, 80}}, {"disturbance_limit", {50, 60, 7, 8}}};
+  j["controller"]["estimator"]["limit"] = {10000, 100, 10000, 1};
+  const sim::Scenario s = parseScenario(j.dump(), "test.json");
+  EXPECT_EQ(s.controller.estimator.limit, plant::Vec4(550, 100, 77, 1));
+}
+
 }  // namespace
 }  // namespace uvms::config
