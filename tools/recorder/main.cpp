@@ -201,7 +201,10 @@ class RecorderVehicle final : public rt::Vehicle {
 class RecorderService final : public rt::Service {
  public:
   rt::ServiceInfo info() const override {
-    return {"recorder", "uvms-recorder: record a distributed run into the in-process CSV format", rt::Path::kOffPath};
+    // UDP only: twice a soak's recorder (the reader of every topic) aborted on a Fast DDS
+    // SHM lock timeout (boost interprocess) after 17 and 33 min at load 8-20.
+    return {"recorder", "uvms-recorder: record a distributed run into the in-process CSV format", rt::Path::kOffPath,
+            false};
   }
   void addOptions(rt::CommandLine& cl) override {
     cl.app().add_option("--csv", args_.csv, "CSV to write (default <out>/recording.csv); {id}: the vehicle id");

@@ -433,6 +433,7 @@ bool Process::open(Service& service) {
     po.qos = options_.qos;
     po.lossless_retry = lockstep();
     po.realtime_streams = !lockstep();
+    po.shared_memory = info_.shared_memory;
     for (std::size_t i = 0; i < vehicleCount(); ++i) po.vehicles.push_back(vehicleId(i));
     participant_ = std::make_unique<Participant>(po);
     heartbeat_writer_ = std::make_unique<Writer<::uvms::Heartbeat>>(*participant_, kHeartbeatTopic);

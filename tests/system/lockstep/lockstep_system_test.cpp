@@ -362,9 +362,10 @@ TEST(LockstepSystem, LateMpcStillGivesTheInProcessResult) {
       << slurp(dir / "launch.log");
   const json report = readJson(out / "launch.json");
   expectCleanReport(report);
-  // Six participants start at the same moment and the mpc later: each logs the RTPS
-  // participant id it took, and no two took the same (claim_participant_id; before it, two
-  // services of one launch could both log "participant id 3").
+  // Six participants start at the same moment and the mpc later: each SHM user logs the
+  // RTPS participant id it took, and no two took the same (claim_participant_id; before it,
+  // two services of one launch could both log "participant id 3"). The recorder talks UDP
+  // only and leaves the id to Fast DDS.
   std::set<int> ids;
   int logged = 0;
   for (const auto& e : fs::directory_iterator(out / "logs")) {
@@ -376,7 +377,8 @@ TEST(LockstepSystem, LateMpcStillGivesTheInProcessResult) {
     ++logged;
     ids.insert(std::stoi(text.substr(at + key.size())));
   }
-  EXPECT_EQ(logged, 7);
+  EXPECT_EQ(logged, 6);
+  EXPECT_NE(slurp(out / "logs" / "recorder.log").find("transports UDPv4 participant id automatic"), std::string::npos);
   EXPECT_EQ(ids.size(), static_cast<std::size_t>(logged));
   for (const auto& p : report.at("processes"))
     if (p.at("name") == "mpc") {

@@ -45,6 +45,10 @@ struct ServiceInfo {
   const char* name;         ///< "fuzzy": uvms-fuzzy, fuzzy.stats.json, log lines [fuzzy]
   const char* description;  ///< --help headline
   Path path;                ///< on the critical path or off it (scheduling)
+  /// False: UDP only. Fast DDS 2.9's SHM port mutex throws (and aborts the process) when a
+  /// peer holds it past 1 s, which a loaded machine does: a reader of every topic is the
+  /// first to meet it and gains nothing from SHM's latency.
+  bool shared_memory = true;
 };
 
 class Process;
