@@ -70,8 +70,10 @@ TEST(Reliability, RealtimeControllerKillHoldsThenRejoins) {
   const nlohmann::json* outage = nullptr;
   int before_kill = 0;
   for (const auto& e : episodes) {
-    if (e.at("start_step").get<std::uint64_t>() + 1 < kill_step) {
-      ++before_kill;  // a spurious hold on a loaded machine (commands more than 20 ms late)
+    // A hold that ended before the kill is spurious (commands more than 20 ms late on a
+    // loaded machine); one still on at the kill is the outage, the kill fell into it.
+    if (!e.at("end_step").is_null() && e.at("end_step").get<std::uint64_t>() + 1 < kill_step) {
+      ++before_kill;
       continue;
     }
     if (outage == nullptr) outage = &e;
@@ -84,7 +86,7 @@ TEST(Reliability, RealtimeControllerKillHoldsThenRejoins) {
 
   // Detection: kill -> the first state the hold law produced reached the observer.
   const auto states = observer.states();
-  double detection_ms = -1.0;
+  double detection_ms = hold_start + 1 < kill_step ? 0.0 : -1.0;  // already holding at the kill
   double err_max[4] = {0, 0, 0, 0};
   for (const auto& row : states) {
     if (row.step == hold_start + 1 && detection_ms < 0.0)
