@@ -23,7 +23,7 @@ endforeach()
 # real-time fault tests.
 if(UVMS_BUILD_DDS)
   add_test(NAME ctest.labels
-           COMMAND ${CMAKE_CTEST_COMMAND} --test-dir ${PROJECT_BINARY_DIR} -N -L "^slow$" -R "^HostileRealtime\\.")
-  set_tests_properties(ctest.labels PROPERTIES LABELS lint TIMEOUT 60
-                       PASS_REGULAR_EXPRESSION "Total Tests: [1-9]")
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/support/check_labels.py ${PROJECT_BINARY_DIR}
+                   HostileRealtime.TenThousandBadSamplesOfEveryKindOnEveryTopicChangeNothingLasting slow)
+  set_tests_properties(ctest.labels PROPERTIES LABELS lint TIMEOUT 60)
 endif()

@@ -1,5 +1,6 @@
 #include <uvms/runtime/participant.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -65,17 +66,28 @@ bool usesShm(const fdds::DomainParticipantQos& qos) {
 // Removes the SHM transport (ParticipantOptions::shared_memory). Built-in transports become
 // UDPv4 alone; a QoS with no other transport keeps SHM, since the tool must still reach
 // the services.
+// The socket buffer of a UDP-only participant: SHM's port ring held its backlog while the
+// process was descheduled, so the socket must: 4 MiB is about 0.6 s of all six streams at
+// 1 kHz (about 1 KiB of kernel memory per datagram); Linux caps it at net.core.rmem_max.
+constexpr std::uint32_t kUdpOnlyReceiveBuffer = 4u << 20;
+
 void dropSharedMemory(fdds::DomainParticipantQos& qos) {
   auto& transport = qos.transport();
   if (transport.use_builtin_transports) {
     transport.use_builtin_transports = false;
-    transport.user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    udp->receiveBufferSize = kUdpOnlyReceiveBuffer;
+    transport.user_transports.push_back(udp);
     return;
   }
   auto& list = transport.user_transports;
   std::vector<std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface>> kept;
-  for (const auto& t : list)
-    if (!std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t)) kept.push_back(t);
+  for (const auto& t : list) {
+    if (std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t)) continue;
+    if (auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPTransportDescriptor>(t))
+      udp->receiveBufferSize = std::max(udp->receiveBufferSize, kUdpOnlyReceiveBuffer);
+    kept.push_back(t);
+  }
   if (kept.empty()) {
     spdlog::warn("dds: the QoS has no transport besides shared memory; keeping it");
     return;
