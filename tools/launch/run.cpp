@@ -424,6 +424,10 @@ int runOnce(const RunConfig& cfg, json* report_out) {
   bool matched_seen = false;
   // The same bound as the services' own wait for their peers (ready_s above).
   const double match_wait_s = ready_s;
+  // The Fast DDS segments this run's processes map: a segment's name carries no domain, and
+  // another run's killed process may leave one meanwhile, which is not this run's leftover.
+  std::set<std::string> our_segments;
+  Clock::time_point next_maps{};
   for (;;) {
     const int sig = waitSignal(std::chrono::milliseconds(20));
     if ((sig == SIGINT || sig == SIGTERM) && !stopping) {
@@ -431,6 +435,11 @@ int runOnce(const RunConfig& cfg, json* report_out) {
       stopAll(std::string("launcher got ") + strsignal(sig));
     }
     const auto now = Clock::now();
+    if (now >= next_maps) {
+      for (const auto& c : children)
+        if (c.pid > 0 && !c.exited) our_segments.merge(uvms::shm::segmentsMappedBy(c.pid));
+      next_maps = now + std::chrono::seconds(1);
+    }
     bool others_started = true;
     for (std::size_t i = 1; i + 1 < children.size(); ++i) others_started = others_started && started[i];
     if (others_started && others_started_at == Clock::time_point{}) others_started_at = now;
@@ -574,7 +583,9 @@ int runOnce(const RunConfig& cfg, json* report_out) {
   // launcher checks once every vehicle is done.
   const std::vector<std::string> shm_left =
       cfg.fleet_size > 1 ? std::vector<std::string>{}
-                         : uvms::shm::leftByDeadProcesses(uvms::shm::ofDomain(shm_new, static_cast<std::uint32_t>(domain)));
+                         : uvms::shm::attributable(uvms::shm::leftByDeadProcesses(uvms::shm::ofDomain(
+                                                       shm_new, static_cast<std::uint32_t>(domain))),
+                                                   our_segments);
 
   bool killed = false;
   for (const auto& c : children) killed = killed || c.kill_sent;

@@ -110,6 +110,32 @@ std::vector<std::string> ofDomain(const std::vector<std::string>& names, std::ui
   return out;
 }
 
+std::set<std::string> segmentsMappedBy(int pid) {
+  std::set<std::string> out;
+  std::ifstream maps("/proc/" + std::to_string(pid) + "/maps");
+  std::string line;
+  const std::string prefix = "/dev/shm/";
+  while (std::getline(maps, line)) {
+    const std::size_t at = line.find(prefix + "fastrtps_");
+    if (at == std::string::npos) continue;
+    std::string name = line.substr(at + prefix.size());
+    if (const std::size_t sp = name.find(' '); sp != std::string::npos) name.resize(sp);  // " (deleted)"
+    const std::string b = baseOf(name);
+    if (!startsWith(b, "fastrtps_port")) out.insert(b);
+  }
+  return out;
+}
+
+std::vector<std::string> attributable(const std::vector<std::string>& names, const std::set<std::string>& ours) {
+  std::vector<std::string> out;
+  for (const auto& n : names) {
+    const std::string b = baseOf(n);
+    const bool segment = !startsWith(n, "uvms_participant_") && !startsWith(b, "fastrtps_port");
+    if (!segment || ours.count(b) > 0) out.push_back(n);
+  }
+  return out;
+}
+
 std::vector<std::string> leftByDeadProcesses(const std::vector<std::string>& names, const std::string& dir) {
   // Group by segment/port: the group is alive while any of its lock files is held.
   std::map<std::string, std::vector<std::string>> groups;

@@ -345,10 +345,14 @@ TEST(LockstepSystem, LateMpcStillGivesTheInProcessResult) {
   // A run on another domain leaves a port file meanwhile (ctest runs suites side by side):
   // not this run's leftover, so no exit 5.
   const fs::path foreign = portFile(uvms::testing::domain(1), "_lockstep_test");
+  // So does a killed process of another run: a segment, whose name has no domain in it.
+  const fs::path foreign_segment = fs::path("/dev/shm") / ("fastrtps_uvmsforeign" + std::to_string(getpid()));
   std::this_thread::sleep_for(1s);
   std::ofstream(foreign) << "x";
+  std::ofstream(foreign_segment) << "x";
   const int code = waitExit(launcher, std::chrono::seconds(260));
   fs::remove(foreign);
+  fs::remove(foreign_segment);
   ASSERT_EQ(code, 0) << slurp(dir / "launch.log");
   EXPECT_FALSE(fs::exists(stale));
   // --progress always: the status line, ending at 100 % (the log is no terminal, so the

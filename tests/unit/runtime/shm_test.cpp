@@ -2,6 +2,7 @@
 // (no lock held), never a live one's. Fake files in a scratch folder, locks held by this
 // process standing in for a live peer.
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/file.h>
 #include <unistd.h>
 
@@ -83,6 +84,32 @@ TEST(RuntimeShm, AClaimOfThisProcessIsNeverRemovedAndItsReleaseLeavesNothing) {
   EXPECT_TRUE(uvms::shm::removeLeftovers(4, s.dir()).empty());
   uvms::runtime::releaseParticipantClaim(claim);
   EXPECT_TRUE(uvms::shm::runFiles(s.dir()).empty());
+}
+
+// A segment's name ties it to no domain: a launcher blames a dead segment on its run only
+// when one of its processes was seen mapping it (another run's killed process leaves some
+// too); port files and claims of its domain are always its own.
+TEST(RuntimeShm, ASegmentIsARunsLeftoverOnlyIfOneOfItsProcessesMappedIt) {
+  const std::string ours = "fastrtps_uvmstest" + std::to_string(::getpid());
+  const std::string path = "/dev/shm/" + ours;
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT, 0600);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::ftruncate(fd, 4096), 0);
+  void* map = ::mmap(nullptr, 4096, PROT_READ, MAP_SHARED, fd, 0);
+  ASSERT_NE(map, MAP_FAILED);
+  const std::set<std::string> mapped = uvms::shm::segmentsMappedBy(::getpid());
+  ::munmap(map, 4096);
+  ::close(fd);
+  ::unlink(path.c_str());
+  EXPECT_EQ(mapped.count(ours), 1u);
+  EXPECT_TRUE(uvms::shm::segmentsMappedBy(-1).empty());
+
+  const std::vector<std::string> dead = {ours, ours + "_el", "fastrtps_0f5d2112f331574d",
+                                         "fastrtps_0f5d2112f331574d_el", "fastrtps_port7411", "fastrtps_port7411_el",
+                                         "uvms_participant_0_1"};
+  const std::vector<std::string> expected = {ours, ours + "_el", "fastrtps_port7411", "fastrtps_port7411_el",
+                                             "uvms_participant_0_1"};
+  EXPECT_EQ(uvms::shm::attributable(dead, mapped), expected);
 }
 
 }  // namespace

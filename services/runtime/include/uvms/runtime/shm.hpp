@@ -31,6 +31,15 @@ std::vector<std::string> ofDomain(const std::vector<std::string>& names, std::ui
 std::vector<std::string> leftByDeadProcesses(const std::vector<std::string>& names,
                                              const std::string& dir = "/dev/shm");
 
+/// The Fast DDS segments (fastrtps_<id>, not ports) process `pid` maps now, from
+/// /proc/<pid>/maps; empty when it is gone. A segment's name ties it to no domain, so a
+/// launcher learns which are its children's this way.
+std::set<std::string> segmentsMappedBy(int pid);
+
+/// Of `names`, the port files and claims, and the segments (with their companions) in
+/// `ours`: what a run may be blamed for. Another run's killed process leaves segments too.
+std::vector<std::string> attributable(const std::vector<std::string>& names, const std::set<std::string>& ours);
+
 /// Removes leftByDeadProcesses(ofDomain(runFiles(dir), domain), dir) and returns what it
 /// removed. Used by uvms-launch before a run and after a run whose processes were killed.
 std::vector<std::string> removeLeftovers(std::uint32_t domain, const std::string& dir = "/dev/shm");
