@@ -363,12 +363,14 @@ void Process::loop(Service& service) {
   }
 }
 
+PortBase* Process::deferredClock() const { return lockstep() ? portOf(kPlantStateTopic) : nullptr; }
+
 bool Process::waitReady(Service& service, int& code) {
   auto conditions = service.readiness(*this);
   // Lockstep: PlantState is subscribed to only once every vehicle holds step 0 of the
   // streams it integrates from there (Vehicle::startInputs); the plant, which waits for its
   // state readers, cannot run ahead of a follower that matched a writer late.
-  PortBase* clock = lockstep() ? portOf(kPlantStateTopic) : nullptr;
+  PortBase* clock = deferredClock();
   std::vector<std::string> held_names;
   if (clock != nullptr) {
     for (auto& v : vehicles_)
@@ -449,7 +451,7 @@ bool Process::open(Service& service) {
     deferred_vehicles_.reserve(vehicles_.size());
     deferred_todo_.reserve(vehicles_.size());
     // Samples may flow from here on; lockstep's PlantState after waitReady.
-    const PortBase* clock = lockstep() ? portOf(kPlantStateTopic) : nullptr;
+    const PortBase* clock = deferredClock();
     for (auto& p : ports_)
       if (p.get() != clock) p->open();
   } catch (const std::exception& e) {

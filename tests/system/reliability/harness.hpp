@@ -147,6 +147,16 @@ inline bool finite4(const std::array<double, 4>& a) {
   return true;
 }
 
+/// A test's own participant watching the run on `domain` (qos: a QoS file list, "" for the default).
+inline std::unique_ptr<runtime::Participant> watchParticipant(std::uint32_t domain, const char* name,
+                                                              const std::string& qos = "") {
+  runtime::ParticipantOptions o;
+  o.domain_id = domain;
+  if (!qos.empty()) o.qos = runtime::splitQosList(qos, "qos");
+  o.name = name;
+  return std::make_unique<runtime::Participant>(o);
+}
+
 /// Records the loop's streams of one vehicle from its own participant (a thread pops the
 /// FIFOs all the time, so it never throttles the reliable writers).
 class Observer {
@@ -159,11 +169,7 @@ class Observer {
 
   Observer(std::uint32_t domain, std::uint32_t vehicle, const std::string& qos = "")
       : vehicle_(vehicle) {
-    runtime::ParticipantOptions o;
-    o.domain_id = domain;
-    if (!qos.empty()) o.qos = runtime::splitQosList(qos, "qos");
-    o.name = "reliability_observer";
-    participant_ = std::make_unique<runtime::Participant>(o);
+    participant_ = watchParticipant(domain, "reliability_observer", qos);
     states_ = std::make_unique<runtime::Reader<::uvms::PlantState>>(
         *participant_, runtime::kPlantStateTopic, runtime::ReaderOptions{256, &waker_});
     refs_ = std::make_unique<runtime::Reader<::uvms::Reference>>(

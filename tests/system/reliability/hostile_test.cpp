@@ -39,10 +39,7 @@ namespace {
 class WireWatch {
  public:
   explicit WireWatch(std::uint32_t domain) {
-    runtime::ParticipantOptions o;
-    o.domain_id = domain;
-    o.name = "wire_watch";
-    participant_ = std::make_unique<runtime::Participant>(o);
+    participant_ = watchParticipant(domain, "wire_watch");
     add<::uvms::PlantState>(runtime::kPlantStateTopic);
     add<::uvms::Reference>(runtime::kReferenceTopic);
     add<::uvms::Compensation>(runtime::kCompensationTopic);

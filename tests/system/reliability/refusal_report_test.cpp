@@ -28,10 +28,7 @@ constexpr std::uint64_t kRounds = 1250;  // x 8 kinds = 10 000 bad samples per t
 class StatsWatch {
  public:
   explicit StatsWatch(std::uint32_t domain) {
-    runtime::ParticipantOptions o;
-    o.domain_id = domain;
-    o.name = "stats_watch";
-    participant_ = std::make_unique<runtime::Participant>(o);
+    participant_ = watchParticipant(domain, "stats_watch");
     reader_ = std::make_unique<runtime::Reader<::uvms::LoopStats>>(*participant_, runtime::kLoopStatsTopic,
                                                                    runtime::ReaderOptions{4096, &waker_});
     thread_ = std::thread([this] {

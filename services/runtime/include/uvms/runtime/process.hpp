@@ -225,6 +225,8 @@ class Process {
   int runService(Service& service);
   bool open(Service& service);
   bool waitReady(Service& service, int& code);
+  /// Lockstep: the PlantState port, opened only after waitReady (Vehicle::startInputs).
+  PortBase* deferredClock() const;
   void loop(Service& service);
   void flushDeferred();
   void runTick(std::int64_t now);
