@@ -125,7 +125,7 @@ runtime::ServiceInfo DisturbanceService::info() const {
 }
 
 void DisturbanceService::addOptions(runtime::CommandLine& cl) {
-  cl.app().add_option("--lookahead", lookahead_text_, "Steps published ahead of the newest state, 1..48 (default 8)");
+  cl.app().add_option("--lookahead", lookahead_text_, "Steps published ahead of the plant's progress, 1..48 (default 8; at least one progress period)");
   cl.app().add_option("--settle-ms", settle_text_, "Extra wait after the first reader matched [ms] (default 250)");
   cl.app().add_option("--max-amplitude", max_amplitude_text_,
                       "Largest |amplitude| and |offset| a request may set [N or N m] (default 10000)");
@@ -146,7 +146,7 @@ void DisturbanceService::open(runtime::Process& process) {
   process.writer<::uvms::DisturbanceApplied>(runtime::kDisturbanceAppliedTopic);
   process.writer<::uvms::RequestAck>(runtime::kRequestAckTopic);
   process.writer<::uvms::DisturbanceList>(runtime::kDisturbanceListTopic);
-  process.port<::uvms::PlantState>(runtime::kPlantStateTopic);
+  process.port<::uvms::PlantState>(runtime::kPlantProgressTopic);
   process.port<::uvms::DisturbanceRequest>(runtime::kDisturbanceRequestTopic);
 }
 

@@ -9,6 +9,7 @@
 #include <uvms/conversions/conversions.hpp>
 #include <uvms/conversions/rules.hpp>
 #include <uvms/conversions/scenario.hpp>
+#include <uvms/runtime/progress.hpp>
 #include <uvms/runtime/step_vehicle.hpp>
 #include <uvms/runtime/time.hpp>
 
@@ -49,6 +50,9 @@ class PlantVehicle final : public rt::StepVehicle {
         disturbance_events_("DisturbanceApplied", 1024),
         future_disturbance_("DisturbanceApplied", 256),
         out_(*this, p.writer<::uvms::PlantState>(rt::kPlantStateTopic), conversions::rules<::uvms::PlantState>()),
+        progress_(*this, p.writer<::uvms::PlantState>(rt::kPlantProgressTopic),
+                  conversions::rules<::uvms::PlantState>()),
+        progress_period_(rt::progressPeriod(p.lockstep(), p.options().rate_hz)),
         step_(scenario),
         safety_(scenario.safety),
         pace_period_ns_(o.pace > 0.0 ? scenario.dt * 1e9 / o.pace : 0.0),
@@ -157,6 +161,8 @@ class PlantVehicle final : public rt::StepVehicle {
     j["commands_received"] = cmd_in.received();
     j["disturbances_received"] = dist_in.received();
     j["state_write_failures"] = out_.dropped();
+    j["progress"] = {{"period_steps", progress_period_}, {"published", progress_sent_},
+                     {"write_failures", progress_.dropped()}};
     j["deferred_writes"] = out_.deferred();
     j["latency_state_to_command"] = latency_.json();
     j["period_jitter"] = realtime ? jitter_.json() : nlohmann::json(nullptr);
@@ -219,6 +225,11 @@ class PlantVehicle final : public rt::StepVehicle {
     step_.sample(id(), k, state_sample_);
     publish_ns_[k % kPublishRing] = monoNs();
     out_.write(state_sample_);  // lockstep: a refused write goes out from the loop thread
+    if (rt::progressDue(k, progress_sent_ > 0, last_progress_, progress_period_, process().steps())) {
+      progress_.write(state_sample_);
+      last_progress_ = k;
+      ++progress_sent_;
+    }
     last_step_ = k;
     telemetry_.step = k;
   }
@@ -310,6 +321,10 @@ class PlantVehicle final : public rt::StepVehicle {
   rt::EventInput<::uvms::DisturbanceApplied> disturbance_events_;
   rt::StepInput<::uvms::DisturbanceApplied> future_disturbance_;
   rt::Output<::uvms::PlantState> out_;
+  rt::Output<::uvms::PlantState> progress_;  // every progress_period_ steps (progress.hpp)
+  std::uint64_t progress_period_;
+  std::uint64_t last_progress_ = 0;
+  std::uint64_t progress_sent_ = 0;
   PlantStep step_;
   sim::SafetyConfig safety_;
   double pace_period_ns_;
@@ -350,7 +365,7 @@ runtime::ServiceInfo PlantService::info() const {
 
 void PlantService::addOptions(runtime::CommandLine& cl) {
   cl.app().add_option("--min-state-readers", options_.min_state_readers_text,
-                      "PlantState readers to wait for before publishing state 0 (one per reading process)");
+                      "Readers of uvms/plant/state and uvms/plant/progress to wait for before publishing state 0 (one per reading process and topic)");
   cl.app().add_option("--settle-ms", options_.settle_text, "Extra wait after the peers matched [ms] (default 250)");
   cl.app().add_option("--ack-timeout-ms", options_.ack_timeout_text,
                       "Bounded wait for the final state's acknowledgements [ms] (default 2000)");
@@ -380,6 +395,7 @@ void PlantService::configure(runtime::Process& process) {
 
 void PlantService::open(runtime::Process& process) {
   process.writer<::uvms::PlantState>(runtime::kPlantStateTopic);
+  process.writer<::uvms::PlantState>(runtime::kPlantProgressTopic);
   process.port<::uvms::ActuatorCommand>(runtime::kActuatorCommandTopic);
   process.port<::uvms::DisturbanceApplied>(runtime::kDisturbanceAppliedTopic);
 }
@@ -390,6 +406,7 @@ std::unique_ptr<runtime::Vehicle> PlantService::makeVehicle(runtime::Process& pr
 
 std::vector<std::pair<std::string, std::function<bool()>>> PlantService::readiness(runtime::Process& process) {
   auto& states = process.writer<::uvms::PlantState>(runtime::kPlantStateTopic);
+  auto& progress = process.writer<::uvms::PlantState>(runtime::kPlantProgressTopic);
   auto* commands = process.portOf(runtime::kActuatorCommandTopic);
   auto* disturbances = process.portOf(runtime::kDisturbanceAppliedTopic);
   const int min = options_.min_state_readers;
@@ -398,16 +415,18 @@ std::vector<std::pair<std::string, std::function<bool()>>> PlantService::readine
   return {{"ActuatorCommand writer on uvms/control/command (uvms-mpc)", [commands] { return commands->matched() >= 1; }},
           {"DisturbanceApplied writer on uvms/disturbance/applied (uvms-disturbance)",
            [disturbances] { return disturbances->matched() >= 1; }},
-          {std::to_string(min) + " PlantState reader(s) on uvms/plant/state", [&states, min] { return states.matched() >= min; }}};
+          {std::to_string(min) + " PlantState reader(s) on uvms/plant/state and uvms/plant/progress",
+           [&states, &progress, min] { return states.matched() + progress.matched() >= min; }}};
 }
 
 bool PlantService::startup(runtime::Process& process) {
   // Matching is per endpoint pair: give each peer's other endpoints a moment to match too.
   if (!process.sleepUntil(monoNs() + options_.settle_ms * 1000000)) return false;
-  spdlog::info("peers matched: {} command writer(s), {} disturbance writer(s), {} state reader(s)",
+  spdlog::info("peers matched: {} command writer(s), {} disturbance writer(s), {} state and {} progress reader(s)",
                process.portOf(runtime::kActuatorCommandTopic)->matched(),
                process.portOf(runtime::kDisturbanceAppliedTopic)->matched(),
-               process.writer<::uvms::PlantState>(runtime::kPlantStateTopic).matched());
+               process.writer<::uvms::PlantState>(runtime::kPlantStateTopic).matched(),
+               process.writer<::uvms::PlantState>(runtime::kPlantProgressTopic).matched());
   if (process.lockstep()) return true;
   return closeTheLoop(process);
 }
@@ -423,13 +442,17 @@ bool PlantService::closeTheLoop(runtime::Process& process) {
     plantOf(process, i).publishInitial();
   }
   auto& states = process.writer<::uvms::PlantState>(runtime::kPlantStateTopic);
+  auto& progress = process.writer<::uvms::PlantState>(runtime::kPlantProgressTopic);
   const std::int64_t start = monoNs();
   const auto bound = static_cast<std::int64_t>(process.options().ready_timeout_s * 1e9);
   std::int64_t acked = -1, cmd = -1, dist = -1;  // when each was first met [ns after state 0]
   auto ms = [](std::int64_t ns) { return static_cast<double>(ns) * 1e-6; };
   while (!process.stopping()) {
-    if (acked < 0 && states.native()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 20000000u)) ==
-                         eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+    using eprosima::fastrtps::types::ReturnCode_t;
+    if (acked < 0 &&
+        states.native()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 20000000u)) ==
+            ReturnCode_t::RETCODE_OK &&
+        progress.native()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 0u)) == ReturnCode_t::RETCODE_OK)
       acked = monoNs() - start;
     bool all_cmd = true, all_dist = true;
     for (std::size_t i = 0; i < process.vehicleCount(); ++i) {
@@ -443,7 +466,7 @@ bool PlantService::closeTheLoop(runtime::Process& process) {
     if (closed)
       spdlog::info("loop closed after state 0: acknowledged by all {} state readers at {:.1f} ms, first command at "
                    "{:.1f} ms, first disturbance at {:.1f} ms; the clock starts",
-                   states.matched(), ms(acked), ms(cmd), ms(dist));
+                   states.matched() + progress.matched(), ms(acked), ms(cmd), ms(dist));
     else if (monoNs() - start > bound)
       spdlog::warn("loop not closed {} s after state 0 ({}{}{}): the clock starts anyway, the fail-safe hold drives "
                    "until commands come",
@@ -471,10 +494,12 @@ void PlantService::shutdown(runtime::Process& process) {
   // slices, so a stop request (the launcher's SIGTERM) ends the wait at once: a reader that
   // died stays matched until its lease ends and would hold the plant for the whole timeout.
   auto* writer = process.writer<::uvms::PlantState>(runtime::kPlantStateTopic).native();
+  auto* progress = process.writer<::uvms::PlantState>(runtime::kPlantProgressTopic).native();
   const std::int64_t deadline = monoNs() + options_.ack_timeout_ms * 1000000;
+  using eprosima::fastrtps::types::ReturnCode_t;
   while (!process.stopping()) {
-    if (writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 50000000u)) ==
-        eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+    if (writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 50000000u)) == ReturnCode_t::RETCODE_OK &&
+        progress->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 50000000u)) == ReturnCode_t::RETCODE_OK)
       return;
     if (monoNs() >= deadline) {
       spdlog::warn("final state not acknowledged by every reader within {} ms: leaving anyway",

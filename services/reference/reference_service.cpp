@@ -44,7 +44,7 @@ runtime::ServiceInfo ReferenceService::info() const {
 }
 
 void ReferenceService::addOptions(runtime::CommandLine& cl) {
-  cl.app().add_option("--lookahead", lookahead_text_, "Steps published ahead of the newest state, 1..48 (default 8)");
+  cl.app().add_option("--lookahead", lookahead_text_, "Steps published ahead of the plant's progress, 1..48 (default 8; at least one progress period)");
   cl.app().add_option("--settle-ms", settle_text_, "Extra wait after the first reader matched [ms] (default 250)");
   cl.check([this] {
     lookahead_ = runtime::parseUnsigned("--lookahead", lookahead_text_, 1, 48);
@@ -59,7 +59,7 @@ void ReferenceService::configure(runtime::Process& process) {
 
 void ReferenceService::open(runtime::Process& process) {
   process.writer<::uvms::Reference>(runtime::kReferenceTopic);
-  process.port<::uvms::PlantState>(runtime::kPlantStateTopic);
+  process.port<::uvms::PlantState>(runtime::kPlantProgressTopic);
 }
 
 std::unique_ptr<runtime::Vehicle> ReferenceService::makeVehicle(runtime::Process& process, std::size_t index) {

@@ -7,6 +7,6 @@ uvms_set_warnings(uvms_supervisor_core)
 
 # uvms-supervisor: mode plan + ModeRequests -> SupervisorStatus, RequestAck, HealthStatus.
 add_executable(uvms-supervisor main.cpp supervisor_service.cpp)
-target_link_libraries(uvms-supervisor PRIVATE uvms::supervisor_core uvms::runtime uvms::conversions uvms::files
+target_link_libraries(uvms-supervisor PRIVATE uvms::supervisor_core uvms::reference_step uvms::runtime uvms::conversions uvms::files
   spdlog::spdlog)
 uvms_set_warnings(uvms-supervisor)

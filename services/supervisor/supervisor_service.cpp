@@ -12,10 +12,12 @@
 #include <uvms/conversions/rules.hpp>
 #include <uvms/conversions/scenario.hpp>
 #include <uvms/runtime/answered_requests.hpp>
+#include <uvms/runtime/progress.hpp>
 #include <uvms/runtime/time.hpp>
 #include <uvms/sim/mode_schedule.hpp>
 
 #include "health.hpp"
+#include "reference_step.hpp"
 
 namespace {
 /// A time for an ack line: %.6g (68.001, 5).
@@ -48,16 +50,14 @@ class SupervisorVehicle final : public rt::Vehicle {
       : Vehicle(p, index),
         states_("PlantState", 4096),
         requests_("ModeRequest"),
-        commands_("ActuatorCommand", 4096),
-        references_("Reference", 4096),
         beats_("Heartbeat", 256),
         loop_stats_("LoopStats", 256),
         status_(p.writer<::uvms::SupervisorStatus>(rt::kSupervisorStatusTopic)),
         acks_(p.writer<::uvms::RequestAck>(rt::kRequestAckTopic)),
         health_writer_(p.writer<::uvms::HealthStatus>(rt::kHealthStatusTopic)),
         dt_(scenario.dt),
-        lookahead_(o.lookahead),
-        refresh_(std::max<std::uint64_t>(1, o.lookahead / 2)),
+        lookahead_(horizon(p, o.lookahead)),
+        refresh_(std::max<std::uint64_t>(1, lookahead_ / 2)),
         status_period_ns_(static_cast<std::int64_t>(1e9 / o.status_hz)),
         journal_path_(p.outDir(index) + "/supervisor.journal.json"),
         journal_(std::move(journal)),
@@ -70,7 +70,8 @@ class SupervisorVehicle final : public rt::Vehicle {
                  // so its rejections and loop figures are in the table like the others'.
                  {"supervisor", LivenessSource::kHeartbeat},
                  {"recorder", LivenessSource::kHeartbeat, true}},
-                HealthWindows{}) {
+                HealthWindows{}),
+        reference_(scenario) {
     recovered_ = !journal_.empty();
     // A restarted instance's answers to the requests it accepted before (a requester
     // still retrying gets the same ack).
@@ -89,25 +90,19 @@ class SupervisorVehicle final : public rt::Vehicle {
       a.reason(why.substr(0, 127).c_str());
       answered_.remember(textOf(e, "requester"), a.request_id(), a);
     }
-    planner_ = std::make_unique<Planner>(std::move(plan), sim::blendSteps(scenario.blend_time, dt_), o.lookahead,
+    planner_ = std::make_unique<Planner>(std::move(plan), sim::blendSteps(scenario.blend_time, dt_), lookahead_,
                                          p.lockstep());
     probes_.reserve(64);
     const conversions::Limits limits = conversions::limitsOf(scenario);
     states_.rules = conversions::rules<::uvms::PlantState>(limits);
-    commands_.rules = conversions::rules<::uvms::ActuatorCommand>(limits);
-    references_.rules = conversions::rules<::uvms::Reference>(limits);
     // Step windows: a forged far-future step neither ends the run nor moves the horizon.
-    for (rt::InputBase* in : std::initializer_list<rt::InputBase*>{&states_, &commands_, &references_}) {
+    for (rt::InputBase* in : std::initializer_list<rt::InputBase*>{&states_}) {
       in->setLastStep(p.steps());
       if (!p.lockstep()) in->followNewest(p.stepPeriodNs());
     }
     states_.window().setAhead(rt::kStateAhead);
-    commands_.window().setAhead(rt::kStateAhead);
-    references_.window().setAhead(rt::kPromiseAhead);
-    p.port<::uvms::PlantState>(rt::kPlantStateTopic).attach(*this, states_);
+    p.port<::uvms::PlantState>(rt::kPlantProgressTopic).attach(*this, states_);
     p.port<::uvms::ModeRequest>(rt::kModeRequestTopic).attach(*this, requests_);
-    p.port<::uvms::ActuatorCommand>(rt::kActuatorCommandTopic).attach(*this, commands_);
-    p.port<::uvms::Reference>(rt::kReferenceTopic).attach(*this, references_);
     p.port<::uvms::Heartbeat>(rt::kHeartbeatTopic).attach(*this, beats_);
     p.port<::uvms::LoopStats>(rt::kLoopStatsTopic).attach(*this, loop_stats_);
   }
@@ -130,12 +125,6 @@ class SupervisorVehicle final : public rt::Vehicle {
     if (&input == &requests_) {
       ::uvms::ModeRequest req;
       while (requests_.pop(req)) handleRequest(req);
-    } else if (&input == &commands_) {
-      ::uvms::ActuatorCommand c;
-      while (commands_.pop(c)) onCommand(c);
-    } else if (&input == &references_) {
-      ::uvms::Reference r;
-      while (references_.pop(r)) ref_q_.push(r);
     } else if (&input == &beats_) {
       ::uvms::Heartbeat b;
       while (beats_.pop(b)) health_.heard(b.service().c_str(), now, b.step(), b.state(), b.detail().c_str());
@@ -187,12 +176,9 @@ class SupervisorVehicle final : public rt::Vehicle {
       if (a.what.request) {
         e["request_id"] = a.what.request_id;
         e["requester"] = a.what.requester;
-        e["latency_us"] = nullptr;
+        e["status_latency_us"] = nullptr;
         for (const auto& probe : probes_)
-          if (probe.applied_index == i && probe.done) {
-            e["latency_us"] = probe.latency_us;
-            e["first_command_step"] = probe.command_step;
-          }
+          if (probe.applied_index == i) e["status_latency_us"] = probe.latency_us;
       }
       log.push_back(e);
     }
@@ -224,40 +210,28 @@ class SupervisorVehicle final : public rt::Vehicle {
     j["promised_through_step"] = planner_->promised();
     j["state_to_status_us"] = react_.json();
     j["inputs"] = {{"PlantState", states_.json()},     {"ModeRequest", requests_.json()},
-                   {"ActuatorCommand", commands_.json()}, {"Reference", references_.json()},
+
                    {"Heartbeat", beats_.json()},     {"LoopStats", loop_stats_.json()}};
   }
 
  private:
   static constexpr std::int64_t kHealthPeriodNs = rt::kNsPerSec / 4;
+  // The promise must outlast one progress period: a status valid through j + W < j + P
+  // would hold the mpc at a step the next progress sample cannot reach without it.
+  static std::uint64_t horizon(const rt::Process& p, std::uint64_t w) {
+    return std::max(w, rt::progressPeriod(p.lockstep(), p.options().rate_hz));
+  }
   struct LatencyProbe {
     std::size_t applied_index = 0;  // into planner_->applied()
-    bool done = false;
-    double latency_us = 0.0;
-    std::uint64_t command_step = 0;
+    double latency_us = 0.0;        // request arrival -> the status announcing it
   };
-  // Reference positions by step, for the tracking error of the states that follow.
-  struct RefRing {
-    static constexpr std::size_t kSize = 1024;
-    std::array<std::uint64_t, kSize> step{};
-    std::array<std::array<double, 4>, kSize> q{};
-    std::array<bool, kSize> full{};
-    void push(const ::uvms::Reference& r) {
-      const std::size_t i = r.step() % kSize;
-      step[i] = r.step();
-      q[i] = r.q();
-      full[i] = true;
-    }
-    const std::array<double, 4>* get(std::uint64_t k) const {
-      const std::size_t i = k % kSize;
-      return full[i] && step[i] == k ? &q[i] : nullptr;
-    }
-  };
-
   void onState(const ::uvms::PlantState& state, std::int64_t now) {
     ++states_seen_;
     health_.plantStep(now, state.step());
-    if (const auto* q_ref = ref_q_.get(state.step())) health_.tracking(state.step(), state.q(), *q_ref);
+    // The mission's trajectory, computed here rather than read from the reference stream:
+    // one DDS delivery less per step, and a forged or dead reference cannot hide a drift.
+    reference_.step(id(), state.step(), ref_sample_);
+    health_.tracking(state.step(), state.q(), ref_sample_.q());
     const std::uint64_t j = std::max(last_step_, state.step());
     const std::uint64_t n = process().steps();
     if (process().lockstep()) {
@@ -286,20 +260,6 @@ class SupervisorVehicle final : public rt::Vehicle {
     }
   }
 
-  void onCommand(const ::uvms::ActuatorCommand& cmd) {
-    for (auto& probe : probes_) {
-      if (probe.done) continue;
-      const AppliedSwitch& a = planner_->applied()[probe.applied_index];
-      if (cmd.mode() == a.what.mode && cmd.step() >= a.what.step) {
-        probe.done = true;
-        probe.command_step = cmd.step();
-        probe.latency_us = std::chrono::duration<double, std::micro>(SteadyClock::now() - a.what.arrival).count();
-        spdlog::info("switch #{} reached the commands at step {}: {:.0f} us after the request", a.count, cmd.step(),
-                     probe.latency_us);
-      }
-    }
-  }
-
   void publish(std::uint64_t j) {
     planner_->fill(id(), j, dt_, status_sample_);
     if (conversions::check(status_sample_)) {  // never sent: a status with an invalid ramp
@@ -320,7 +280,14 @@ class SupervisorVehicle final : public rt::Vehicle {
       spdlog::info("switch #{} at step {} (t = {:.6g} s): {} -> {} ({}), published at state {}", a.count, a.what.step,
                    static_cast<double>(a.what.step) * dt_, conversions::toString(a.from),
                    conversions::toString(a.what.mode), a.what.reason, a.revealed_at);
-      if (a.what.request) probes_.push_back(LatencyProbe{logged_, false, 0.0, 0});
+      // Logged just before the status that announces it is written: the supervisor's part
+      // of a switch's latency (the controllers' part is the critical path, in the plant's
+      // latency figures; the first command in the new mode is in the recording).
+      if (a.what.request) {
+        const double us = std::chrono::duration<double, std::micro>(SteadyClock::now() - a.what.arrival).count();
+        probes_.push_back(LatencyProbe{logged_, us});
+        spdlog::info("switch #{} announced {:.0f} us after the request", a.count, us);
+      }
     }
   }
 
@@ -427,8 +394,6 @@ class SupervisorVehicle final : public rt::Vehicle {
   std::uint64_t status_withheld_ = 0;
   rt::EventInput<::uvms::PlantState> states_;
   rt::EventInput<::uvms::ModeRequest> requests_;
-  rt::EventInput<::uvms::ActuatorCommand> commands_;
-  rt::EventInput<::uvms::Reference> references_;
   rt::EventInput<::uvms::Heartbeat> beats_;
   rt::EventInput<::uvms::LoopStats> loop_stats_;
   rt::Writer<::uvms::SupervisorStatus>& status_;
@@ -445,7 +410,8 @@ class SupervisorVehicle final : public rt::Vehicle {
   bool recovered_ = false;
   std::size_t logged_ = 0;
   std::vector<LatencyProbe> probes_;
-  RefRing ref_q_;
+  reference::ReferenceStep reference_;
+  ::uvms::Reference ref_sample_;
   rt::AnsweredRequests answered_;
   ::uvms::SupervisorStatus status_sample_;
   ::uvms::RequestAck ack_sample_;
@@ -529,7 +495,7 @@ runtime::ServiceInfo SupervisorService::info() const {
 
 void SupervisorService::addOptions(runtime::CommandLine& cl) {
   cl.app().add_option("--mode-plan", options_.mode_plan, "Switches TIME:MODE,... e.g. 0:mpc,10:rmpf (default: the scenario's)");
-  cl.app().add_option("--lookahead", options_.lookahead_text, "Lockstep horizon W [steps] (default 8)");
+  cl.app().add_option("--lookahead", options_.lookahead_text, "Lockstep horizon W [steps] (default 8; at least one progress period)");
   cl.app().add_option("--status-hz", options_.status_hz_text, "Real-time status rate [Hz] (default 10)");
   cl.check([this] {
     options_.lookahead = runtime::parseUnsigned("--lookahead", options_.lookahead_text, 1, 10000);
@@ -554,10 +520,8 @@ void SupervisorService::open(runtime::Process& process) {
   process.writer<::uvms::SupervisorStatus>(runtime::kSupervisorStatusTopic);
   process.writer<::uvms::RequestAck>(runtime::kRequestAckTopic);
   process.writer<::uvms::HealthStatus>(runtime::kHealthStatusTopic);
-  process.port<::uvms::PlantState>(runtime::kPlantStateTopic);
+  process.port<::uvms::PlantState>(runtime::kPlantProgressTopic);
   process.port<::uvms::ModeRequest>(runtime::kModeRequestTopic);
-  process.port<::uvms::ActuatorCommand>(runtime::kActuatorCommandTopic);
-  process.port<::uvms::Reference>(runtime::kReferenceTopic);
   process.port<::uvms::Heartbeat>(runtime::kHeartbeatTopic);
   process.port<::uvms::LoopStats>(runtime::kLoopStatsTopic);
 }

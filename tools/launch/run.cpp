@@ -312,9 +312,10 @@ int runOnce(const RunConfig& cfg, json* report_out) {
     c.name = s;
     c.argv = commonArgs("uvms-" + s);
     if (s == "plant") {
-      // Every process that reads PlantState: reference, disturbance, supervisor, fuzzy,
-      // mpc, recorder. A process's readers serve all its vehicles, and each vehicle's
-      // streams live in its own partition, so other processes' vehicles never match.
+      // One reader per process and topic: fuzzy, mpc and recorder on uvms/plant/state;
+      // reference, disturbance and supervisor on uvms/plant/progress. A process's readers
+      // serve all its vehicles, and each vehicle's streams live in its own partition, so
+      // other processes' vehicles never match.
       c.argv.push_back("--min-state-readers");
       c.argv.push_back("6");
       if (cfg.pace > 0.0) {  // the plant publishes the states, so it sets the pace

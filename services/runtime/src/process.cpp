@@ -256,7 +256,9 @@ void Process::publishTelemetry(std::int64_t now, bool stats, bool final) {
 
 void Process::watch(std::int64_t now, Service& service) {
   service.poll(*this);
+  // The plant's writer of whichever state stream this process follows.
   PortBase* states = portOf(kPlantStateTopic);
+  if (states == nullptr) states = portOf(kPlantProgressTopic);
   int state_writers = -1;  // read once, only when some vehicle needs it (a DDS call)
   bool stalled = false;
   for (std::size_t i = 0; i < vehicles_.size(); ++i) {

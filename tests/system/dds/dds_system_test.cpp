@@ -246,7 +246,7 @@ TEST(UvmsDdsQos, TransportChoicesDifferOnlyInTheParticipantAndEndpointsAreAsInte
       << def.output();
   EXPECT_EQ(udp.output().find("participant shm "), std::string::npos);
   const auto a = endpointLines(def.output());
-  EXPECT_EQ(a.size(), 14u);  // 7 profiles x (writer, reader)
+  EXPECT_EQ(a.size(), 16u);  // 8 profiles x (writer, reader)
   EXPECT_EQ(a, endpointLines(udp.output()));
   EXPECT_EQ(a, endpointLines(client.output()));
   // A transport choice holds no endpoint profile (else it would shadow endpoints.xml's).
@@ -258,7 +258,7 @@ TEST(UvmsDdsQos, TransportChoicesDifferOnlyInTheParticipantAndEndpointsAreAsInte
   }
   // Readers ask for no liveliness lease (docs/qos.md): a leased reader wakes Fast DDS's
   // event thread on every sample.
-  for (const char* name : {"uvms.lockstep", "uvms.realtime", "uvms.status", "uvms.bench"})
+  for (const char* name : {"uvms.lockstep", "uvms.realtime", "uvms.status", "uvms.progress", "uvms.bench"})
     EXPECT_NE(lineOf(a, std::string("reader ") + name).find("liveliness_lease=inf"), std::string::npos) << name;
   for (const char* end : {"writer", "reader"}) {
     const std::string e(end);
@@ -272,6 +272,13 @@ TEST(UvmsDdsQos, TransportChoicesDifferOnlyInTheParticipantAndEndpointsAreAsInte
     EXPECT_NE(rt.find("limits=1024/256/4/4 memory=PREALLOCATED "), std::string::npos) << rt;
     const auto status = lineOf(a, e + " uvms.status");
     EXPECT_NE(status.find("reliability=RELIABLE history=KEEP_LAST:1 durability=TRANSIENT_LOCAL"), std::string::npos) << status;
+    // Progress: the newest step only, never lost, repaired at the lockstep heartbeat.
+    const auto progress = lineOf(a, e + " uvms.progress");
+    EXPECT_NE(progress.find("reliability=RELIABLE history=KEEP_LAST:1 durability=TRANSIENT_LOCAL"), std::string::npos)
+        << progress;
+    if (e == "writer") {
+      EXPECT_NE(progress.find("heartbeat=0.005000000"), std::string::npos) << progress;
+    }
     const auto req = lineOf(a, e + " uvms.request");
     EXPECT_NE(req.find("reliability=RELIABLE history=KEEP_ALL durability=VOLATILE"), std::string::npos) << req;
     // max_samples must cover max_instances x max_samples_per_instance, or Fast DDS refuses
@@ -280,7 +287,9 @@ TEST(UvmsDdsQos, TransportChoicesDifferOnlyInTheParticipantAndEndpointsAreAsInte
     const auto hb = lineOf(a, e + " uvms.heartbeat");
     EXPECT_NE(hb.find("reliability=BEST_EFFORT history=KEEP_LAST:1 durability=VOLATILE deadline=1.0 liveliness_lease=2.0"),
               std::string::npos) << hb;
-    if (e == "writer") EXPECT_NE(lock.find("heartbeat=0.005000000"), std::string::npos) << lock;
+    if (e == "writer") {
+      EXPECT_NE(lock.find("heartbeat=0.005000000"), std::string::npos) << lock;
+    }
     const auto bench = lineOf(a, e + " uvms.bench");
     EXPECT_NE(bench.find("reliability=RELIABLE history=KEEP_LAST:1"), std::string::npos) << bench;
   }

@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
         std::printf("participant shm segment_size=%u healthy_check_timeout_ms=%u\n",
                     shm->segment_size(), shm->healthy_check_timeout_ms());
     const char* profiles[] = {profile::kLockstep, profile::kRealtime, profile::kStatus, profile::kRequest,
-                              profile::kTelemetry, profile::kHeartbeat, profile::kBench};
+                              profile::kTelemetry, profile::kProgress, profile::kHeartbeat, profile::kBench};
     const auto readerOnly = [](const char*) { return false; };
     int missing = 0;
     for (const char* name : profiles) {

@@ -1,6 +1,6 @@
 // uvms_reliability_hostile: a hostile publisher for the reliability tests. Inside vehicle
-// <id>'s partitions it sends, on every input topic of the loop (PlantState, Reference,
-// Compensation, ActuatorCommand, DisturbanceApplied, SupervisorStatus), --per-kind samples
+// <id>'s partitions it sends, on every input topic of the loop (PlantState, PlantProgress,
+// Reference, Compensation, ActuatorCommand, DisturbanceApplied, SupervisorStatus), --per-kind samples
 // of every kind of bad input, one of each per round, aimed at the newest state step j it
 // sees:
 //   nan, inf   a non-finite field, for steps j..j+2 (where the real samples are due)
@@ -161,6 +161,7 @@ int main(int argc, char** argv) {
   d::Participant p(popts);
   d::Reader<uvms::PlantState> states(p, d::kPlantStateTopic, d::ReaderOptions{0, &waker});
   d::Writer<uvms::PlantState> w_state(p, d::kPlantStateTopic);
+  d::Writer<uvms::PlantState> w_progress(p, d::kPlantProgressTopic);
   d::Writer<uvms::Reference> w_ref(p, d::kReferenceTopic);
   d::Writer<uvms::Compensation> w_comp(p, d::kCompensationTopic);
   d::Writer<uvms::ActuatorCommand> w_cmd(p, d::kActuatorCommandTopic);
@@ -202,6 +203,7 @@ int main(int argc, char** argv) {
       uvms::DisturbanceApplied x;
       uvms::SupervisorStatus st;
       if (f.state(kind, k, s) && w_state.write(s)) ++sent["PlantState"][kind];
+      if (f.state(kind, k, s) && w_progress.write(s)) ++sent["PlantProgress"][kind];
       if (f.reference(kind, k, r) && w_ref.write(r)) ++sent["Reference"][kind];
       if (f.compensation(kind, k, c) && w_comp.write(c)) ++sent["Compensation"][kind];
       if (f.command(kind, k, a) && w_cmd.write(a)) ++sent["ActuatorCommand"][kind];

@@ -173,7 +173,8 @@ RunResult realtimeRun(const std::string& name, std::uint32_t domain, bool hostil
 // Refusals of `type`'s topic by reason in a stats file ("rejected": {topic: {reason: n}}).
 std::uint64_t rejected(const nlohmann::json& stats, const std::string& type, const char* reason) {
   const std::map<std::string, const char*> topics = {
-      {"PlantState", runtime::kPlantStateTopic.name},          {"Reference", runtime::kReferenceTopic.name},
+      {"PlantState", runtime::kPlantStateTopic.name},          {"PlantProgress", runtime::kPlantProgressTopic.name},
+      {"Reference", runtime::kReferenceTopic.name},
       {"Compensation", runtime::kCompensationTopic.name},      {"ActuatorCommand", runtime::kActuatorCommandTopic.name},
       {"DisturbanceApplied", runtime::kDisturbanceAppliedTopic.name},
       {"SupervisorStatus", runtime::kSupervisorStatusTopic.name}};
@@ -236,8 +237,11 @@ TEST(HostileRealtime, TenThousandBadSamplesOfEveryKindOnEveryTopicChangeNothingL
   }
   EXPECT_GT(rejected(st.at("mpc"), "Compensation", "out_of_range"), 0u);
   EXPECT_GT(rejected(st.at("mpc"), "Compensation", "out_of_window"), 0u);
-  EXPECT_GT(rejected(st.at("reference"), "PlantState", "out_of_window"), 0u);
-  EXPECT_GT(rejected(st.at("supervisor"), "PlantState", "out_of_window"), 0u);
+  // The services off the critical path follow the plant's progress stream.
+  for (const char* service : {"reference", "disturbance", "supervisor"}) {
+    EXPECT_GT(rejected(st.at(service), "PlantProgress", "out_of_window"), 0u) << service;
+    EXPECT_GT(rejected(st.at(service), "PlantProgress", "non_finite"), 0u) << service;
+  }
   EXPECT_GT(rejected(st.at("plant"), "ActuatorCommand", "non_finite"), 0u);
   EXPECT_GT(rejected(st.at("plant"), "ActuatorCommand", "out_of_range"), 0u);
   EXPECT_GT(rejected(st.at("recorder"), "PlantState", "non_finite"), 0u);

@@ -283,7 +283,7 @@ TEST(ServiceProcesses, LockstepFollowerSubscribesToTheClockOnlyWithReferenceZero
     most = std::max(most, readers);
   }
   EXPECT_GE(first_at, 3.5) << states.output();
-  EXPECT_EQ(most, 2) << states.output();  // the fuzzy's and the reference's state readers
+  EXPECT_EQ(most, 1) << states.output();  // the fuzzy's (the reference follows uvms/plant/progress)
   EXPECT_NE(fuzzy.output().find("step 0 of Reference held"), std::string::npos) << fuzzy.output();
 }
 

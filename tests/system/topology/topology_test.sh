@@ -365,10 +365,12 @@ while read -r port packets; do rx_of[${port#v-}]=$packets; done < <(ip -n "$net"
   python3 -c 'import json, sys; [print(l["ifname"], l["stats64"]["rx"]["packets"]) for l in json.load(sys.stdin)]')
 for s in supervisor reference disturbance fuzzy mpc plant; do
   rx=${rx_of[$s]:-0}
-  # Lockstep: every service publishes every step. Real time: a service may merge or skip
-  # ticks under load and the loss rule drops before the bridge, so a quarter is the proof.
+  # Lockstep: every service publishes every step, but the supervisor, which follows the
+  # plant's progress (a sample and its ack every 4 steps). Real time: a service may merge
+  # or skip ticks under load and the loss rule drops before the bridge, so a quarter is the
+  # proof.
   need=$steps
-  [ "$clock" = realtime ] && need=$((steps / 4))
+  { [ "$clock" = realtime ] || [ "$s" = supervisor ]; } && need=$((steps / 4))
   [ "$rx" -ge "$need" ] || fail "$s sent $rx packets over the bridge, fewer than $need"
   mc=$(nsenter --net="/run/netns/$tag-$s" nft list chain inet uvms_topology out 2>/dev/null | sed -n 's/.*packets \([0-9]*\).*/\1/p')
   note "$s: $rx packets onto the bridge, multicast ($verdict rule): ${mc:-?} packets"

@@ -1,22 +1,20 @@
 #pragma once
 /// @file A vehicle whose samples are pure functions of the step (the reference, the
 /// disturbance injector): it publishes Sample(k) for every k <= j + ahead, j being the
-/// newest PlantState step (0..ahead at the start), `batch` samples at a time so a consumer
-/// takes them in one wake-up. Lockstep: ahead = the lookahead. Real time: the steps of
-/// kRealtimeAheadS at the loop rate, within 1..lookahead (8 at 1 kHz, 1 at 100 Hz), and
-/// never for a state already past. Ends on PlantState(N).
+/// newest step of the plant's progress stream (0..ahead at the start), `batch` samples at a
+/// time so a consumer takes them in one wake-up. The lead is leadSteps() (progress.hpp):
+/// lockstep the lookahead, real time 8 ms at the loop rate, never less than one progress
+/// period; in real time never for a state already past. Ends on the final state N.
 #include <algorithm>
 #include <cstdint>
 
 #include <spdlog/spdlog.h>
 
 #include <uvms/runtime/process.hpp>
+#include <uvms/runtime/progress.hpp>
 #include <uvms/runtime/time.hpp>
 
 namespace uvms::runtime {
-
-/// Real-time runs publish at most this far ahead of the newest state [s].
-inline constexpr double kRealtimeAheadS = 0.008;
 
 class AheadVehicle : public Vehicle {
  public:
@@ -30,14 +28,14 @@ class AheadVehicle : public Vehicle {
         output_topic_(output.spec().name),
         output_matched_([&output] { return output.matched(); }),
         n_steps_(p.steps()) {
-    ahead_ = p.lockstep() ? lookahead
-                          : std::clamp<std::uint64_t>(
-                                static_cast<std::uint64_t>(p.options().rate_hz * kRealtimeAheadS + 1e-9), 1, lookahead);
+    ahead_ = leadSteps(p.lockstep(), p.options().rate_hz, lookahead);
+    if (ahead_ > lookahead)
+      spdlog::info("lead {} steps, not the lookahead {}: one progress period at least", ahead_, lookahead);
     batch_ = std::max<std::uint64_t>(1, ahead_ / 2);
     state_.rules = std::move(state_rules);
     state_.setLastStep(n_steps_);  // a state beyond the final one is forged
     if (!p.lockstep()) state_.followNewest(p.stepPeriodNs());
-    p.port<::uvms::PlantState>(kPlantStateTopic).attach(*this, state_);
+    p.port<::uvms::PlantState>(kPlantProgressTopic).attach(*this, state_);
     telemetry_.latency = &latency_;
   }
 

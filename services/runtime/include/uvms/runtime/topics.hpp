@@ -21,6 +21,7 @@ inline constexpr const char* kRealtime = "uvms.realtime";
 inline constexpr const char* kStatus = "uvms.status";        ///< state for late joiners
 inline constexpr const char* kRequest = "uvms.request";      ///< requests and acks (events)
 inline constexpr const char* kTelemetry = "uvms.telemetry";  ///< loop statistics
+inline constexpr const char* kProgress = "uvms.progress";    ///< the plant's coarse clock
 inline constexpr const char* kHeartbeat = "uvms.heartbeat";  ///< liveness, best effort
 inline constexpr const char* kBench = "uvms.bench";          ///< transport-floor bench only
 }  // namespace profile
@@ -37,6 +38,11 @@ struct TopicSpec {
 
 inline constexpr TopicSpec kPlantStateTopic{"uvms/plant/state", "uvms::PlantState",
                                             profile::kLockstep, true};
+/// The same states, every few steps (runtime/progress.hpp): the clock of the services off
+/// the critical path, which publish ahead of it or watch it, so that a state does not wake
+/// them (and the plant does not deliver to them) at every step.
+inline constexpr TopicSpec kPlantProgressTopic{"uvms/plant/progress", "uvms::PlantState",
+                                               profile::kProgress, true};
 inline constexpr TopicSpec kReferenceTopic{"uvms/reference/trajectory", "uvms::Reference",
                                            profile::kLockstep, true};
 inline constexpr TopicSpec kDisturbanceAppliedTopic{
