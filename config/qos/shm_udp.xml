@@ -8,8 +8,15 @@
       <transport_descriptor>
         <transport_id>uvms_shm</transport_id>
         <type>SHM</type>
-        <!-- 1 MiB per participant segment: hundreds of our < 1 KiB samples in flight. -->
-        <segment_size>1048576</segment_size>
+        <!-- Sized for a process serving the 256 vehicles an endpoint allows: a receiving
+             port queues a descriptor per message until its listener takes it, and a
+             writer's buffer stays in its segment until every port released it. With
+             Fast DDS's defaults (1 MiB, 512) 64 vehicles in lockstep overflowed both:
+             dropped messages, repaired by heartbeats, stalled the loop for seconds
+             (docs/performance.md). 4096 = 256 vehicles x 16 messages a step; 4 MiB =
+             4096 messages of < 1 KiB. -->
+        <segment_size>4194304</segment_size>
+        <port_queue_capacity>4096</port_queue_capacity>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>uvms_udp</transport_id>

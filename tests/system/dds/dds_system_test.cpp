@@ -241,7 +241,7 @@ TEST(UvmsDdsQos, TransportChoicesDifferOnlyInTheParticipantAndEndpointsAreAsInte
   EXPECT_NE(client.output().find("participant discovery=CLIENT servers=1\n"), std::string::npos) << client.output();
   EXPECT_NE(def.output().find("participant discovery=SIMPLE servers=0\n"), std::string::npos) << def.output();
   // The SHM descriptor's settings are applied (a typo in its XML parses as the default).
-  EXPECT_NE(def.output().find("participant shm segment_size=1048576 healthy_check_timeout_ms=1000\n"),
+  EXPECT_NE(def.output().find("participant shm segment_size=4194304 port_queue_capacity=4096 healthy_check_timeout_ms=1000\n"),
             std::string::npos)
       << def.output();
   EXPECT_EQ(udp.output().find("participant shm "), std::string::npos);

@@ -80,8 +80,8 @@ int main(int argc, char** argv) {
     for (const auto& d : participant.native()->get_qos().transport().user_transports)
       if (const auto* shm =
               dynamic_cast<const eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(d.get()))
-        std::printf("participant shm segment_size=%u healthy_check_timeout_ms=%u\n",
-                    shm->segment_size(), shm->healthy_check_timeout_ms());
+        std::printf("participant shm segment_size=%u port_queue_capacity=%u healthy_check_timeout_ms=%u\n",
+                    shm->segment_size(), shm->port_queue_capacity(), shm->healthy_check_timeout_ms());
     const char* profiles[] = {profile::kLockstep, profile::kRealtime, profile::kStatus, profile::kRequest,
                               profile::kTelemetry, profile::kProgress, profile::kHeartbeat, profile::kBench};
     const auto readerOnly = [](const char*) { return false; };
