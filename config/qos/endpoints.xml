@@ -253,10 +253,11 @@
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_reader>
 
-    <!-- Plant progress (the state every few steps, runtime/progress.hpp): its readers use
-         only the newest step, so KEEP_LAST 1 and RELIABLE (the newest always arrives; a
+    <!-- Plant progress (the state every few steps, runtime/progress.hpp): only the newest
+         step matters, so the writer keeps 1 and RELIABLE (the newest always arrives; a
          lockstep publisher waits for it) with the lockstep streams' 5 ms heartbeat, so a
-         lost sample is repaired within a few steps, not at the next 100 ms heartbeat.
+         lost sample is repaired within a few steps, not at the next 100 ms heartbeat. A
+         reader keeps 8 (32 steps) so one that fell behind still sees every sample it got.
          TRANSIENT_LOCAL: a restarted reader learns the step at once. -->
     <data_writer profile_name="uvms.progress">
       <topic>
@@ -283,11 +284,11 @@
     </data_writer>
     <data_reader profile_name="uvms.progress">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>256</max_samples>
+          <max_samples>2048</max_samples>
           <max_instances>256</max_instances>
-          <max_samples_per_instance>1</max_samples_per_instance>
+          <max_samples_per_instance>8</max_samples_per_instance>
           <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>
       </topic>

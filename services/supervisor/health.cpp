@@ -53,6 +53,7 @@ void HealthTable::tracking(std::uint64_t step, const std::array<double, 4>& q,
     if (!(d <= err_max_[i])) err_max_[i] = d;
   }
   err_step_ = step;
+  ++checks_;
 }
 
 void HealthTable::plantStep(std::int64_t now, std::uint64_t step) {

@@ -50,6 +50,10 @@ class HealthTable {
   /// alive transitions (so call it at a steady rate).
   void evaluate(std::int64_t now, ::uvms::HealthStatus& out);
 
+  /// Largest |q - q_ref| per axis over every tracking() call, and the calls.
+  const std::array<double, 4>& trackingErrorMax() const { return err_max_; }
+  std::uint64_t trackingChecks() const { return checks_; }
+
   /// Services not alive or not progressing in the last evaluate(), comma-separated.
   const std::string& unhealthy() const { return unhealthy_; }
 
@@ -78,6 +82,7 @@ class HealthTable {
   std::array<double, 4> err_{};
   std::array<double, 4> err_max_{};
   std::uint64_t err_step_ = 0;
+  std::uint64_t checks_ = 0;
   std::string unhealthy_;
 };
 

@@ -195,6 +195,8 @@ class SupervisorVehicle final : public rt::Vehicle {
       spdlog::error("cannot write the switch log: {}", e.what());
     }
     j["states"] = states_seen_;
+    const auto& e = health_.trackingErrorMax();
+    j["tracking"] = {{"checks", health_.trackingChecks()}, {"error_max", {e[0], e[1], e[2], e[3]}}};
     j["last_step"] = last_step_;
     j["completed"] = finished_;
     j["final_state_missing"] = final_state_missing_;

@@ -274,7 +274,9 @@ TEST(UvmsDdsQos, TransportChoicesDifferOnlyInTheParticipantAndEndpointsAreAsInte
     EXPECT_NE(status.find("reliability=RELIABLE history=KEEP_LAST:1 durability=TRANSIENT_LOCAL"), std::string::npos) << status;
     // Progress: the newest step only, never lost, repaired at the lockstep heartbeat.
     const auto progress = lineOf(a, e + " uvms.progress");
-    EXPECT_NE(progress.find("reliability=RELIABLE history=KEEP_LAST:1 durability=TRANSIENT_LOCAL"), std::string::npos)
+    EXPECT_NE(progress.find(std::string("reliability=RELIABLE history=KEEP_LAST:") + (e == "writer" ? "1" : "8") +
+                            " durability=TRANSIENT_LOCAL"),
+              std::string::npos)
         << progress;
     if (e == "writer") {
       EXPECT_NE(progress.find("heartbeat=0.005000000"), std::string::npos) << progress;

@@ -235,6 +235,39 @@ TEST(LockstepSystem, DistributedEqualsInProcessForMpcRmpfAndSwitch) {
   EXPECT_FALSE(fs::exists(out.string() + ".failed"));
 }
 
+// The supervisor follows the plant's progress stream (every 4th state in lockstep, and the
+// final one) and checks tracking against the mission trajectory it computes itself: its
+// largest error per axis is the recording's (written from the reference service's samples)
+// at exactly those states, bit for bit.
+TEST(LockstepSystem, SupervisorTrackingIsTheRecordingsAtTheProgressSteps) {
+  const fs::path dir = freshDir("tracking");
+  const std::string scenario = shortScenario(dir, 1.001);  // N = 1001: the final state is off the period
+  const fs::path out = dir / "run";
+  ASSERT_EQ(run({kLaunch, "run", "--scenario", scenario, "--out", out.string(), "--mode-plan", "0:mpc", "--domain",
+                 std::to_string(uvms::testing::domain()), "--timeout", "300"},
+                (dir / "launch.log").string(), std::chrono::seconds(400)),
+            0)
+      << slurp(dir / "launch.log");
+  const auto rows = uvms::io::readCsv((out / "run.csv").string());
+  const std::size_t n = rows.size();
+  ASSERT_EQ(n, 1001u);
+  const json plant = readJson(out / "stats" / "plant.stats.json");
+  const json sup = readJson(out / "stats" / "supervisor.stats.json");
+  EXPECT_EQ(plant.at("progress").at("period_steps").get<int>(), 4);
+  EXPECT_EQ(plant.at("progress").at("published").get<std::size_t>(), (n - 1) / 4 + 2);  // 0, 4, .., 1000, 1001
+  EXPECT_EQ(sup.at("tracking").at("checks").get<std::size_t>(), (n - 1) / 4 + 2);
+  // The final state N is not a row: its error from the plant's final state and the
+  // scenario's trajectory at t_N.
+  const uvms::sim::Scenario sc = uvms::config::loadScenarioFile(scenario);
+  uvms::control::Reference r;
+  sc.reference.evaluate(static_cast<double>(n) * sc.dt, r);
+  for (int i = 0; i < 4; ++i) {
+    double expected = std::abs(plant.at("final_state").at("q").at(i).get<double>() - r.q[i]);
+    for (std::size_t k = 0; k < n; k += 4) expected = std::max(expected, std::abs(rows[k].q[i] - rows[k].q_d[i]));
+    EXPECT_EQ(sup.at("tracking").at("error_max").at(i).get<double>(), expected) << "axis " << i;
+  }
+}
+
 // (2) Realtime run in MPC; `uvmsctl mode rmpf` mid-run is acknowledged, the status shows
 // rmpf and the commands switch to RMPF (weight ramps to 1).
 TEST(LockstepSystem, ModeSwitchAtRuntimeInRealtime) {

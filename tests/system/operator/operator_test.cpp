@@ -488,19 +488,20 @@ TEST_F(Operator, EachShapeReachesTheAppliedTopicAndThePlant) {
   EXPECT_GT(during_sum / nd, after_sum / na + 1e-4)
       << "x error during the step " << during_sum / nd << ", after it " << after_sum / na;
 
-  // (4) topics saw the loop: the plant writes its state, the services read it, reliably.
+  // (4) topics saw the loop: the plant writes its state (read by fuzzy, mpc, recorder) and
+  // its progress (reference, disturbance, supervisor), reliably.
   ASSERT_TRUE(topics.is_object());
-  bool state_topic = false;
+  int state_topics = 0;
   for (const auto& t : topics["topics"]) {
-    if (t["topic"] != "uvms/plant/state") continue;
-    state_topic = true;
+    if (t["topic"] != "uvms/plant/state" && t["topic"] != "uvms/plant/progress") continue;
+    ++state_topics;
     EXPECT_EQ(t["type"], "uvms::PlantState");
     ASSERT_EQ(t["writers"].size(), 1u) << t.dump();
     EXPECT_NE(t["writers"][0]["participant"].get<std::string>().find("plant"), std::string::npos);
     EXPECT_EQ(t["writers"][0]["qos"]["reliability"], "RELIABLE");
-    EXPECT_GE(t["readers"].size(), 5u) << t.dump();
+    EXPECT_GE(t["readers"].size(), 3u) << t.dump();
   }
-  EXPECT_TRUE(state_topic) << topics.dump();
+  EXPECT_EQ(state_topics, 2) << topics.dump();
 
   // (5) uvmsctl record: the launcher's CSV format; its states equal the launcher's.
   const auto cli_rows = uvms::io::readCsv(rec_csv);
