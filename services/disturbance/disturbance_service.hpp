@@ -8,6 +8,7 @@
 #include <string>
 
 #include <uvms/runtime/process.hpp>
+#include <uvms/runtime/progress.hpp>
 #include <uvms/sim/scenario.hpp>
 
 namespace uvms::disturbance {
@@ -24,10 +25,10 @@ class DisturbanceService final : public runtime::Service {
 
  private:
   sim::Scenario scenario_;
-  std::string lookahead_text_ = "8";
+  std::string lookahead_text_ = std::to_string(runtime::kDefaultLookahead);
   std::string settle_text_ = "250";
   std::string max_amplitude_text_ = "10000";
-  std::uint64_t lookahead_ = 8;
+  std::uint64_t lookahead_ = runtime::kDefaultLookahead;
   std::int64_t settle_ms_ = 250;
   double max_amplitude_ = 1e4;
 };

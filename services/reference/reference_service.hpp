@@ -5,6 +5,7 @@
 #include <string>
 
 #include <uvms/runtime/process.hpp>
+#include <uvms/runtime/progress.hpp>
 #include <uvms/sim/scenario.hpp>
 
 namespace uvms::reference {
@@ -21,9 +22,9 @@ class ReferenceService final : public runtime::Service {
 
  private:
   sim::Scenario scenario_;
-  std::string lookahead_text_ = "8";
+  std::string lookahead_text_ = std::to_string(runtime::kDefaultLookahead);
   std::string settle_text_ = "250";
-  std::uint64_t lookahead_ = 8;
+  std::uint64_t lookahead_ = runtime::kDefaultLookahead;
   std::int64_t settle_ms_ = 250;
 };
 

@@ -96,10 +96,8 @@ class SupervisorVehicle final : public rt::Vehicle {
     const conversions::Limits limits = conversions::limitsOf(scenario);
     states_.rules = conversions::rules<::uvms::PlantState>(limits);
     // Step windows: a forged far-future step neither ends the run nor moves the horizon.
-    for (rt::InputBase* in : std::initializer_list<rt::InputBase*>{&states_}) {
-      in->setLastStep(p.steps());
-      if (!p.lockstep()) in->followNewest(p.stepPeriodNs());
-    }
+    states_.setLastStep(p.steps());
+    if (!p.lockstep()) states_.followNewest(p.stepPeriodNs());
     states_.window().setAhead(rt::kStateAhead);
     p.port<::uvms::PlantState>(rt::kPlantProgressTopic).attach(*this, states_);
     p.port<::uvms::ModeRequest>(rt::kModeRequestTopic).attach(*this, requests_);

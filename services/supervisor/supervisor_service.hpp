@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <uvms/runtime/process.hpp>
+#include <uvms/runtime/progress.hpp>
 #include <uvms/sim/scenario.hpp>
 
 #include "planner.hpp"
@@ -15,9 +16,9 @@ namespace uvms::supervisor {
 
 struct SupervisorOptions {
   std::string mode_plan;              ///< --mode-plan "0:mpc,10:rmpf" (else the scenario's)
-  std::string lookahead_text = "8";   ///< --lookahead W [steps] (lockstep horizon)
+  std::string lookahead_text = std::to_string(runtime::kDefaultLookahead);   ///< --lookahead W [steps] (lockstep horizon)
   std::string status_hz_text = "10";  ///< --status-hz: real-time status rate [Hz]
-  std::uint64_t lookahead = 8;
+  std::uint64_t lookahead = runtime::kDefaultLookahead;
   double status_hz = 10.0;
 };
 

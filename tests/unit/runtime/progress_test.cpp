@@ -1,5 +1,5 @@
-// The plant's progress stream: which states go out on it, and the leads that keep the
-// publishers ahead of the controllers (runtime/progress.hpp).
+// The plant's progress stream: which states go out on it, and how far ahead of the
+// controllers the publishers stay (runtime/progress.hpp).
 #include <cstdint>
 #include <vector>
 
@@ -18,12 +18,12 @@ std::vector<std::uint64_t> sent(const std::vector<std::uint64_t>& states, std::u
   return out;
 }
 
-TEST(Progress, PeriodIsHalfTheDefaultLead) {
+TEST(Progress, PeriodIsHalfTheDefaultLookahead) {
   EXPECT_EQ(progressPeriod(true, 0.0), 4u);       // lockstep: lookahead 8
   EXPECT_EQ(progressPeriod(false, 1000.0), 4u);   // 8 ms at 1 kHz
   EXPECT_EQ(progressPeriod(false, 500.0), 2u);    // 4 steps of 2 ms
-  EXPECT_EQ(progressPeriod(false, 100.0), 1u);    // every state: one step is the lead
-  EXPECT_EQ(progressPeriod(false, 10000.0), 4u);  // the lead stops at the lookahead
+  EXPECT_EQ(progressPeriod(false, 100.0), 1u);    // every state: 8 ms is one step
+  EXPECT_EQ(progressPeriod(false, 10000.0), 4u);  // 8 ms is 80 steps, capped at the lookahead 8
 }
 
 TEST(Progress, StartEveryPeriodAndTheFinalState) {
@@ -40,16 +40,16 @@ TEST(Progress, AGapInTheStatesSendsTheFirstStateAfterIt) {
 }
 
 // Lockstep cannot reach progress j + P without the inputs of steps up to j + P - 1, which
-// a publisher answering progress j writes only if its lead is at least P.
-TEST(Progress, LeadIsNeverShorterThanOnePeriod) {
-  EXPECT_EQ(leadSteps(true, 0.0, 8), 8u);
-  EXPECT_EQ(leadSteps(true, 0.0, 48), 48u);
-  EXPECT_EQ(leadSteps(true, 0.0, 1), 4u);
-  EXPECT_EQ(leadSteps(false, 1000.0, 8), 8u);
-  EXPECT_EQ(leadSteps(false, 1000.0, 2), 4u);
-  EXPECT_EQ(leadSteps(false, 100.0, 8), 1u);
+// a publisher answering progress j writes only if it runs at least P steps ahead.
+TEST(Progress, AheadIsNeverShorterThanOnePeriod) {
+  EXPECT_EQ(aheadSteps(true, 0.0, 8), 8u);
+  EXPECT_EQ(aheadSteps(true, 0.0, 48), 48u);
+  EXPECT_EQ(aheadSteps(true, 0.0, 1), 4u);
+  EXPECT_EQ(aheadSteps(false, 1000.0, 8), 8u);
+  EXPECT_EQ(aheadSteps(false, 1000.0, 2), 4u);
+  EXPECT_EQ(aheadSteps(false, 100.0, 8), 1u);
   for (const double rate : {50.0, 100.0, 250.0, 500.0, 1000.0, 2000.0})
-    for (std::uint64_t w = 1; w <= 48; ++w) EXPECT_GE(leadSteps(false, rate, w), progressPeriod(false, rate));
+    for (std::uint64_t w = 1; w <= 48; ++w) EXPECT_GE(aheadSteps(false, rate, w), progressPeriod(false, rate));
 }
 
 }  // namespace

@@ -2,7 +2,7 @@
 /// @file A vehicle whose samples are pure functions of the step (the reference, the
 /// disturbance injector): it publishes Sample(k) for every k <= j + ahead, j being the
 /// newest step of the plant's progress stream (0..ahead at the start), `batch` samples at a
-/// time so a consumer takes them in one wake-up. The lead is leadSteps() (progress.hpp):
+/// time so a consumer takes them in one wake-up. `ahead` is aheadSteps() (progress.hpp):
 /// lockstep the lookahead, real time 8 ms at the loop rate, never less than one progress
 /// period; in real time never for a state already past. Ends on the final state N.
 #include <algorithm>
@@ -28,9 +28,9 @@ class AheadVehicle : public Vehicle {
         output_topic_(output.spec().name),
         output_matched_([&output] { return output.matched(); }),
         n_steps_(p.steps()) {
-    ahead_ = leadSteps(p.lockstep(), p.options().rate_hz, lookahead);
+    ahead_ = aheadSteps(p.lockstep(), p.options().rate_hz, lookahead);
     if (ahead_ > lookahead)
-      spdlog::info("lead {} steps, not the lookahead {}: one progress period at least", ahead_, lookahead);
+      spdlog::info("{} steps ahead, not the lookahead {}: one progress period at least", ahead_, lookahead);
     batch_ = std::max<std::uint64_t>(1, ahead_ / 2);
     state_.rules = std::move(state_rules);
     state_.setLastStep(n_steps_);  // a state beyond the final one is forged
