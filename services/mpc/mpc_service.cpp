@@ -32,6 +32,9 @@ class MpcVehicle final : public conversions::ControlVehicle {
     // Needed while the weight is not zero (the status is declared before it).
     join().need(
         compensation_, [this](std::uint64_t k) { return status().weight(k) != 0.0; }, comp);
+    // Lockstep at weight zero: the compensator stays within half its state window of this
+    // step (the plant is one step ahead of it), so a later switch to RMPF finds it current.
+    join().bound(compensation_, runtime::kStateAhead / 2);
   }
 
   void stats(nlohmann::json& j) const override {

@@ -42,6 +42,8 @@ void Join::run(std::uint64_t k, std::int64_t ready_ns, std::int64_t now, const s
 std::int64_t Join::advanceLockstep(std::int64_t now, const std::function<void(std::uint64_t)>& fn) {
   while (n_steps_ == 0 || next_ < n_steps_) {
     const std::uint64_t k = next_;
+    for (const auto& b : bounds_)
+      if (!b.holds(k)) return 0;
     std::int64_t ready = 0;  // the arrival of the input that completed the step
     for (auto& n : needs_) {
       if (n.needed && !n.needed(k)) {
@@ -140,6 +142,9 @@ std::string Join::waitingFor() const {
     if (n.needed && !n.needed(next_)) continue;
     if (!n.input->has(next_)) out += (out.empty() ? "" : " ") + n.input->name();
   }
+  if (clock_ == ClockMode::kLockstep)
+    for (const auto& b : bounds_)
+      if (!b.holds(next_)) out += (out.empty() ? "" : " ") + b.input->name() + "(" + std::to_string(next_ - b.lag) + ")";
   return out;
 }
 

@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <iterator>
 #include <map>
 #include <memory>
@@ -455,6 +456,18 @@ inline std::vector<int> participantIds(const std::string& log) {
     ids.push_back(v.rfind("automatic", 0) == 0 ? -1 : std::atoi(v.c_str()));
   }
   return ids;
+}
+
+/// A stalled run's account for the test output (CI keeps no work folder): each service's
+/// last "still waiting" or warning line.
+inline void reportStall(const std::string& dir, std::initializer_list<const char*> services) {
+  for (const char* s : services) {
+    std::ifstream in(dir + "/" + s + ".log");
+    std::string line, last;
+    while (std::getline(in, line))
+      if (line.find("still waiting") != std::string::npos || line.find("[warning]") != std::string::npos) last = line;
+    std::printf("REPORT stalled run, %s: %s\n", s, last.empty() ? "(no warning)" : last.c_str());
+  }
 }
 
 /// Over shared memory a restarted instance must not take its killed predecessor's

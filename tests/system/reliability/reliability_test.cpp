@@ -7,9 +7,12 @@
 //  - lockstep: a hostile peer floods every input topic with garbage (non-finite, other
 //    vehicles, stale and duplicate steps, invalid requests): every sample is filtered and
 //    counted and the final state is bit-identical to the clean run.
+//  - lockstep: the compensator stopped (SIGSTOP) in MPC mode holds the loop within half its
+//    state window; the switch to RMPF after it resumes runs, bit-identical to a clean run.
 // Timing is asserted with wide margins only.
 #include <algorithm>
 #include <array>
+#include <csignal>
 #include <cstdio>
 #include <iterator>
 #include <limits>
@@ -244,7 +247,9 @@ nlohmann::json lockstepRun(const std::string& name, std::uint32_t domain, bool h
   std::vector<std::string> pargs = run.args("plant");
   if (hostile) pargs.back() = "7";  // the peer reads PlantState too
   kids["plant"] = std::make_unique<Child>(run.exe("plant"), pargs, run.dir + "/plant.log");
-  EXPECT_EQ(kids["plant"]->waitExit(60s), 0) << name;
+  const int plant_rc = kids["plant"]->waitExit(60s);
+  EXPECT_EQ(plant_rc, 0) << name;
+  if (plant_rc != 0) reportStall(run.dir, {"plant", "reference", "disturbance", "supervisor", "fuzzy", "mpc"});
   for (const char* s : {"reference", "disturbance", "supervisor", "fuzzy", "mpc"})
     EXPECT_EQ(kids[s]->waitExit(15s), 0) << name << " " << s;
   if (peer) {
@@ -259,6 +264,7 @@ nlohmann::json lockstepRun(const std::string& name, std::uint32_t domain, bool h
   // With the hostile peer the observer sees its garbage too; states come from the plant only.
   EXPECT_EQ(hostile ? observer.nonFiniteStates() : observer.nonFinite(), 0u) << name;
   nlohmann::json out = run.stats("plant");
+  if (!out.is_object()) out = nlohmann::json::object();  // no stats file: the checks below say so
   out["mpc"] = run.stats("mpc");
   out["fuzzy"] = run.stats("fuzzy");
   out["supervisor"] = run.stats("supervisor");
@@ -351,6 +357,67 @@ TEST(Reliability, LockstepServicesEndWhenThePlantLeavesWithoutItsFinalState) {
   }
   std::printf("REPORT plant gone after state 299 of 300: every service ended by itself, the "
               "last %.1f s after the plant exited\n", ended_s);
+}
+
+
+// MPC mode (weight zero) does not need the compensation, so nothing but Join::bound keeps the
+// lockstep loop near a compensator that has stopped; past its state window (256 steps) the
+// compensator would refuse the states it needs and the loop would stall for good at the
+// switch to RMPF. Criteria, fixed before the first run: while the compensator is stopped the
+// loop stops, fewer than 160 steps past the step seen when it stopped (half the window, 128,
+// plus how far this test's view of the loop trails the compensator); after SIGCONT the run
+// completes, every service exits 0 and the final state equals an unpaused run's bit for bit.
+struct PausedRun {
+  nlohmann::json plant;
+  std::uint64_t at_pause = 0, held = 0, held_later = 0;
+  std::map<std::string, int> exits;
+};
+
+PausedRun compensatorPauseRun(const std::string& name, std::uint32_t domain, bool pause) {
+  LoopRun run = makeRun(name, domain, "lockstep", 1.2, 0.001, "mpc");
+  nlohmann::json j = readJson(run.scenario);
+  j["mode_plan"] = nlohmann::json::array({{{"time", 0.0}, {"mode", "mpc"}}, {{"time", 0.8}, {"mode", "rmpf"}}});
+  std::ofstream(run.scenario) << j.dump(2);
+  Observer observer(domain, kVehicle);  // the sixth PlantState reader the plant waits for
+  std::map<std::string, std::unique_ptr<Child>> kids;
+  const char* services[] = {"reference", "disturbance", "supervisor", "fuzzy", "mpc"};
+  for (const char* s : services) kids[s] = run.start(s);
+  kids["plant"] = run.start("plant");
+  PausedRun out;
+  if (pause) {
+    if (!waitStep(observer, 100, 40s)) ADD_FAILURE() << name << ": the loop did not reach step 100";
+    kids["fuzzy"]->signal(SIGSTOP);
+    out.at_pause = observer.newestStep();
+    std::this_thread::sleep_for(1000ms);
+    out.held = observer.newestStep();
+    std::this_thread::sleep_for(500ms);
+    out.held_later = observer.newestStep();
+    kids["fuzzy"]->signal(SIGCONT);
+  }
+  out.exits["plant"] = kids["plant"]->waitExit(60s);
+  if (out.exits["plant"] != 0) reportStall(run.dir, {"plant", "reference", "disturbance", "supervisor", "fuzzy", "mpc"});
+  for (const char* s : services) out.exits[s] = kids[s]->waitExit(20s);
+  out.plant = run.stats("plant");
+  return out;
+}
+
+TEST(Reliability, LockstepCompensatorStoppedInMpcModeHoldsTheLoopAndTheSwitchToRmpfRuns) {
+  const PausedRun clean = compensatorPauseRun("fuzzy_pause_clean", uvms::testing::domain(0), false);
+  const PausedRun paused = compensatorPauseRun("fuzzy_pause", uvms::testing::domain(1), true);
+  std::printf("REPORT compensator stopped at loop step %llu: the loop held at %llu (0.5 s later %llu)\n",
+              static_cast<unsigned long long>(paused.at_pause), static_cast<unsigned long long>(paused.held),
+              static_cast<unsigned long long>(paused.held_later));
+  EXPECT_LT(paused.held, paused.at_pause + 160);
+  EXPECT_EQ(paused.held, paused.held_later) << "the loop went on without the compensator";
+  for (const PausedRun* r : {&clean, &paused})
+    for (const auto& [service, code] : r->exits) EXPECT_EQ(code, 0) << service;
+  ASSERT_TRUE(clean.plant.is_object() && paused.plant.is_object());
+  ASSERT_TRUE(paused.plant.value("completed", false)) << "the run did not complete after SIGCONT";
+  for (const char* v : {"q", "qd"})
+    for (int i = 0; i < 4; ++i)
+      EXPECT_EQ(clean.plant.at("final_state").at(v).at(i).get<double>(),
+                paused.plant.at("final_state").at(v).at(i).get<double>())
+          << "final " << v << "[" << i << "] differs";
 }
 
 }  // namespace

@@ -66,6 +66,36 @@ TEST(RuntimeJoinLockstep, RunsEachStepOnceEveryNeededInputHoldsItInOrder) {
   EXPECT_EQ(c.join.uses(c.comp).exact, 2u);
 }
 
+// Lockstep at weight zero: the compensation is not needed, yet the step waits while the
+// compensator is more than `lag` steps behind (a stale sample still proves its progress).
+TEST(RuntimeJoinLockstep, AnUnneededInputBoundedByLagHoldsTheStepsTooFarAheadOfIt) {
+  Consumer c(ClockMode::kLockstep);
+  c.join.need(c.state);
+  c.join.need(c.comp, [](std::uint64_t) { return false; });
+  c.join.bound(c.comp, 3);
+  for (std::uint64_t k = 0; k < 8; ++k) ASSERT_TRUE(c.state.offer(at(k), 1));
+  c.advance(0);
+  EXPECT_EQ(c.ran, (std::vector<std::uint64_t>{0, 1, 2, 3}));  // step 4 needs comp(1)
+  EXPECT_EQ(c.join.waitingFor(), "Compensation(1)");
+  EXPECT_FALSE(c.comp.offer(at(0), 2));  // stale: step 0 is done, but it is progress
+  c.advance(0);
+  EXPECT_EQ(c.join.next(), 4u);
+  EXPECT_FALSE(c.comp.offer(at(2), 3));
+  c.advance(0);
+  EXPECT_EQ(c.join.next(), 6u);  // comp(2) admits steps 4 and 5
+  EXPECT_EQ(c.comp_used.back(), nullptr);
+  EXPECT_EQ(c.join.waitingFor(), "Compensation(3)");
+  // Real time ignores the bound.
+  Consumer r(ClockMode::kRealtime);
+  r.join.need(r.state);
+  r.join.need(r.comp, [](std::uint64_t) { return false; });
+  r.join.bound(r.comp, 3);
+  r.join.trigger(r.state);
+  ASSERT_TRUE(r.state.offer(at(7), 1));
+  r.advance(0);
+  EXPECT_EQ(r.ran, (std::vector<std::uint64_t>{7}));
+}
+
 // Real time, the MPC's rules: the state starts step k; the compensation is waited for
 // 200 us, an older one is used while at most 3 steps old, then none (plain MPC).
 struct Realtime : Consumer {

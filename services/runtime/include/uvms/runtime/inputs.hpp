@@ -244,7 +244,7 @@ class InputOf : public InputBase {
 template <class T>
 class StepInput final : public InputOf<T> {
  public:
-  explicit StepInput(std::string name, std::size_t capacity = 256)
+  explicit StepInput(std::string name, std::size_t capacity = kStateAhead)
       : InputOf<T>(std::move(name)), slots_(capacity == 0 ? 1 : capacity) {}
 
   bool has(std::uint64_t k) const override { return get(k) != nullptr; }

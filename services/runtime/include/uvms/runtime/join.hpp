@@ -42,6 +42,12 @@ class Join {
   void need(InputBase& in, std::function<bool(std::uint64_t)> needed = nullptr, Staleness rt = Staleness{});
   /// Real time: the input whose new sample starts its step (declare it with need() too).
   void trigger(InputBase& in) { trigger_ = &in; }
+  /// Lockstep: step k also waits until `in` reached step k - lag (its newest step; one
+  /// refused as already done counts). An input the step does not need (the compensation at
+  /// weight zero) comes from a consumer off the critical path; unbounded, the loop could run
+  /// past that consumer's window, its states would be refused and lost, and the loop would
+  /// stall for good once the input is needed again. Real time: no effect.
+  void bound(InputBase& in, std::uint64_t lag) { bounds_.push_back(Bound{&in, lag}); }
 
   /// Runs every step due now: fn(k) with each input's use() set for k. blocked: the vehicle
   /// cannot publish (an output is pending), so nothing runs. Returns the time [ns, monotonic]
@@ -52,7 +58,8 @@ class Join {
   std::uint64_t next() const { return next_; }
   std::uint64_t steps() const { return steps_; }
   bool lastStepDone() const { return n_steps_ > 0 && next_ >= n_steps_; }
-  /// The needed inputs step next() still lacks ("PlantState Reference"), "" if none.
+  /// The needed inputs step next() still lacks ("PlantState Reference"; a bound not yet
+  /// reached as "Compensation(872)"), "" if none.
   std::string waitingFor() const;
   /// A one-line account of the inputs for diagnostics: "newest: PlantState 41, Reference 48".
   std::string newestSteps() const;
@@ -83,6 +90,13 @@ class Join {
     bool late = false;   // real time: it missed its wait last time, so arm the wait precisely
     bool absent = false; // real time: the last step ran without it
   };
+  struct Bound {
+    InputBase* input;
+    std::uint64_t lag;
+    bool holds(std::uint64_t k) const {
+      return k <= lag || (input->newest() >= 0 && static_cast<std::uint64_t>(input->newest()) >= k - lag);
+    }
+  };
   std::int64_t advanceLockstep(std::int64_t now, const std::function<void(std::uint64_t)>& fn);
   std::int64_t advanceRealtime(std::int64_t now, const std::function<void(std::uint64_t)>& fn);
   void run(std::uint64_t k, std::int64_t ready_ns, std::int64_t now, const std::function<void(std::uint64_t)>& fn);
@@ -91,6 +105,7 @@ class Join {
   std::uint64_t n_steps_;
   std::int64_t step_ns_;
   std::vector<Need> needs_;
+  std::vector<Bound> bounds_;
   InputBase* trigger_ = nullptr;
   std::uint64_t next_ = 0;
   std::uint64_t steps_ = 0;
