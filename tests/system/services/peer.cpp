@@ -70,10 +70,16 @@ int runCommand(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::u
 int runFlood(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::uint64_t steps,
              const std::string& report) {
   d::Reader<uvms::PlantState> states(p, d::kPlantStateTopic, d::ReaderOptions{64, &waker});
-  d::Writer<uvms::ActuatorCommand> commands(p, d::kActuatorCommandTopic);
-  d::Writer<uvms::DisturbanceApplied> disturbances(p, d::kDisturbanceAppliedTopic);
-  d::Writer<uvms::Reference> references(p, d::kReferenceTopic);
-  d::Writer<uvms::Compensation> compensations(p, d::kCompensationTopic);
+  // One writer per vehicle and topic: a KEEP_ALL writer of two instances written unevenly
+  // frees samples out of sequence order, and Fast DDS 2.9 then sends every reader a GAP per
+  // hole with each 5 ms heartbeat, handled per sequence number in its receive thread. That
+  // protocol-level flood (docs/reliability.md) crawled the loop; this test is about samples.
+  d::Writer<uvms::ActuatorCommand> commands(p, d::kActuatorCommandTopic), foreign_commands(p, d::kActuatorCommandTopic);
+  d::Writer<uvms::DisturbanceApplied> disturbances(p, d::kDisturbanceAppliedTopic),
+      foreign_disturbances(p, d::kDisturbanceAppliedTopic);
+  d::Writer<uvms::Reference> references(p, d::kReferenceTopic), foreign_references(p, d::kReferenceTopic);
+  d::Writer<uvms::Compensation> compensations(p, d::kCompensationTopic),
+      foreign_compensations(p, d::kCompensationTopic);
   d::Writer<uvms::ModeRequest> modes(p, d::kModeRequestTopic);
   d::Writer<uvms::DisturbanceRequest> dist_requests(p, d::kDisturbanceRequestTopic);
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -87,7 +93,7 @@ int runFlood(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::uin
     c.tau({value, -value, value, value});
     c.tau_mpc({value, value, value, value});
     c.source("hostile");
-    commands.write(c);
+    (v == vehicle ? commands : foreign_commands).write(c);
     ++n_cmd;
   };
   auto disturbance = [&](std::uint32_t v, std::uint64_t k, double value) {
@@ -95,7 +101,7 @@ int runFlood(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::uin
     x.vehicle_id(v);
     x.step(k);
     x.force({value, value, -value, value});
-    disturbances.write(x);
+    (v == vehicle ? disturbances : foreign_disturbances).write(x);
     ++n_dist;
   };
   auto reference = [&](std::uint32_t v, std::uint64_t k, double value) {
@@ -105,7 +111,7 @@ int runFlood(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::uin
     r.q({value, 0.0, value, 0.0});
     r.qd({0.0, value, 0.0, 0.0});
     r.qdd({0.0, 0.0, 0.0, value});
-    references.write(r);
+    (v == vehicle ? references : foreign_references).write(r);
     ++n_ref;
   };
   auto compensation = [&](std::uint32_t v, std::uint64_t k, double value) {
@@ -118,7 +124,7 @@ int runFlood(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::uin
     c.u_fuzzy({value, 0.0, 0.0, 0.0});
     c.total({value, value, -value, value});
     c.weight(1.0);
-    compensations.write(c);
+    (v == vehicle ? compensations : foreign_compensations).write(c);
     ++n_comp;
   };
   std::uint64_t request_id = 1000;
