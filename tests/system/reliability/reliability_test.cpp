@@ -359,7 +359,6 @@ TEST(Reliability, LockstepServicesEndWhenThePlantLeavesWithoutItsFinalState) {
               "last %.1f s after the plant exited\n", ended_s);
 }
 
-
 // MPC mode (weight zero) does not need the compensation, so nothing but Join::bound keeps the
 // lockstep loop near a compensator that has stopped; past its state window (256 steps) the
 // compensator would refuse the states it needs and the loop would stall for good at the
