@@ -1,5 +1,8 @@
 #include <uvms/runtime/endpoints.hpp>
 
+#include <algorithm>
+#include <atomic>
+#include <cmath>
 #include <cstring>
 #include <thread>
 
@@ -59,18 +62,44 @@ void deleteReader(Participant&, fdds::DataReader* reader) {
   if (reader != nullptr) const_cast<fdds::Subscriber*>(reader->get_subscriber())->delete_datareader(reader);
 }
 
+namespace {
+std::atomic<double> g_loop_pace_s{0.0};
+}
+
+void noteLoopPace(double seconds_per_step) {
+  if (std::isfinite(seconds_per_step) && seconds_per_step > 0.0) g_loop_pace_s.store(seconds_per_step);
+}
+
+// A reader within the writer's flow-control window (KEEP_ALL: the writer blocks when a
+// reader is window_steps behind) trails by at most that many steps when the loop ends; at
+// the loop's own pace it catches up in window x pace. Twice that, kFlushTimeoutS at least.
+double flushAllowanceS(double window_steps) {
+  return std::max(static_cast<double>(kFlushTimeoutS), 2.0 * window_steps * g_loop_pace_s.load());
+}
+
 void flushLossless(fdds::DataWriter* writer, const TopicSpec& spec) {
   if (writer == nullptr) return;
   fdds::PublicationMatchedStatus status;
   writer->get_publication_matched_status(status);
   if (status.current_count == 0) return;
+  const fdds::DataWriterQos qos = writer->get_qos();
+  const double window = qos.history().kind == fdds::KEEP_ALL_HISTORY_QOS
+                            ? static_cast<double>(std::max(1, qos.resource_limits().max_samples_per_instance))
+                            : static_cast<double>(std::max(1, qos.history().depth));
+  const double allowance = flushAllowanceS(window);
   const auto t0 = std::chrono::steady_clock::now();
-  if (writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(kFlushTimeoutS, 0)) == ReturnCode_t::RETCODE_OK)
-    return;
-  spdlog::warn("{}: {} reader(s) had not acknowledged every sample {:.1f} s after the end; deleting the "
-               "writer anyway (a reader may miss the last steps)",
+  const auto deadline = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                 std::chrono::duration<double>(allowance));
+  // In slices, so a stop request (the launcher's SIGTERM) ends the wait at once.
+  while (!stopRequested()) {
+    if (writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 100000000u)) == ReturnCode_t::RETCODE_OK)
+      return;
+    if (std::chrono::steady_clock::now() >= deadline) break;
+  }
+  spdlog::warn("{}: {} reader(s) had not acknowledged every sample {:.1f} s after the end (allowed {:.1f} s); "
+               "deleting the writer anyway (a reader may miss the last steps)",
                spec.name, status.current_count,
-               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), allowance);
 }
 
 bool waitMatched(const fdds::DataWriter* writer, const fdds::DataReader* reader, int count,

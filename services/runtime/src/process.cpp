@@ -545,7 +545,10 @@ int Process::runService(Service& service) {
         v->start(now);
       });
     }
+    const std::int64_t loop_start = monoNs();
     loop(service);
+    if (lockstep() && n_steps_ > 0)
+      detail::noteLoopPace(static_cast<double>(monoNs() - loop_start) * 1e-9 / static_cast<double>(n_steps_));
   }
   service.shutdown(*this);
   for (auto& v : vehicles_) {

@@ -16,8 +16,11 @@ target_compile_definitions(uvms_perf_system_test PRIVATE
 add_dependencies(uvms_perf_system_test uvms_alloc_counter uvms-launch uvms-recorder uvms-plant
   uvms-reference uvms-disturbance uvms-mpc uvms-fuzzy uvms-supervisor)
 uvms_set_warnings(uvms_perf_system_test)
-uvms_discover_tests(uvms_perf_system_test PROPERTIES
+uvms_discover_tests(uvms_perf_system_test TEST_FILTER "-PerfSystem.SixtyFour*" PROPERTIES
   TIMEOUT 240 RESOURCE_LOCK uvms_cpu LABELS "system;perf")
+# 64 vehicles: a minute or more on two cores.
+uvms_discover_tests(uvms_perf_system_test TEST_FILTER "PerfSystem.SixtyFour*" PROPERTIES
+  TIMEOUT 420 RESOURCE_LOCK uvms_cpu LABELS "system;perf;slow")
 
 # tools/bench_ab.py (the side-by-side comparison docs/performance.md quotes) end to end: one
 # pair of the same build (B with one more launcher option, which must reach uvms-launch),

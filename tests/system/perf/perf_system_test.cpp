@@ -8,8 +8,8 @@
 //      libfastcdr frame, i.e. inside DataWriter::write, and the Fast DDS threads' are
 //      printed, not asserted: they are the middleware's).
 //  (2) Two vehicles in one domain (uvms-launch run --vehicles 2): each vehicle's recording
-//      equals its in-process run to 1e-9 and carries its own vehicle id (disabled for now,
-//      see the test).
+//      equals its in-process run to 1e-9 and carries its own vehicle id; so does each of
+//      64 vehicles served by one set of processes.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -361,6 +361,42 @@ TEST(PerfSystem, SharedHostingEachVehicleEqualsItsInProcessRun) {
 
 // --vehicles N > 1 needs a per-vehicle --out (and the recorder's --csv); the launcher's
 // --vehicles-per-process needs --hosting shared. Exit 2, one line naming the option.
+// A fleet in one set of processes (docs/performance.md): 64 vehicles, each service one
+// process serving all of them. The recorder, the reader of every stream, trails the loop
+// by up to a flow-control window; the writers wait at the end until it has everything
+// (runtime::detail::flushAllowanceS), so every recording is whole and equals its vehicle's
+// in-process run.
+TEST(PerfSystem, SixtyFourVehiclesInOneSetOfProcessesEachEqualTheirInProcessRun) {
+  const fs::path dir = freshDir("fleet64");
+  constexpr std::uint32_t kFirst = 1, kCount = 64;
+  const std::string scenario = shortScenario(dir, 0.5);
+  const fs::path out = dir / "run";
+  const pid_t launcher = start({kLaunch, "run", "--scenario", scenario, "--out", out.string(),
+                                "--vehicles", std::to_string(kCount), "--vehicle-id", std::to_string(kFirst),
+                                "--mode-plan", "0:rmpf", "--grace", "20",
+                                "--domain", std::to_string(uvms::testing::domain()), "--timeout", "300"},
+                               (dir / "launch.log").string());
+  const int code = waitExit(launcher, 360s);
+  ASSERT_EQ(code, 0) << slurp(dir / "launch.log");
+  const json report = readJson(out / "launch.json");
+  EXPECT_EQ(report.at("hosting").get<std::string>(), "shared");
+  EXPECT_EQ(report.at("processes").size(), 7u);
+
+  uvms::sim::Scenario sc = uvms::config::loadScenarioFile(scenario);
+  VectorSink inproc;
+  uvms::sim::runInProcess(sc, uvms::sim::ModePlan::constant(uvms::sim::Mode::kRmpf), inproc);
+  for (std::uint32_t id = kFirst; id < kFirst + kCount; ++id) {
+    SCOPED_TRACE("vehicle " + std::to_string(id));
+    const fs::path v = out / ("vehicle-" + std::to_string(id));
+    const json rec = readJson(v / "stats" / "recorder.stats.json");
+    EXPECT_TRUE(rec.at("complete").get<bool>());
+    EXPECT_EQ(rec.at("incomplete_rows").get<std::uint64_t>(), 0u);
+    const auto rows = uvms::io::readCsv((v / "run.csv").string());
+    ASSERT_EQ(rows.size(), inproc.rows.size());
+    EXPECT_LE(maxAbsDiff(rows, inproc.rows), 1e-9);
+  }
+}
+
 TEST(PerfSystem, SharedHostingBadArgumentsExitTwoNamingTheOption) {
   const fs::path dir = freshDir("shared_bad");
   const std::string scenario = shortScenario(dir, 0.1);

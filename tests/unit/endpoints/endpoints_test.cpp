@@ -15,6 +15,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <mutex>
 #include <vector>
@@ -289,6 +290,20 @@ TEST(EndpointReader, LockstepFifoKeepsTheDdsHistoryFromFilling) {
 
 // The participant-id choice that keeps a restarted process off its dead predecessor's SHM
 // ports (participant_slot.hpp). Port files are faked in a scratch directory.
+// A lossless writer's end-of-run wait: two flow-control windows at the loop's pace, 5 s at
+// least; a pace that is not a positive number changes nothing.
+TEST(EndpointWriter, LosslessFlushAllowsTwoWindowsAtTheLoopsPaceAndFiveSecondsAtLeast) {
+  EXPECT_DOUBLE_EQ(detail::flushAllowanceS(256.0), 5.0);  // no loop has ended yet
+  detail::noteLoopPace(0.06);                              // 64 vehicles: 60 ms a step
+  EXPECT_DOUBLE_EQ(detail::flushAllowanceS(256.0), 2.0 * 256.0 * 0.06);
+  detail::noteLoopPace(std::nan(""));
+  detail::noteLoopPace(-1.0);
+  detail::noteLoopPace(0.0);
+  EXPECT_DOUBLE_EQ(detail::flushAllowanceS(256.0), 2.0 * 256.0 * 0.06);
+  detail::noteLoopPace(300e-6);  // one vehicle: 300 us a step
+  EXPECT_DOUBLE_EQ(detail::flushAllowanceS(256.0), 5.0);
+}
+
 TEST(ParticipantSlot, PortNumbersFollowTheRtpsFormula) {
   const PortNumbers ports;
   EXPECT_EQ(ports.metatraffic(121, 2), 37664u);  // 7400 + 250 * 121 + 10 + 2 * 2

@@ -32,8 +32,14 @@ eprosima::fastdds::dds::DataReader* createReader(Participant& participant, epros
                                                  eprosima::fastdds::dds::DataReaderListener* listener);
 void deleteWriter(Participant& participant, eprosima::fastdds::dds::DataWriter* writer);
 void deleteReader(Participant& participant, eprosima::fastdds::dds::DataReader* reader);
-/// Seconds a lossless writer waits at deletion for its readers to acknowledge everything.
+/// Seconds a lossless writer waits at deletion at least for its readers to acknowledge
+/// everything; longer when the loop ran slowly (flushLossless).
 inline constexpr int kFlushTimeoutS = 5;
+/// The finished loop's wall seconds per step (Process, once the loop ends): a slow loop
+/// lets its slowest reader trail by a window of slow steps.
+void noteLoopPace(double seconds_per_step);
+/// How long flushLossless waits for a writer whose flow-control window is window_steps.
+double flushAllowanceS(double window_steps);
 void flushLossless(eprosima::fastdds::dds::DataWriter* writer, const TopicSpec& spec);
 bool waitMatched(const eprosima::fastdds::dds::DataWriter* writer, const eprosima::fastdds::dds::DataReader* reader,
                  int count, std::chrono::milliseconds timeout, const Waker* waker);
@@ -75,9 +81,9 @@ class Writer {
         spec_(spec),
         retry_(participant.losslessRetry() && detail::isLossless(spec)),
         writer_(detail::createWriter(participant, participant.topic<T>(spec), spec)) {}
-  /// A lossless writer first waits (kFlushTimeoutS at most) for its readers to acknowledge
+  /// A lossless writer first waits (flushAllowanceS at most) for its readers to acknowledge
   /// every sample: deleting it drops what a slow reader has not received yet. Not after a
-  /// stop request.
+  /// stop request, and a stop request ends the wait.
   ~Writer() {
     if (retry_ && !stopRequested()) detail::flushLossless(writer_, spec_);
     detail::deleteWriter(participant_, writer_);
