@@ -15,7 +15,10 @@
          flowing: Fast DDS piggybacks heartbeats only per send-buffer's worth of data, so
          with 100 ms a lockstep writer stalled every history's worth of steps.
          TRANSIENT_LOCAL: a writer that learns of a reader late (SEDP slowed by loss or
-         secure handshakes) still sends it the samples it wrote before. -->
+         secure handshakes) still sends it the samples it wrote before. No piggybacked
+         heartbeats: while its slowest reader trails, Fast DDS 2.9 adds one for every
+         reader to each sample (64 vehicles: 10 heartbeats per sample delivered); the
+         periodic one repairs a loss, and a lockstep loss waits for it anyway. -->
     <data_writer profile_name="uvms.lockstep">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
@@ -38,6 +41,7 @@
           <announcement_period><sec>1</sec></announcement_period>
         </liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
       </qos>
       <times>
         <heartbeatPeriod><sec>0</sec><nanosec>5000000</nanosec></heartbeatPeriod>
@@ -94,6 +98,7 @@
           <announcement_period><sec>1</sec></announcement_period>
         </liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
       </qos>
       <times>
         <heartbeatPeriod><sec>0</sec><nanosec>5000000</nanosec></heartbeatPeriod>
