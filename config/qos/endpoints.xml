@@ -18,7 +18,11 @@
          secure handshakes) still sends it the samples it wrote before. No piggybacked
          heartbeats: while its slowest reader trails, Fast DDS 2.9 adds one for every
          reader to each sample (64 vehicles: 10 heartbeats per sample delivered); the
-         periodic one repairs a loss, and a lockstep loss waits for it anyway. -->
+         periodic one repairs a loss, and a lockstep loss waits for it anyway.
+         allocated_samples 16384 = 64 vehicles (the fleet the aims name) x the 256-step
+         window: Fast DDS 2.9 sizes a writer's per-reader bookkeeping from it and grows it one
+         entry at a time (a whole copy each) past it. DYNAMIC_REUSABLE: payloads are made
+         when first needed and then reused, so that reserve costs no memory at one vehicle. -->
     <data_writer profile_name="uvms.lockstep">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
@@ -26,7 +30,7 @@
           <max_samples>65536</max_samples>
           <max_instances>256</max_instances>
           <max_samples_per_instance>256</max_samples_per_instance>
-          <allocated_samples>64</allocated_samples>
+          <allocated_samples>16384</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
@@ -46,7 +50,7 @@
       <times>
         <heartbeatPeriod><sec>0</sec><nanosec>5000000</nanosec></heartbeatPeriod>
       </times>
-      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="uvms.lockstep">
       <topic>

@@ -264,8 +264,12 @@ TEST(UvmsDdsQos, TransportChoicesDifferOnlyInTheParticipantAndEndpointsAreAsInte
     const std::string e(end);
     const auto lock = lineOf(a, e + " uvms.lockstep");
     EXPECT_NE(lock.find("reliability=RELIABLE history=KEEP_ALL durability=TRANSIENT_LOCAL"), std::string::npos) << lock;
-    // One endpoint serves every vehicle of its process: 256 instances of 256 samples.
-    EXPECT_NE(lock.find("limits=65536/256/256/64 memory=PREALLOCATED "), std::string::npos) << lock;
+    // One endpoint serves every vehicle of its process: 256 instances of 256 samples. A
+    // writer reserves 64 vehicles' window and makes payloads as needed (endpoints.xml).
+    EXPECT_NE(lock.find(e == "writer" ? "limits=65536/256/256/16384 memory=DYNAMIC_REUSABLE "
+                                      : "limits=65536/256/256/64 memory=PREALLOCATED "),
+              std::string::npos)
+        << lock;
     // Real-time writers of the same streams never block on a slow or dead reader.
     const auto rt = lineOf(a, e + " uvms.realtime");
     EXPECT_NE(rt.find("reliability=RELIABLE history=KEEP_LAST:4 durability=TRANSIENT_LOCAL"), std::string::npos) << rt;
@@ -290,7 +294,10 @@ TEST(UvmsDdsQos, TransportChoicesDifferOnlyInTheParticipantAndEndpointsAreAsInte
     EXPECT_NE(hb.find("reliability=BEST_EFFORT history=KEEP_LAST:1 durability=VOLATILE deadline=1.0 liveliness_lease=2.0"),
               std::string::npos) << hb;
     if (e == "writer") {
-      EXPECT_NE(lock.find("heartbeat=0.005000000"), std::string::npos) << lock;
+      // Periodic heartbeats only on the per-step streams (docs/qos.md).
+      EXPECT_NE(lock.find("heartbeat=0.005000000 piggyback=off"), std::string::npos) << lock;
+      EXPECT_NE(rt.find("heartbeat=0.005000000 piggyback=off"), std::string::npos) << rt;
+      EXPECT_NE(status.find("piggyback=on"), std::string::npos) << status;
     }
     const auto bench = lineOf(a, e + " uvms.bench");
     EXPECT_NE(bench.find("reliability=RELIABLE history=KEEP_LAST:1"), std::string::npos) << bench;

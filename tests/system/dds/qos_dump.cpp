@@ -95,13 +95,14 @@ int main(int argc, char** argv) {
         ++missing;
       } else {
         std::printf("writer %s reliability=%s history=%s durability=%s deadline=%s "
-                    "liveliness_lease=%s limits=%s memory=%s data_sharing=%s heartbeat=%s\n",
+                    "liveliness_lease=%s limits=%s memory=%s data_sharing=%s heartbeat=%s piggyback=%s\n",
                     name, reliability(w.reliability()), history(w.history()).c_str(),
                     durability(w.durability()), duration(w.deadline().period).c_str(),
                     duration(w.liveliness().lease_duration).c_str(),
                     limits(w.resource_limits()).c_str(), memory(w.endpoint().history_memory_policy),
                     sharing(w.data_sharing()),
-                    duration(w.reliable_writer_qos().times.heartbeatPeriod).c_str());
+                    duration(w.reliable_writer_qos().times.heartbeatPeriod).c_str(),
+                    w.reliable_writer_qos().disable_heartbeat_piggyback ? "off" : "on");
       }
       fdds::DataReaderQos r;
       if (participant.subscriberFor(kHeartbeatTopic)->get_datareader_qos_from_profile(name, r) != ReturnCode_t::RETCODE_OK) {
