@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <string>
 #include <thread>
 
 #include <spdlog/spdlog.h>
@@ -96,10 +97,11 @@ void flushLossless(fdds::DataWriter* writer, const TopicSpec& spec) {
       return;
     if (std::chrono::steady_clock::now() >= deadline) break;
   }
-  spdlog::warn("{}: {} reader(s) had not acknowledged every sample {:.1f} s after the end (allowed {:.1f} s); "
-               "deleting the writer anyway (a reader may miss the last steps)",
+  spdlog::warn("{}: {} reader(s) had not acknowledged every sample {:.1f} s after the end ({}); deleting the "
+               "writer anyway (a reader may miss the last steps)",
                spec.name, status.current_count,
-               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), allowance);
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+               stopRequested() ? std::string("stop requested") : fmt::format("allowed {:.1f} s", allowance));
 }
 
 bool waitMatched(const fdds::DataWriter* writer, const fdds::DataReader* reader, int count,
