@@ -551,6 +551,9 @@ int Process::runService(Service& service) {
       detail::noteLoopPace(static_cast<double>(monoNs() - loop_start) * 1e-9 / static_cast<double>(n_steps_));
   }
   service.shutdown(*this);
+  // Counts are final from here: a sample refused after the last LoopStats but before the
+  // stats file would be in only one of them.
+  for (auto& p : ports_) p->close();
   for (auto& v : vehicles_) {
     std::lock_guard<std::mutex> lock(v->mutex());
     LogTagScope tag(v->logTag());
