@@ -288,8 +288,6 @@ TEST(EndpointReader, LockstepFifoKeepsTheDdsHistoryFromFilling) {
   }
 }
 
-// The participant-id choice that keeps a restarted process off its dead predecessor's SHM
-// ports (participant_slot.hpp). Port files are faked in a scratch directory.
 // A lossless writer's end-of-run wait: two flow-control windows at the loop's pace, 5 s at
 // least; a pace that is not a positive number changes nothing.
 TEST(EndpointWriter, LosslessFlushAllowsTwoWindowsAtTheLoopsPaceAndFiveSecondsAtLeast) {
@@ -304,6 +302,8 @@ TEST(EndpointWriter, LosslessFlushAllowsTwoWindowsAtTheLoopsPaceAndFiveSecondsAt
   EXPECT_DOUBLE_EQ(detail::flushAllowanceS(256.0), 5.0);
 }
 
+// The participant-id choice that keeps a restarted process off its dead predecessor's SHM
+// ports (participant_slot.hpp). Port files are faked in a scratch directory.
 TEST(ParticipantSlot, PortNumbersFollowTheRtpsFormula) {
   const PortNumbers ports;
   EXPECT_EQ(ports.metatraffic(121, 2), 37664u);  // 7400 + 250 * 121 + 10 + 2 * 2
