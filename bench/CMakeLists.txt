@@ -25,4 +25,5 @@ target_compile_definitions(uvms_bench_scenario PRIVATE UVMS_SOURCE_DIR="${PROJEC
 
 if(UVMS_BUILD_DDS)
   add_subdirectory(transport)
+  add_subdirectory(wakeup)
 endif()

@@ -101,8 +101,45 @@ def transport(raw):
     return out
 
 
+def transport_zero_copy(raw):
+    """The SHM ping-pong with data sharing requested, without and with a loaned ping."""
+    out = {"data_sharing": None, "data_sharing_loaned_ping": None, "ping_type_keyed": None}
+    try:
+        with open(os.path.join(raw, "transport-zerocopy.jsonl")) as f:
+            for line in f:
+                if not line.strip().startswith("{"):
+                    continue
+                j = json.loads(line)
+                key = "data_sharing_loaned_ping" if j.get("ping_loaned") else "data_sharing"
+                out[key] = {"p50": j["p50_us"], "p99": j["p99_us"], "max": j["max_us"]}
+                out["ping_type_keyed"] = j.get("ping_type_keyed")
+    except OSError:
+        pass
+    return out
+
+
 def plant_stats(raw, run):
     return load_json(os.path.join(raw, run, "stats", "plant.stats.json"))
+
+
+def wakeup_floor(raw, name):
+    """uvms_bench_wakeup's JSON line run beside a realtime run (tools/bench), or None."""
+    try:
+        with open(os.path.join(raw, name + ".json")) as f:
+            j = json.loads(f.readline())
+    except (OSError, ValueError):
+        return None
+    ticks = j.get("ticks") or 0
+    return {"scheduler": j.get("scheduler"), "ticks": ticks,
+            "whole_period_late": j.get("whole_period_late"),
+            "whole_period_late_fraction": ratio(j.get("whole_period_late"), ticks),
+            "late_us": {"p50": j.get("late_p50_us"), "p99": j.get("late_p99_us"), "max": j.get("late_max_us")}}
+
+
+def step_p50_us(raw, run, service):
+    """A service's step including its DDS writes (join compute_us p50) in a run, or None."""
+    st = load_json(os.path.join(raw, run, "stats", service + ".stats.json")) or {}
+    return ((st.get("join") or {}).get("compute_us") or {}).get("p50_us")
 
 
 def ratio(a, b):
@@ -200,6 +237,8 @@ def main():
     deadline_misses = None
     late_or_missing = None
     fifo = None  # the realtime run with --rt-priority 20
+    floor = {"default": wakeup_floor(a.raw, "wakeup-default"), "fifo21": wakeup_floor(a.raw, "wakeup-fifo21")}
+    step_write = {s_: step_p50_us(a.raw, "realtime-rmpf", s_) for s_ in ("fuzzy", "mpc")}
     loop_source = None
     if os.path.exists(os.path.join(a.raw, "uvms-launch-help.txt")) and \
             not os.path.exists(os.path.join(a.raw, "no-distributed")):
@@ -255,6 +294,7 @@ def main():
     scale_rt = None
     scale_detail = None
     max_n_100hz = None
+    cores_needed_100hz = None
     if scale_raw:
         # Every N tried, a failed or skipped one with null figures and the reason: the curve
         # says where it stops.
@@ -281,6 +321,11 @@ def main():
         if held and max_n_100hz is None:
             notes.append("100 Hz: the smallest N tried did not hold")
         scale_detail = scale_raw
+        n64 = next((r for r in scale_raw.get("lockstep", []) if r["vehicles"] == AIM_LARGEST_N_100HZ), None)
+        if n64 and n64.get("cpu_us_per_vehicle_step"):
+            # The work of a vehicle-step is the same in both clocks: at the lockstep cost, the
+            # CPU the fleet needs at 100 Hz, against the cores there are.
+            cores_needed_100hz = n64["cpu_us_per_vehicle_step"] * AIM_LARGEST_N_100HZ * 100 / 1e6
     else:
         notes.append("scale not measured (tools/bench_scale.py did not run or failed)")
     length = load_json(os.path.join(a.raw, "length.json"))
@@ -304,17 +349,21 @@ def main():
         "compute_wall_ns": compute_wall,
         "fuzzylite_res100_max_abs_err": fl_err,
         "transport_rtt_us": {"shm": rtt["shm"], "udp": rtt["udp"]},
+        "transport_zero_copy_rtt_us": transport_zero_copy(a.raw),
         "loop": {"source": loop_source,
                  "lockstep_step_us": lockstep,
                  "realtime_latency_us": latency,
                  "realtime_rate_hz": 1000 if latency["p50"] is not None else None,
                  "deadline_misses": deadline_misses,
                  "late_or_missing_fraction": late_or_missing,
-                 "realtime_fifo20": fifo},
+                 "realtime_fifo20": fifo,
+                 "realtime_step_with_writes_p50_us": step_write,
+                 "wakeup_floor": floor},
         "rt_factor": {"inprocess": rt_inprocess, "inprocess_per_cpu_second": rt_inprocess_cpu,
                       "distributed": rt_distributed},
         "scale": scale,
-        "scale_realtime_100hz": {"largest_vehicles_held": max_n_100hz, "runs": scale_rt},
+        "scale_realtime_100hz": {"largest_vehicles_held": max_n_100hz, "runs": scale_rt,
+                                 "cpu_cores_needed_at_lockstep_cost": cores_needed_100hz},
         "scale_detail": scale_detail,
         "length": length,
         "ratios": {
@@ -337,6 +386,16 @@ def main():
     print(json.dumps({"compute_ns": results["compute_ns"], "rt_factor": results["rt_factor"],
                       "transport_rtt_us": results["transport_rtt_us"], "loop": results["loop"],
                       "ratios": results["ratios"], "notes": notes}, indent=1))
+
+
+def floor_row(label, f):
+    """The wake-up floor as a table row: whole-period-late ticks and wake lateness."""
+    if not f:
+        return (label + ": late ticks; lateness p50 / p99 / max", "not measured", "-", "-")
+    lat = f["late_us"]
+    return (label + ": late ticks; lateness p50 / p99 / max",
+            f"{fmt(pct(f['whole_period_late_fraction']), ' %')} ({f['whole_period_late']}); "
+            f"{fmt(lat['p50'])} / {fmt(lat['p99'])} / {fmt(lat['max'])} us", "-", "-")
 
 
 def update_doc(path, r):
@@ -370,12 +429,19 @@ def update_doc(path, r):
          f"<= {AIM_CONTROL_STEP_NS:g} ns", verdict(le(c["control_step"], AIM_CONTROL_STEP_NS))),
         ("in-process 20 s paper scenario (wall clock)", fmt(r["rt_factor"]["inprocess"], "x real time"),
          f">= {AIM_INPROCESS_RT:g}x", verdict(ge(r["rt_factor"]["inprocess"], AIM_INPROCESS_RT))),
-        ("same, simulated seconds per CPU second",
-         fmt(r["rt_factor"]["inprocess_per_cpu_second"], "x"), "-", "-"),
         ("DDS round trip, SHM (p50 / p99 / max)",
          f"{fmt(shm.get('p50'))} / {fmt(shm.get('p99'))} / {fmt(shm.get('max'))}" + (" us" if shm else ""), "-", "-"),
         ("DDS round trip, UDP (p50 / p99 / max)",
          f"{fmt(udp.get('p50'))} / {fmt(udp.get('p99'))} / {fmt(udp.get('max'))}" + (" us" if udp else ""), "-", "-"),
+    ]
+    zc = r.get("transport_zero_copy_rtt_us") or {}
+    if zc.get("data_sharing"):
+        keyed = zc.get("ping_type_keyed")
+        rows.insert(len(rows) - 1, ("same, data sharing asked / and ping loaned (p50 / p99)",
+                     " ; ".join(f"{fmt(v['p50'])} / {fmt(v['p99'])}" for v in
+                                (zc["data_sharing"], zc.get("data_sharing_loaned_ping") or {"p50": None, "p99": None})) + " us",
+                     "-", "keyed: Fast DDS 2.9 keeps SHM" if keyed else "-"))
+    rows += [
         ("distributed lockstep step, MPC", fmt(loop["lockstep_step_us"]["mpc"], " us"), "-", "-"),
         ("distributed lockstep step, RMPF", fmt(loop["lockstep_step_us"]["rmpf"], " us"),
          f"<= {AIM_LOCKSTEP_VS_RTT:g}x SHM RTT p50",
@@ -386,10 +452,14 @@ def update_doc(path, r):
          f"p50 <= {AIM_REALTIME_P50_VS_RTT:g}x SHM RTT p50",
          verdict(le(rq["realtime_p50_vs_shm_rtt"], AIM_REALTIME_P50_VS_RTT)) +
          (f" ({fmt(rq['realtime_p50_vs_shm_rtt'])}x)" if rq["realtime_p50_vs_shm_rtt"] else "")),
+        ("same, fuzzy / mpc step with its DDS writes (p50)",
+         " / ".join(fmt(v) for v in (loop.get("realtime_step_with_writes_p50_us") or {}).values()) + " us",
+         "-", "-"),
         ("deadline misses in the realtime run (default scheduler)", fmt(loop["deadline_misses"]), "-", "-"),
         ("steps without an on-time command, realtime run (default scheduler)",
          fmt(pct(loop.get("late_or_missing_fraction")), " %"), f"<= {100 * AIM_LATE_OR_MISSING:g} %",
          verdict(le(loop.get("late_or_missing_fraction"), AIM_LATE_OR_MISSING))),
+        floor_row("bare 1 kHz thread beside it", (loop.get("wakeup_floor") or {}).get("default")),
     ]
     fifo = loop.get("realtime_fifo20")
     flat = (fifo or {}).get("latency_us") or {"p50": None, "p99": None, "max": None}
@@ -406,6 +476,8 @@ def update_doc(path, r):
          verdict(None if fifo_misses is None else fifo_misses == 0)),
         ("same with --rt-priority 20, steps without an on-time command" + fifo_label,
          fmt(pct((fifo or {}).get("late_or_missing_fraction")), " %"), "-", "-"),
+        floor_row("bare 1 kHz thread beside it, SCHED_FIFO 21",
+                  (loop.get("wakeup_floor") or {}).get("fifo21")),
         ("distributed real-time factor (lockstep RMPF)",
          fmt(r["rt_factor"]["distributed"], "x"), "-", "-"),
     ]
@@ -414,14 +486,14 @@ def update_doc(path, r):
         v = s_["us_per_vehicle_step"]
         rel = ratio(v, base)
         how = ""
+        prof = f", {s_['profile']}" if s_.get("profile") else ""
         if s_.get("hosting") == "shared":
-            how = (f" (shared hosting, {s_.get('vehicles_per_process')} per process, "
-                   f"{s_.get('processes')} processes, {s_.get('profile')})")
+            how = f" ({s_.get('vehicles_per_process')} per process, {s_.get('processes')} processes{prof})"
         elif s_.get("hosting") == "per-vehicle":
-            how = f" (per-vehicle hosting, {s_.get('processes')} processes, {s_.get('profile')})"
+            how = f" (per-vehicle hosting, {s_.get('processes')} processes{prof})"
         elif s_.get("profile"):
             how = f" ({s_.get('profile')})"
-        rows.append((f"lockstep, {s_['vehicles']} vehicle(s){how}: wall / CPU per vehicle-step",
+        rows.append((f"lockstep N = {s_['vehicles']}{how}: wall / CPU per vehicle-step",
                      f"{fmt(v)} / {fmt(s_['cpu_us_per_vehicle_step'])} us" if v is not None
                      else "not measured (see notes)",
                      f"<= {AIM_SCALE_VS_N1:g}x N = 1" if s_["vehicles"] != 1 else "-",
@@ -433,8 +505,12 @@ def update_doc(path, r):
         rows.append(("largest N holding 100 Hz real time (N tried)",
                      f"{fmt(s100['largest_vehicles_held'])} ({tried})", f">= {AIM_LARGEST_N_100HZ}",
                      verdict(ge(s100["largest_vehicles_held"], AIM_LARGEST_N_100HZ))))
+    if (s100 or {}).get("cpu_cores_needed_at_lockstep_cost") is not None:
+        rows.append((f"CPU {AIM_LARGEST_N_100HZ} vehicles need at 100 Hz (lockstep CPU per vehicle-step)",
+                     f"{fmt(s100['cpu_cores_needed_at_lockstep_cost'])} cores of {r['machine']['nproc']}",
+                     "-", "-"))
     for l_ in r["length"] or []:
-        rows.append((f"{l_['mode']}, {l_['simulated_s']:g} s simulated: wall, peak RSS",
+        rows.append((f"{l_['mode']}, {l_['simulated_s']:g} s: wall, peak RSS",
                      f"{fmt(l_['wall_s'], ' s')}, {fmt((l_['peak_rss_kb'] or 0) / 1024.0, ' MiB')}",
                      "linear wall, flat RSS", "-"))
     m = r["machine"]
@@ -443,8 +519,7 @@ def update_doc(path, r):
              f"{' (QUICK run: fewer repetitions, shorter runs)' if r['quick'] else ''}; "
              f"{m['nproc']} x {m['cpu_model']}, kernel {m['kernel']}, load average "
              f"{m['load_average_start']} at the start, {m['load_average_end']} at the end "
-             "(shared machine: a high load at the start means other work ran beside this "
-             "run; the scale ladder's own runs raise the load at the end).",
+             "(a high one at the start: other work ran beside it).",
              "Compute rows: CPU-time medians. Full data: `bench-results.json`."
              + (f" The scale rows were measured by `tools/bench_scale.py` at "
                 f"{r['scale_detail']['measured_at']}." if (r.get("scale_detail") or {}).get("measured_at") else ""),

@@ -5,7 +5,12 @@
 // the distributed loop is judged against. Run once per transport: the
 // default shm_udp.xml (SHM + UDPv4: SHM carries local traffic) and udp.xml (UDP only).
 //
-//   uvms_bench_transport [--transport shm|udp|both] [--samples N] [--warmup N] [--json-only]
+// --qos-dir with data sharing in "uvms.bench" and --loan (the ping written from a loaned
+// sample, PlantState being a plain type) ask for Fast DDS's zero-copy path. Fast DDS 2.9
+// turns data sharing off for keyed types, and every stream of ours is keyed by vehicle:
+// the JSON says whether the ping type is keyed, so a report can tell what was measured.
+//
+//   uvms_bench_transport [--transport shm|udp|both] [--samples N] [--warmup N] [--loan] [--json-only]
 // Prints p50/p90/p99/max round trip [us] and one JSON line per transport on stdout.
 #include <spawn.h>
 #include <sys/wait.h>
@@ -38,6 +43,7 @@ struct Options {
   int samples = 2000;
   int warmup = 200;
   bool json_only = false;
+  bool loan = false;  // write each ping into a sample loaned from the writer
   std::string role;  // "" (driver), "ping", "pong": internal
   std::string qos_file;
   std::uint32_t domain = 0;
@@ -102,6 +108,7 @@ int runPing(const Options& o, const std::string& label) {
   std::vector<double> rtt_us;
   rtt_us.reserve(static_cast<std::size_t>(o.samples));
   int timeouts = 0;
+  int warmup_timeouts = 0;
   const int total = o.warmup + o.samples;
   for (int i = 0; i < total && !waker.stopRequested(); ++i) {
     const auto step = static_cast<std::uint64_t>(i);
@@ -109,13 +116,28 @@ int runPing(const Options& o, const std::string& label) {
     out.t(0.01 * i);
     out.q({0.1 * i, 0.2, 0.3, 0.4});
     const auto t0 = Clock::now();
-    ping.write(out);
+    if (o.loan) {
+      // Zero-copy write: fill the writer's own buffer (in the shared segment with data
+      // sharing), then hand it back. Loaning needs a plain type; PlantState is one.
+      void* buffer = nullptr;
+      if (ping.native()->loan_sample(buffer) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+        std::fprintf(stderr, "bench: loan_sample refused (not a plain type, or the pool is empty)\n");
+        return 1;
+      }
+      *static_cast<uvms::PlantState*>(buffer) = out;
+      ping.native()->write(buffer);
+    } else {
+      ping.write(out);
+    }
     const bool got = waker.waitFor(std::chrono::seconds(1), [&] {
       return pong.latest(kVehicle, in) && in.step() == step;
     });
     const auto t1 = Clock::now();
     if (!got) {
-      ++timeouts;
+      // Matching is one-sided: the first pong can go out before the ponger's writer knows
+      // this reader (VOLATILE: lost). A warm-up loss is discovery's, a measured one the
+      // transport's.
+      ++(i < o.warmup ? warmup_timeouts : timeouts);
       continue;
     }
     if (i >= o.warmup)
@@ -136,11 +158,14 @@ int runPing(const Options& o, const std::string& label) {
                       {"participant_transports", participant.transportSummary()},
                       {"qos_files", participant.qosSource().describe()},
                       {"profile", kBenchPingTopic.profile},
+                      {"ping_loaned", o.loan},
+                      {"ping_type_keyed", uvms::PlantStatePubSubType().m_isGetKeyDefined},
                       {"ping_bytes", ping_bytes},
                       {"pong_bytes", pong_bytes},
                       {"samples", rtt_us.size()},
                       {"warmup", o.warmup},
                       {"timeouts", timeouts},
+                      {"warmup_timeouts", warmup_timeouts},
                       {"min_us", mn},
                       {"p50_us", p50},
                       {"p90_us", p90},
@@ -177,6 +202,7 @@ int main(int argc, char** argv) {
   app.add_option("--samples", o.samples, "measured round trips")->check(CLI::PositiveNumber);
   app.add_option("--warmup", o.warmup, "unmeasured round trips first")->check(CLI::NonNegativeNumber);
   app.add_flag("--json-only", o.json_only, "print only the JSON lines");
+  app.add_flag("--loan", o.loan, "write each ping from a sample loaned by the writer (zero-copy with data sharing)");
   app.add_option("--qos-dir", o.qos_dir, "directory holding endpoints.xml, shm_udp.xml and udp.xml");
   app.add_option("--domain", o.domain, "DDS domain (default: derived from the pid)");
   app.add_option("--role", o.role, "internal: ping | pong")->group("");
@@ -201,6 +227,7 @@ int main(int argc, char** argv) {
     ping_args.insert(ping_args.end(), {"--role", "ping", "--samples", std::to_string(o.samples),
                                        "--warmup", std::to_string(o.warmup)});
     if (o.json_only) ping_args.push_back("--json-only");
+    if (o.loan) ping_args.push_back("--loan");
     const pid_t pong = spawnSelf("/proc/self/exe", pong_args);
     const pid_t ping = spawnSelf("/proc/self/exe", ping_args);
     if (pong < 0 || ping < 0) {

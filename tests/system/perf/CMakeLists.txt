@@ -43,3 +43,24 @@ add_test(NAME PerfSystem.BenchAbRefusesUnparsableSideArgs
 set_tests_properties(PerfSystem.BenchAbRefusesUnparsableSideArgs PROPERTIES TIMEOUT 30
   LABELS "system;perf" PASS_REGULAR_EXPRESSION "bench_ab: --b-args: .*allowed"
   FAIL_REGULAR_EXPRESSION "b 0:|run failed")
+
+# The bench's own probes (tools/bench runs them): the wake-up floor counts every tick it
+# was asked for, refuses a rate out of range before it starts; the transport ping-pong
+# with the ping written from a loaned sample completes every round trip.
+if(UVMS_BUILD_BENCH)
+  find_program(UVMS_BASH bash REQUIRED)
+  add_test(NAME PerfSystem.WakeupProbeCountsEveryTick
+    COMMAND $<TARGET_FILE:uvms_bench_wakeup> --rate-hz 200 --seconds 0.5 --json-only)
+  set_tests_properties(PerfSystem.WakeupProbeCountsEveryTick PROPERTIES TIMEOUT 30
+    LABELS "system;perf" PASS_REGULAR_EXPRESSION "\"ticks\":100,\"whole_period_late\":[0-9]+")
+  add_test(NAME PerfSystem.WakeupProbeRefusesARateOutOfRange
+    COMMAND $<TARGET_FILE:uvms_bench_wakeup> --rate-hz 0 --seconds 1)
+  set_tests_properties(PerfSystem.WakeupProbeRefusesARateOutOfRange PROPERTIES TIMEOUT 30
+    LABELS "system;perf" PASS_REGULAR_EXPRESSION "--rate-hz: .*range" FAIL_REGULAR_EXPRESSION "\"bench\"")
+  add_test(NAME PerfSystem.TransportPingPongWithLoanedPingCompletes
+    COMMAND ${UVMS_WITH_DOMAINS} ${UVMS_BASH} -c
+            "exec \"$0\" --transport shm --samples 50 --warmup 10 --loan --json-only --domain \"$UVMS_TEST_DOMAIN\""
+            $<TARGET_FILE:uvms_bench_transport>)
+  set_tests_properties(PerfSystem.TransportPingPongWithLoanedPingCompletes PROPERTIES TIMEOUT 60
+    LABELS "system;perf" PASS_REGULAR_EXPRESSION "\"ping_loaned\":true.*\"timeouts\":0,")
+endif()
