@@ -30,6 +30,7 @@ add_library(uvms_runtime
   src/qos.cpp
   src/security.cpp
   src/fastdds_security_fixes.cpp
+  src/thread_id_cache.cpp
   src/participant.cpp
   src/endpoints.cpp
   src/stats.cpp
@@ -43,8 +44,10 @@ target_link_libraries(uvms_runtime
   PUBLIC uvms::idl uvms::loop_stats uvms::parse CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog
   PRIVATE uvms::shm uvms::files ${CMAKE_DL_LIBS})
 # Every executable that links uvms::runtime exports the three Fast DDS functions that
-# fastdds_security_fixes.cpp defines, so the library's own calls bind to them.
+# fastdds_security_fixes.cpp defines and the syscall of thread_id_cache.cpp, so the
+# library's own calls bind to them.
 foreach(_sym
+    syscall
     _ZN8eprosima8fastrtps4rtps8security15SecurityManager23match_builtin_endpointsERKNS1_20ParticipantProxyDataE
     _ZN8eprosima8fastrtps4rtps8security15SecurityManager36match_builtin_key_exchange_endpointsERKNS1_20ParticipantProxyDataE
     _ZN8eprosima8fastrtps4rtps8security20AESGCMGMAC_Transform18compute_sessionkeyERSt5arrayIhLm32EEbRKS5_S8_ji)

@@ -18,6 +18,7 @@
 
 #include <uvms/runtime/options.hpp>
 #include <uvms/runtime/security.hpp>
+#include <uvms/runtime/thread_id_cache.hpp>
 #include <uvms/runtime/shm.hpp>
 #include <uvms/runtime/statistics.hpp>
 
@@ -129,6 +130,12 @@ Participant::Participant(const ParticipantOptions& options)
   static std::once_flag types_once;
   std::call_once(types_once, [] { registeruvmsTypes(); });
   installLogBridge();
+  static std::once_flag tid_once;
+  std::call_once(tid_once, [] {
+    if (!threadIdCacheActive())
+      spdlog::warn("dds: this executable does not export syscall (thread_id_cache.hpp): Fast DDS "
+                   "asks the kernel for the thread id in every reader operation");
+  });
 
   {
     std::lock_guard<std::mutex> ids_lock(g_ids_mutex);
