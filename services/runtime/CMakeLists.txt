@@ -31,6 +31,7 @@ add_library(uvms_runtime
   src/security.cpp
   src/fastdds_security_fixes.cpp
   src/thread_id_cache.cpp
+  src/teardown_watchdog.cpp
   src/participant.cpp
   src/endpoints.cpp
   src/stats.cpp

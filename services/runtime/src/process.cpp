@@ -1,4 +1,5 @@
 #include <uvms/runtime/process.hpp>
+#include <uvms/runtime/teardown_watchdog.hpp>
 
 #include <sys/prctl.h>
 
@@ -21,6 +22,9 @@ namespace {
 constexpr std::int64_t kBeatPeriodNs = kNsPerSec / 4;   // Heartbeat: 4 Hz
 constexpr std::int64_t kStatsPeriodNs = kNsPerSec;      // LoopStats: 1 Hz
 constexpr std::int64_t kWatchPeriodNs = kNsPerSec / 10; // stuck report, plant gone, missed samples
+// Deleting the readers and the participant: 5 x the launcher's default --grace (2 s),
+// which a healthy process meets from SIGTERM to exit.
+constexpr std::chrono::milliseconds kTeardownBound{10000};
 constexpr std::int64_t kStuckReportNs = 5 * kNsPerSec;  // lockstep "still waiting" lines
 constexpr std::int64_t kPlantGoneNs = 2 * kNsPerSec;    // run_end.hpp
 constexpr std::int64_t kIdleWaitNs = kNsPerSec;         // the loop looks at least this often
@@ -58,7 +62,7 @@ Process::Process(const ServiceInfo& info, Options options) : info_(info), option
   gone_.assign(vehicleCount(), PlantGoneWatch(std::chrono::nanoseconds(kPlantGoneNs)));
 }
 
-Process::~Process() { teardown(); }
+Process::~Process() { teardown(kExitFailed); }
 
 PortBase* Process::portOf(const TopicSpec& spec) const {
   for (const auto& p : ports_)
@@ -503,14 +507,17 @@ void Process::writeStatsFiles() {
   }
 }
 
-void Process::teardown() {
+void Process::teardown(int exit_code) {
   for (auto& p : ports_) p->close();  // no callback from here on
   vehicles_.clear();
   heartbeat_writer_.reset();
   stats_writer_.reset();
-  writers_.clear();  // lossless writers wait for their acknowledgements first
-  ports_.clear();
-  participant_.reset();
+  writers_.clear();  // lossless writers wait for their acknowledgements first (bounded)
+  if (!ports_.empty() || participant_) {
+    TeardownWatchdog bound(kTeardownBound, exit_code);
+    ports_.clear();
+    participant_.reset();
+  }
 }
 
 int Process::runService(Service& service) {
@@ -526,7 +533,7 @@ int Process::runService(Service& service) {
     spdlog::info("scheduling: {}", sched.summary);
   }
   if (!open(service)) {
-    teardown();
+    teardown(kExitFailed);
     return kExitFailed;
   }
   spdlog::info("running: clock {}{} vehicle{} {}{} domain {} run '{}' QoS {} transports {}, {} steps of {} s",
@@ -563,9 +570,9 @@ int Process::runService(Service& service) {
   endRefusalBursts(monoNs(), true);  // the summaries of the bursts still open
   writeStatsFiles();
   if (code == kExitOk) code = service.exitCode(*this);
-  const bool failed = failed_.load();
-  teardown();
-  return failed ? kExitFailed : code;
+  const int result = failed_.load() ? kExitFailed : code;
+  teardown(result);
+  return result;
 }
 
 int run(Service& service, int argc, char** argv) {

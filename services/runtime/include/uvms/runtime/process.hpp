@@ -235,7 +235,9 @@ class Process {
   void watch(std::int64_t now, Service& service);
   void writeStatsFiles();
   void endRefusalBursts(std::int64_t now, bool all);
-  void teardown();
+  /// Deletes every entity; past the writers' flush the rest is bounded (TeardownWatchdog),
+  /// ending the process with exit_code if Fast DDS deadlocks there.
+  void teardown(int exit_code);
 
   ServiceInfo info_;
   Options options_;
