@@ -9,29 +9,21 @@
 // Prints one JSON line: ticks, wakes a whole period late, wake lateness p50/p99/max [us].
 #include <sys/prctl.h>
 
-#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
 #include <mutex>
 #include <string>
-#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <uvms/runtime/scheduling.hpp>
+#include <uvms/runtime/stats.hpp>
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double percentile(std::vector<double>& v, double p) {
-  if (v.empty()) return 0.0;
-  const auto idx = static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5);
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(idx), v.end());
-  return v[idx];
-}
 
 }  // namespace
 
@@ -55,8 +47,7 @@ int main(int argc, char** argv) {
 
   const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate_hz));
   const auto n = static_cast<std::size_t>(seconds * rate_hz);
-  std::vector<double> late_us;
-  late_us.reserve(n);
+  uvms::runtime::SampleSet late_us(n);  // the loop statistics' own percentiles
   std::mutex m;
   std::condition_variable cv;  // never notified: wait_until is the loop's timed sleep
   std::unique_lock<std::mutex> lock(m);
@@ -67,18 +58,18 @@ int main(int argc, char** argv) {
     cv.wait_until(lock, due, [] { return false; });
     const auto late = Clock::now() - due;
     if (late > period) ++whole_period;
-    late_us.push_back(std::chrono::duration<double, std::micro>(late).count());
+    late_us.add(std::chrono::duration<double, std::micro>(late).count());
   }
-  const double max_us = late_us.empty() ? 0.0 : *std::max_element(late_us.begin(), late_us.end());
+  const uvms::runtime::Percentiles lateness = late_us.takeWindow();
   nlohmann::json j = {{"bench", "wakeup"},
                       {"rate_hz", rate_hz},
                       {"seconds", seconds},
                       {"scheduler", applied.summary},
                       {"ticks", n},
                       {"whole_period_late", whole_period},
-                      {"late_p50_us", percentile(late_us, 0.50)},
-                      {"late_p99_us", percentile(late_us, 0.99)},
-                      {"late_max_us", max_us}};
+                      {"late_p50_us", lateness.p50},
+                      {"late_p99_us", lateness.p99},
+                      {"late_max_us", lateness.max}};
   if (!json_only)
     std::fprintf(stderr, "wake-up floor at %.0f Hz (%s): %zu of %zu ticks a whole period late\n", rate_hz,
                  applied.summary.c_str(), whole_period, n);

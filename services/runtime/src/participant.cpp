@@ -18,9 +18,9 @@
 
 #include <uvms/runtime/options.hpp>
 #include <uvms/runtime/security.hpp>
-#include <uvms/runtime/thread_id_cache.hpp>
 #include <uvms/runtime/shm.hpp>
 #include <uvms/runtime/statistics.hpp>
+#include <uvms/runtime/thread_id_cache.hpp>
 
 #include "uvmsTypeObject.h"
 

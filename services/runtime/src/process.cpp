@@ -1,5 +1,4 @@
 #include <uvms/runtime/process.hpp>
-#include <uvms/runtime/teardown_watchdog.hpp>
 
 #include <sys/prctl.h>
 
@@ -14,6 +13,7 @@
 
 #include <uvms/app/files.hpp>
 #include <uvms/runtime/signals.hpp>
+#include <uvms/runtime/teardown_watchdog.hpp>
 #include <uvms/runtime/time.hpp>
 
 namespace uvms::runtime {
