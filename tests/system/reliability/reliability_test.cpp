@@ -389,9 +389,12 @@ PausedRun compensatorPauseRun(const std::string& name, std::uint32_t domain, boo
     if (!waitStep(observer, 100, 40s)) ADD_FAILURE() << name << ": the loop did not reach step 100";
     kids["fuzzy"]->signal(SIGSTOP);
     out.at_pause = observer.newestStep();
-    std::this_thread::sleep_for(1000ms);
+    // In about one run of five the loop first stalls ~1 s (Fast DDS's 1 s SHM health check
+    // on the stopped reader's port) before it runs on to its bound, so it is read at 2 s
+    // and again at 3 s, not at 1 s and 1.5 s, where such a run was caught mid-way.
+    std::this_thread::sleep_for(2000ms);
     out.held = observer.newestStep();
-    std::this_thread::sleep_for(500ms);
+    std::this_thread::sleep_for(1000ms);
     out.held_later = observer.newestStep();
     kids["fuzzy"]->signal(SIGCONT);
   }
@@ -405,7 +408,7 @@ PausedRun compensatorPauseRun(const std::string& name, std::uint32_t domain, boo
 TEST(Reliability, LockstepCompensatorStoppedInMpcModeHoldsTheLoopAndTheSwitchToRmpfRuns) {
   const PausedRun clean = compensatorPauseRun("fuzzy_pause_clean", uvms::testing::domain(0), false);
   const PausedRun paused = compensatorPauseRun("fuzzy_pause", uvms::testing::domain(1), true);
-  std::printf("REPORT compensator stopped at loop step %llu: the loop held at %llu (0.5 s later %llu)\n",
+  std::printf("REPORT compensator stopped at loop step %llu: the loop held at %llu (1 s later %llu)\n",
               static_cast<unsigned long long>(paused.at_pause), static_cast<unsigned long long>(paused.held),
               static_cast<unsigned long long>(paused.held_later));
   EXPECT_LT(paused.held, paused.at_pause + 160);
