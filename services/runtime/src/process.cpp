@@ -25,6 +25,7 @@ constexpr std::int64_t kWatchPeriodNs = kNsPerSec / 10; // stuck report, plant g
 // Deleting the readers and the participant: 5 x the launcher's default --grace (2 s),
 // which a healthy process meets from SIGTERM to exit.
 constexpr std::chrono::milliseconds kTeardownBound{10000};
+constexpr std::chrono::milliseconds kFinalStatsBound{500};
 constexpr std::int64_t kStuckReportNs = 5 * kNsPerSec;  // lockstep "still waiting" lines
 constexpr std::int64_t kPlantGoneNs = 2 * kNsPerSec;    // run_end.hpp
 constexpr std::int64_t kIdleWaitNs = kNsPerSec;         // the loop looks at least this often
@@ -510,6 +511,10 @@ void Process::writeStatsFiles() {
 void Process::teardown(int exit_code) {
   for (auto& p : ports_) p->close();  // no callback from here on
   vehicles_.clear();
+  // The final LoopStats is the run's record: a reader that learns of the writer's deletion
+  // before the sample reaches it drops the sample, and a lost one is repaired only by a live
+  // writer. Five of the telemetry profile's 100 ms heartbeat periods allow a few repairs.
+  if (stats_writer_) stats_writer_->awaitAcknowledged(kFinalStatsBound);
   heartbeat_writer_.reset();
   stats_writer_.reset();
   writers_.clear();  // lossless writers wait for their acknowledgements first (bounded)

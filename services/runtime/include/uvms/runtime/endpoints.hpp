@@ -111,6 +111,14 @@ class Writer {
     else refused_.fetch_add(1, std::memory_order_relaxed);
     return ok;
   }
+  /// Waits at most timeout for every matched reader to acknowledge every sample (true when
+  /// they did; at once for a best-effort writer).
+  bool awaitAcknowledged(std::chrono::milliseconds timeout) const {
+    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
+    return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
+               static_cast<std::int32_t>(ns / 1000000000), static_cast<std::uint32_t>(ns % 1000000000))) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
   int matched() const {
     eprosima::fastdds::dds::PublicationMatchedStatus status;
     writer_->get_publication_matched_status(status);
