@@ -21,12 +21,13 @@ class MpcVehicle final : public conversions::ControlVehicle {
         compensation_("Compensation"),
         out_(*this, p.writer<::uvms::ActuatorCommand>(runtime::kActuatorCommandTopic), conversions::rules<::uvms::ActuatorCommand>()),
         step_(scenario),
-        max_age_ms_(o.max_age_ms) {
+        max_age_ms_(o.max_age_ms),
+        wait_us_(o.wait_us >= 0.0 ? o.wait_us : kCompWaitFraction * 1e6 / p.options().rate_hz) {
     compensation_.rules = conversions::rules<::uvms::Compensation>(conversions::limitsOf(scenario));
     p.port<::uvms::Compensation>(runtime::kCompensationTopic).attach(*this, compensation_);
     // "At most this old" in whole steps, rounded down: never lets an older one through.
     runtime::Staleness comp;
-    comp.wait_ns = static_cast<std::int64_t>(o.wait_us * 1e3);
+    comp.wait_ns = static_cast<std::int64_t>(wait_us_ * 1e3);
     comp.max_age = static_cast<std::uint64_t>(std::floor(o.max_age_ms * 1e-3 / scenario.dt + 1e-9));
     comp.optional = true;
     // Needed while the weight is not zero (the status is declared before it).
@@ -45,6 +46,7 @@ class MpcVehicle final : public conversions::ControlVehicle {
     j["expired_compensations"] = comp.none;
     j["compensation_expiry_episodes"] = comp.episodes;
     j["compensation_max_age_ms"] = max_age_ms_;
+    if (!process().lockstep()) j["compensation_wait_us"] = wait_us_;
     j["rejected_compensations"] = compensation_.rejected().total();
     j["write_failures"] = out_.dropped();
     j["deferred_writes"] = out_.deferred();
@@ -80,6 +82,7 @@ class MpcVehicle final : public conversions::ControlVehicle {
   runtime::Output<::uvms::ActuatorCommand> out_;
   ControlStep step_;
   double max_age_ms_;
+  double wait_us_;
   bool comp_ok_ = true;
   ::uvms::ActuatorCommand sample_;
 };
@@ -93,12 +96,23 @@ runtime::ServiceInfo MpcService::info() const {
 
 void MpcService::addOptions(runtime::CommandLine& cl) {
   cl.app().add_option("--comp-wait-us", options_.comp_wait_us,
-                      "Real time: wait at most this long for the step's compensation [us] (default 200)");
+                      "Real time: wait at most this long for the step's compensation [us] (default auto: a "
+                      "fifth of the tick period 1 / --rate-hz)");
   cl.app().add_option("--comp-max-age-ms", options_.comp_max_age_ms,
                       "Real time: use an older compensation only while at most this old [ms], then plain "
                       "MPC until it returns (default 20)");
   cl.check([this] {
-    options_.wait_us = runtime::parseNumber("--comp-wait-us", options_.comp_wait_us, 0.0, 1e6);
+    if (options_.comp_wait_us == "auto") {
+      options_.wait_us = -1.0;
+    } else {
+      try {
+        options_.wait_us = runtime::parseNumber("--comp-wait-us", options_.comp_wait_us, 0.0, 1e6);
+      } catch (const runtime::UsageError& e) {
+        std::string what = e.what();
+        if (const auto at = what.find("must be "); at != std::string::npos) what.insert(at + 8, "auto or ");
+        throw runtime::UsageError(what);
+      }
+    }
     options_.max_age_ms = runtime::parseNumber("--comp-max-age-ms", options_.comp_max_age_ms, 0.0, 1e4);
   });
 }

@@ -12,10 +12,17 @@
 
 namespace uvms::mpc_service {
 
+/// The default compensation wait, as a fraction of the real-time tick period (1 / --rate-hz):
+/// the compensator serves its vehicles in turn, so its answer for the last of N comes
+/// about N steps' work after the state, and that scales with the period the fleet is sized
+/// for, not with a fixed time. A fifth leaves four fifths for the MPC step, its write and the
+/// hop to the plant; at 1 kHz it is 200 us.
+inline constexpr double kCompWaitFraction = 0.2;
+
 struct MpcOptions {
-  std::string comp_wait_us = "200";     ///< --comp-wait-us (converted strictly)
+  std::string comp_wait_us = "auto";    ///< --comp-wait-us (converted strictly)
   std::string comp_max_age_ms = "20";   ///< --comp-max-age-ms
-  double wait_us = 200.0;
+  double wait_us = -1.0;                ///< < 0: kCompWaitFraction of the tick period
   double max_age_ms = 20.0;
 };
 

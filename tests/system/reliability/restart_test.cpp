@@ -132,6 +132,8 @@ TEST_P(RealtimeRestart, KilledServiceIsDetectedTheLoopGoesOnAndItRejoins) {
     const nlohmann::json mpc = run.stats("mpc");
     ASSERT_TRUE(mpc.is_object());
     const double max_age_ms = mpc.at("compensation_max_age_ms").get<double>();
+    // The default wait: a fifth of the tick period (mpc_service.hpp).
+    EXPECT_DOUBLE_EQ(mpc.at("compensation_wait_us").get<double>(), 0.2e6 / run.rate_hz);
     const auto age_steps = static_cast<std::uint64_t>(max_age_ms * 1e-3 / kDt);
     long plain = 0, compensated_during = 0, after = 0, compensated_after = 0;
     for (std::uint64_t k = kill_step + age_steps + 25; k < restart_step; ++k) {

@@ -13,10 +13,11 @@ target_compile_definitions(uvms_test_service_processes PRIVATE
   UVMS_REFERENCE_EXE="$<TARGET_FILE:uvms-reference>"
   UVMS_DISTURBANCE_EXE="$<TARGET_FILE:uvms-disturbance>"
   UVMS_FUZZY_EXE="$<TARGET_FILE:uvms-fuzzy>"
+  UVMS_MPC_EXE="$<TARGET_FILE:uvms-mpc>"
   UVMS_PEER_EXE="$<TARGET_FILE:uvms_test_peer>"
   UVMS_QOS_DIR="${UVMS_QOS_DIR}")
 add_dependencies(uvms_test_service_processes uvms-plant uvms-reference uvms-disturbance uvms-fuzzy
-                 uvms_test_peer)
+                 uvms-mpc uvms_test_peer)
 uvms_set_warnings(uvms_test_service_processes)
 uvms_discover_tests(uvms_test_service_processes PROPERTIES TIMEOUT 30 LABELS "system;services")
 

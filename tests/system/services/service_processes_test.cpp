@@ -248,6 +248,12 @@ TEST(ServiceProcesses, BadArgumentsExitTwoWithOneLine) {
     Child bad_level(exe, {"--scenario", w.scenario.string(), "--log-level", "loud"});
     EXPECT_EQ(bad_level.waitExit(5s), 2) << bad_level.output();
   }
+  for (const char* wait : {"soon", "-1", "nan"}) {
+    Child bad_wait(UVMS_MPC_EXE, {"--scenario", w.scenario.string(), "--comp-wait-us", wait});
+    EXPECT_EQ(bad_wait.waitExit(5s), 2) << bad_wait.output();
+    EXPECT_NE(bad_wait.output().find("--comp-wait-us: must be auto or a decimal number"), std::string::npos)
+        << bad_wait.output();
+  }
 }
 
 // Lockstep: a follower subscribes to PlantState only once it holds Reference(0). The plant
