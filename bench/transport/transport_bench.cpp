@@ -25,9 +25,10 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include <uvms/runtime/signals.hpp>
 #include <uvms/runtime/endpoints.hpp>
+#include <uvms/runtime/signals.hpp>
 #include <uvms/runtime/topics.hpp>
+#include <uvms/stats/log_histogram.hpp>
 
 extern char** environ;
 
@@ -56,13 +57,6 @@ ParticipantOptions benchParticipant(const Options& o, const char* name) {
   p.name = name;
   p.qos = {o.qos_file};
   return p;
-}
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const auto idx = static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5);
-  return v[std::min(idx, v.size() - 1)];
 }
 
 int runPong(const Options& o) {
@@ -105,8 +99,9 @@ int runPing(const Options& o, const std::string& label) {
   out.vehicle_id(kVehicle);
   uvms::ActuatorCommand in;
   in.source("bench_pong");
-  std::vector<double> rtt_us;
-  rtt_us.reserve(static_cast<std::size_t>(o.samples));
+  // The loop statistics' percentiles (within 0.8 %), so the ratios to the round trip compare
+  // like with like.
+  uvms::stats::LogHistogram rtt_us;
   int timeouts = 0;
   int warmup_timeouts = 0;
   const int total = o.warmup + o.samples;
@@ -141,17 +136,16 @@ int runPing(const Options& o, const std::string& label) {
       continue;
     }
     if (i >= o.warmup)
-      rtt_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+      rtt_us.add(std::chrono::duration<double, std::micro>(t1 - t0).count());
   }
-  const double p50 = percentile(rtt_us, 0.50), p90 = percentile(rtt_us, 0.90);
-  const double p99 = percentile(rtt_us, 0.99), mx = percentile(rtt_us, 1.0);
-  const double mn = percentile(rtt_us, 0.0);
+  const double p50 = rtt_us.quantile(0.50), p90 = rtt_us.quantile(0.90);
+  const double p99 = rtt_us.quantile(0.99), mx = rtt_us.max(), mn = rtt_us.min();
   const auto ping_bytes = uvms::PlantState::getCdrSerializedSize(out);
   const auto pong_bytes = uvms::ActuatorCommand::getCdrSerializedSize(in);
   if (!o.json_only)
     std::printf("transport %-4s (%s): %zu round trips, %d timeouts, ping %zu B, pong %zu B: "
                 "min %.0f  p50 %.0f  p90 %.0f  p99 %.0f  max %.0f us\n",
-                label.c_str(), participant.transportSummary().c_str(), rtt_us.size(),
+                label.c_str(), participant.transportSummary().c_str(), static_cast<std::size_t>(rtt_us.count()),
                 timeouts, ping_bytes, pong_bytes, mn, p50, p90, p99, mx);
   nlohmann::json j = {{"bench", "transport"},
                       {"transport", label},
@@ -162,7 +156,7 @@ int runPing(const Options& o, const std::string& label) {
                       {"ping_type_keyed", uvms::PlantStatePubSubType().m_isGetKeyDefined},
                       {"ping_bytes", ping_bytes},
                       {"pong_bytes", pong_bytes},
-                      {"samples", rtt_us.size()},
+                      {"samples", static_cast<std::size_t>(rtt_us.count())},
                       {"warmup", o.warmup},
                       {"timeouts", timeouts},
                       {"warmup_timeouts", warmup_timeouts},
@@ -173,7 +167,7 @@ int runPing(const Options& o, const std::string& label) {
                       {"max_us", mx}};
   std::printf("%s\n", j.dump().c_str());
   std::fflush(stdout);
-  return (timeouts == 0 && !rtt_us.empty()) ? 0 : 1;
+  return (timeouts == 0 && rtt_us.count() > 0) ? 0 : 1;
 }
 
 pid_t spawnSelf(const char* self, const std::vector<std::string>& args) {
