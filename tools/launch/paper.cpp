@@ -117,13 +117,13 @@ int runPaper(const PaperConfig& cfg) {
     else rc.run_id += std::string("-") + plans[i].name;
     const auto tr = std::chrono::steady_clock::now();
     spdlog::info("distributed run '{}' (plan {})", plans[i].name, plans[i].plan);
-    json report;
-    const int code = runDistributed(rc, &report);
+    json run_report;
+    const int code = runDistributed(rc, &run_report);
     distributed[plans[i].name] = {{"exit_code", code},
                                   {"wall_seconds", since(tr)},
                                   {"domain", rc.domain},
                                   {"mode_plan", plans[i].plan}};
-    if (code != kOk || report["interrupted"] == true) {
+    if (code != kOk || run_report["interrupted"] == true) {
       spdlog::error("distributed run '{}' failed (exit {}); logs in {}/logs", plans[i].name, code,
                     rc.out);
       return fail(code == kOk ? kServiceFailed : code);
