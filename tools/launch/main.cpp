@@ -43,7 +43,7 @@ void addCommon(CLI::App* cmd, uvms::launch::RunConfig& rc, std::vector<std::stri
   cmd->add_option("--cpu-affinity", rc.cpu_affinity, "CPU list of every service, e.g. 1 or 0-1");
   cmd->add_option("--offpath-nice", rc.offpath_nice,
                   "nice 0..19 of the services off the critical path (reference, disturbance, supervisor, "
-                  "recorder); default 10 in real time, 0 in lockstep")
+                  "recorder); default 0")
       ->check(CLI::Range(0, 19));
   cmd->add_option("--security", rc.security_dir,
                   "DDS Security credentials folder (tools/security/gen-credentials) for every "

@@ -285,7 +285,7 @@ int runOnce(const RunConfig& cfg, json* report_out) {
     if (shared) opt("--vehicles", std::to_string(cfg.vehicles));
     opt("--log-level", cfg.log_level);
     if (cfg.rt_priority > 0) opt("--rt-priority", std::to_string(cfg.rt_priority));
-    if (cfg.offpath_nice >= 0) opt("--offpath-nice", std::to_string(cfg.offpath_nice));
+    if (cfg.offpath_nice > 0) opt("--offpath-nice", std::to_string(cfg.offpath_nice));
     opt("--cpu-affinity", cfg.cpu_affinity);
     return a;
   };

@@ -54,7 +54,7 @@ struct RunConfig {
   int vehicles_per_process = 0;
   int fleet_size = 1;          ///< --fleet-size: this run is one of that many vehicles in the domain
   int rt_priority = 0;         ///< --rt-priority for every service (0 = default scheduler)
-  int offpath_nice = -1;       ///< --offpath-nice for every service (applied off the critical path; < 0: theirs)
+  int offpath_nice = 0;        ///< --offpath-nice for every service (applied off the critical path)
   std::string cpu_affinity;    ///< --cpu-affinity for every service ("" = all CPUs)
   std::string security_dir;    ///< --security: DDS Security credentials for every process
   std::string progress = "auto";  ///< --progress: status line on stderr (auto: on a terminal)

@@ -62,7 +62,7 @@ std::vector<std::string> vehicleArgs(const RunConfig& cfg, const std::string& se
   opt("--bin-dir", cfg.bin_dir);
   opt("--cpu-affinity", cfg.cpu_affinity);
   if (cfg.rt_priority > 0) opt("--rt-priority", std::to_string(cfg.rt_priority));
-  if (cfg.offpath_nice >= 0) opt("--offpath-nice", std::to_string(cfg.offpath_nice));
+  if (cfg.offpath_nice > 0) opt("--offpath-nice", std::to_string(cfg.offpath_nice));
   if (cfg.timeout_s > 0.0) opt("--timeout", exactNumber(cfg.timeout_s));
   if (cfg.stall_s > 0.0) opt("--stall-timeout", exactNumber(cfg.stall_s));
   if (cfg.retries > 0) opt("--retries", std::to_string(cfg.retries));

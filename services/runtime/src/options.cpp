@@ -114,7 +114,7 @@ void CommandLine::addServiceOptions(Options& o) {
   app_.add_option("--cpu-affinity", o.scheduling.cpu_affinity, "CPUs for every thread, e.g. 1 or 0-1,3 (default: all)");
   app_.add_option("--offpath-nice", nice_,
                   "nice 0..19 for a service off the critical path (reference, disturbance, "
-                  "supervisor, recorder); default 10 in real time, 0 in lockstep");
+                  "supervisor, recorder); default 0");
 }
 
 void CommandLine::addToolOptions(ToolOptions& o) {
@@ -153,9 +153,8 @@ int CommandLine::parse(int argc, char** argv) {
       if (!ready_.empty()) o.ready_timeout_s = parseNumber("--ready-timeout", ready_, 0.0, 3600.0);
       if (!priority_.empty())
         o.scheduling.rt_priority = static_cast<int>(parseUnsigned("--rt-priority", priority_, 0, 99));
-      o.scheduling.offpath_nice = !nice_.empty() ? static_cast<int>(parseUnsigned("--offpath-nice", nice_, 0, 19))
-                                  : o.clock == ClockMode::kRealtime ? kRealtimeOffpathNice
-                                                                    : 0;
+      if (!nice_.empty())
+        o.scheduling.offpath_nice = static_cast<int>(parseUnsigned("--offpath-nice", nice_, 0, 19));
       if (!o.scheduling.cpu_affinity.empty()) {
         try {
           (void)parseCpuList(o.scheduling.cpu_affinity);

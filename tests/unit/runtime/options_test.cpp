@@ -2,14 +2,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <string>
-#include <vector>
 
 #include <gtest/gtest.h>
 
 #include <uvms/runtime/options.hpp>
 #include <uvms/runtime/qos.hpp>
-#include <uvms/runtime/scheduling.hpp>
 
 namespace {
 
@@ -84,23 +81,3 @@ TEST(RuntimeOptions, PerVehicleFilesReplaceEveryId) {
 }
 
 }  // namespace
-
-// Off the critical path a service yields in real time unless told otherwise; never in
-// lockstep, where every reader paces the loop (scheduling.hpp).
-TEST(RuntimeOptions, OffPathNiceDefaultsByClock) {
-  const auto nice = [](std::vector<std::string> args) {
-    uvms::runtime::Options o;
-    uvms::runtime::CommandLine cl("uvms-test", "test");
-    cl.addServiceOptions(o);
-    args.insert(args.begin(), {"uvms-test", "--scenario", "unused.json"});
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    EXPECT_EQ(cl.parse(static_cast<int>(argv.size()), argv.data()), -1);
-    return o.scheduling.offpath_nice;
-  };
-  EXPECT_EQ(nice({"--clock", "realtime"}), uvms::runtime::kRealtimeOffpathNice);
-  EXPECT_EQ(nice({"--clock", "lockstep"}), 0);
-  EXPECT_EQ(nice({}), 0);
-  EXPECT_EQ(nice({"--clock", "realtime", "--offpath-nice", "0"}), 0);
-  EXPECT_EQ(nice({"--clock", "lockstep", "--offpath-nice", "5"}), 5);
-}

@@ -18,12 +18,6 @@ struct SchedulingOptions {
   int offpath_nice = 0;      ///< nice 0..19 of the services off the critical path
 };
 
-/// --offpath-nice unless given: in real time the services off the path have slack (the
-/// reference and disturbance publish ahead, the supervisor and recorder follow), the chain
-/// has one period, so under contention they yield (nice 10: about a tenth of a contended
-/// CPU's share). In lockstep every reader paces the loop (lossless streams): none yields.
-inline constexpr int kRealtimeOffpathNice = 10;
-
 /// Where a service sits: on the step's critical path (state -> compensation -> command ->
 /// state) or off it (reference and disturbance publish ahead; supervisor, recorder follow).
 enum class Path { kCritical, kOffPath };
