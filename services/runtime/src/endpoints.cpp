@@ -56,7 +56,14 @@ fdds::DataReader* createReader(Participant& participant, fdds::Topic* topic, con
 }
 
 void deleteWriter(Participant&, fdds::DataWriter* writer) {
-  if (writer != nullptr) const_cast<fdds::Publisher*>(writer->get_publisher())->delete_datawriter(writer);
+  if (writer == nullptr) return;
+  // Fast DDS 2.9.1's ~StatefulWriter releases the history's samples one by one (each reset
+  // to sequence number 0) before it stops the periodic heartbeat; a heartbeat in between,
+  // due while samples are unacknowledged (a reader gone), walks the "holes" from 1 towards
+  // 0 through 2^64 numbers holding the writer's lock: the process hangs. Emptying the
+  // history first, under that lock, leaves the destructor nothing to release.
+  writer->clear_history(nullptr);
+  const_cast<fdds::Publisher*>(writer->get_publisher())->delete_datawriter(writer);
 }
 
 void deleteReader(Participant&, fdds::DataReader* reader) {

@@ -11,11 +11,15 @@
 //           after writing what it sent to --report. Everything it sends must be filtered:
 //           a finite in-range sample for a pending step is indistinguishable from the real
 //           controller's without DDS Security (docs/reliability.md).
+//  teardown: deletes a writer whose history its (stopped) reader has not acknowledged.
 //  state-readers: a PlantState writer that writes nothing; prints "READERS n AT t" (t: s since
 //           it started) whenever its matched reader count changes, for --seconds.
+#include <signal.h>
+
 #include <chrono>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <string>
 #include <thread>
 
@@ -278,6 +282,38 @@ int runStateReaders(d::Participant& p, d::Waker& waker, double seconds) {
   }
   return 0;
 }
+/// teardown: the reader process `stop_pid` stops acknowledging (SIGSTOP once matched), a
+/// KEEP_ALL writer fills its history with unacknowledged commands for `instances` vehicles,
+/// and the writer is deleted; prints how long the deletion took. Fast DDS 2.9.1 can hang
+/// there (its heartbeat walking a half-released history); runtime::Writer must not.
+int runTeardown(d::Participant& p, d::Waker& waker, int stop_pid, std::uint32_t instances) {
+  auto commands = std::make_unique<d::Writer<uvms::ActuatorCommand>>(p, d::kActuatorCommandTopic);
+  if (!commands->waitForMatched(1, 10000ms, &waker)) {
+    std::printf("NO MATCH\n");
+    return 1;
+  }
+  if (kill(stop_pid, SIGSTOP) != 0) {
+    std::printf("CANNOT STOP %d\n", stop_pid);
+    return 1;
+  }
+  std::this_thread::sleep_for(100ms);  // acknowledgements in flight land before the writes
+  uvms::ActuatorCommand c;
+  c.source("test_peer");
+  std::uint64_t written = 0;
+  for (std::uint64_t k = 0; k < 256; ++k)  // a full history per instance (max_samples_per_instance)
+    for (std::uint32_t v = 0; v < instances; ++v) {
+      c.vehicle_id(v);
+      c.step(k);
+      if (commands->tryWrite(c)) ++written;
+    }
+  std::printf("WROTE %llu\n", static_cast<unsigned long long>(written));
+  const auto start = std::chrono::steady_clock::now();
+  commands.reset();
+  std::printf("DELETED IN %.1f ms\n",
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  kill(stop_pid, SIGCONT);
+  return 0;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -290,7 +326,7 @@ int main(int argc, char** argv) {
   int delay_us = 0;
   bool duplicate = false;
   CLI::App app{"test peer: commands, requests and hostile samples"};
-  app.add_option("mode", mode)->check(CLI::IsMember({"command", "request", "flood", "state-readers"}));
+  app.add_option("mode", mode)->check(CLI::IsMember({"command", "request", "flood", "state-readers", "teardown"}));
   std::string report;
   app.add_option("--report", report, "flood: JSON file of the counts sent");
   std::string qos;
@@ -302,6 +338,10 @@ int main(int argc, char** argv) {
   app.add_flag("--duplicate", duplicate);
   double seconds = 10.0;
   app.add_option("--seconds", seconds, "state-readers: how long to watch");
+  int stop_pid = 0;
+  app.add_option("--stop-pid", stop_pid, "teardown: the reader's process, stopped once matched");
+  std::uint32_t instances = 64;
+  app.add_option("--instances", instances, "teardown: vehicles written to");
   CLI11_PARSE(app, argc, argv);
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   d::ParticipantOptions popts;
@@ -311,6 +351,7 @@ int main(int argc, char** argv) {
   popts.vehicles = {vehicle};  // inside the vehicle's partition, where its services listen
   d::Participant participant(popts);
   if (mode == "flood") return runFlood(participant, waker, vehicle, steps, report);
+  if (mode == "teardown") return runTeardown(participant, waker, stop_pid, instances);
   if (mode == "state-readers") return runStateReaders(participant, waker, seconds);
   return mode == "command" ? runCommand(participant, waker, vehicle, steps, delay_us, duplicate)
                            : runRequests(participant, waker, vehicle);

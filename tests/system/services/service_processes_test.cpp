@@ -64,6 +64,7 @@ class Child {
     if (fd_ >= 0) close(fd_);
   }
   bool started() const { return pid_ > 0; }
+  pid_t pid() const { return pid_; }
   void signal(int sig) const { kill(pid_, sig); }
   /// Exit code, or -1 after killing the child at timeout.
   int waitExit(std::chrono::milliseconds timeout) {
@@ -225,6 +226,23 @@ TEST(ServiceProcesses, RealtimePlantKeepsItsRateAndCountsCommands) {
   EXPECT_GT(ps.at("commands_received").get<int>(), 0);
   EXPECT_EQ(ps.at("period_jitter").at("count"), 300);
   EXPECT_EQ(ps.at("rate_hz"), 500.0);
+}
+
+// Fast DDS 2.9.1 hangs deleting a writer whose history its readers have not acknowledged
+// when the periodic heartbeat fires mid-release (docs/reliability.md): 8 of 8 such deletions
+// hung before the runtime's workaround.
+TEST(ServiceProcesses, DeletingAWriterItsReaderHasNotAcknowledgedEnds) {
+  const Workdir w("teardown", 0.1);
+  // The plant's command reader: matched while the plant waits for its peers, then stopped.
+  Child plant(UVMS_PLANT_EXE, plus(common(w, domainFor(3)), {"--ready-timeout", "30"}));
+  ASSERT_TRUE(plant.started());
+  Child peer(UVMS_PEER_EXE, {"teardown", "--qos", w.qos.string(), "--domain", domainFor(3), "--stop-pid",
+                             std::to_string(plant.pid())});
+  ASSERT_TRUE(peer.started());
+  EXPECT_EQ(peer.waitExit(20s), 0) << peer.output();
+  EXPECT_NE(peer.output().find("WROTE 16384"), std::string::npos) << peer.output();
+  EXPECT_NE(peer.output().find("DELETED IN"), std::string::npos) << peer.output();
+  plant.signal(SIGCONT);
 }
 
 TEST(ServiceProcesses, PlantWithoutPeersFailsNamingThem) {
