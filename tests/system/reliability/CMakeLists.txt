@@ -1,7 +1,7 @@
 # Reliability: fail-safe hold, restarts and hostile input (docs/reliability.md). The
 # multi-process tests share the CPU lock with the other whole-loop tests.
 add_executable(uvms_reliability_test reliability_test.cpp restart_test.cpp)
-target_link_libraries(uvms_reliability_test PRIVATE uvms::runtime uvms::shm uvms::conversions uvms::test_support nlohmann_json::nlohmann_json
+target_link_libraries(uvms_reliability_test PRIVATE uvms::runtime uvms::conversions uvms::test_support nlohmann_json::nlohmann_json
   GTest::gtest_main)
 target_compile_definitions(uvms_reliability_test PRIVATE
   UVMS_BIN_DIR="$<TARGET_FILE_DIR:uvms-plant>"

@@ -31,7 +31,6 @@
 #include <uvms/conversions/conversions.hpp>
 #include <uvms/runtime/signals.hpp>
 #include <uvms/runtime/endpoints.hpp>
-#include <uvms/runtime/shm.hpp>
 
 namespace uvms::reliability_test {
 
@@ -381,14 +380,6 @@ struct LoopRun {
   nlohmann::json stats(const std::string& service) const {
     return readJson(dir + "/stats/" + service + ".stats.json");
   }
-};
-
-/// Declared before a test's processes, so it ends after them: removes the Fast DDS files
-/// in /dev/shm that the domain's dead processes left (a kill -9 leaves its ports and
-/// segments; uvms-launch does the same after a killed run).
-struct ShmLeftovers {
-  std::uint32_t domain;
-  ~ShmLeftovers() { shm::removeLeftovers(domain); }
 };
 
 /// A short copy of the paper scenario: duration/dt as given, the safety section set.

@@ -30,7 +30,6 @@ namespace {
 TEST(Reliability, RealtimeControllerKillHoldsThenRejoins) {
   const double dt = 0.004;  // 250 Hz
   LoopRun run = makeRun("controller_kill", uvms::testing::domain(), "realtime", 6.0, dt);  // 1500 steps
-  const ShmLeftovers leftovers{run.domain};
   run.qos = shortLeaseQos(run.dir);
   ASSERT_FALSE(run.qos.empty());
   Observer observer(run.domain, kVehicle, run.qos);
@@ -145,7 +144,6 @@ TEST(Reliability, RealtimeSupervisorRestartRecoversMode) {
   // 12 s: a restarted participant can need 1-4 s before the others hear it over SHM, and
   // in 6 s the run could end before the observer matched the new status writer.
   LoopRun run = makeRun("supervisor_restart", uvms::testing::domain(), "realtime", 12.0, 0.004);
-  const ShmLeftovers leftovers{run.domain};
   run.qos = shortLeaseQos(run.dir);
   ASSERT_FALSE(run.qos.empty());
   Observer observer(run.domain, kVehicle, run.qos);

@@ -57,7 +57,6 @@ TEST_P(RealtimeRestart, KilledServiceIsDetectedTheLoopGoesOnAndItRejoins) {
   const std::string victim = GetParam();
   const auto domain = static_cast<std::uint32_t>(uvms::testing::domain());
   const LoopRun run = realtimeRun("restart_" + victim, domain);
-  const ShmLeftovers leftovers{run.domain};
   ASSERT_FALSE(run.qos.empty());
   Observer observer(run.domain, kVehicle, run.qos);
   auto kids = startLoop(run);
@@ -173,7 +172,6 @@ INSTANTIATE_TEST_SUITE_P(Services, RealtimeRestart,
 // it as usual. (To repeat an experiment, relaunch the run.)
 TEST(Reliability, RealtimePlantKillIsSafeAndARestartedPlantHoldsUntilPastTheOldStep) {
   const LoopRun run = realtimeRun("restart_plant", 127);
-  const ShmLeftovers leftovers{run.domain};
   ASSERT_FALSE(run.qos.empty());
   Observer observer(run.domain, kVehicle, run.qos);
   auto kids = startLoop(run);
