@@ -53,7 +53,7 @@ bool latestList(runtime::Reader<::uvms::DisturbanceList>& reader, runtime::Waker
 }
 
 /// One request/ack exchange with the injector. Prints the outcome; returns the exit code.
-int sendRequest(const Global& g, ::uvms::DisturbanceRequest& req, double timeout,
+runtime::BoundedExit sendRequest(const Global& g, ::uvms::DisturbanceRequest& req, double timeout,
                 const std::function<int(const ::uvms::DisturbanceList&)>& precheck) {
   const Deadline d(timeout);
   auto participant = makeParticipant(g, "disturbance");
@@ -127,7 +127,7 @@ double number(const char* name, const std::string& text, const char* what,
 bool nonNegative(double v) { return v >= 0.0; }
 bool positive(double v) { return v > 0.0; }
 
-int runInject(const Global& g, const InjectArgs& a) {
+runtime::BoundedExit runInject(const Global& g, const InjectArgs& a) {
   ::uvms::DisturbanceRequest req;
   req.vehicle_id(vehicleOf(a.vehicle_id));
   req.op(::uvms::DISTURBANCE_ADD);
@@ -208,7 +208,7 @@ struct ClearArgs {
   bool all = false;
 };
 
-int runClear(const Global& g, const ClearArgs& a) {
+runtime::BoundedExit runClear(const Global& g, const ClearArgs& a) {
   auto bad = [](const std::string& msg) {
     std::fprintf(stderr, "uvmsctl clear: %s\n", msg.c_str());
     return kUsage;
@@ -240,7 +240,7 @@ struct ListArgs {
   std::string timeout, vehicle_id;
 };
 
-int runList(const Global& g, const ListArgs& a) {
+runtime::BoundedExit runList(const Global& g, const ListArgs& a) {
   const double timeout = timeoutOf(a.timeout);
   const std::uint32_t vehicle = vehicleOf(a.vehicle_id);
   const Deadline d(timeout);

@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
   for (const auto& c : commands)
     if (c.app->parsed()) {
       try {
-        return c.run(g);
+        return c.run(g).code();
       } catch (const uvms::runtime::UsageError& e) {
         std::fprintf(stderr, "uvmsctl %s: %s\n", c.app->get_name().c_str(), e.what());
         return kUsage;

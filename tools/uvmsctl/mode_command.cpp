@@ -20,7 +20,7 @@ struct ModeArgs {
   std::string mode, at, timeout, vehicle_id;
 };
 
-int runMode(const Global& g, const ModeArgs& a) {
+runtime::BoundedExit runMode(const Global& g, const ModeArgs& a) {
   // Everything checked before any DDS traffic.
   ::uvms::Mode mode;
   if (!conversions::modeFromString(a.mode, mode))

@@ -174,7 +174,10 @@ int runTopics(const Global& g, const TopicsArgs& args) {
   std::this_thread::sleep_for(std::chrono::duration<double>(a.wait));
   p->set_listener(nullptr);
   const json topics = listener.snapshot();
-  factory->delete_participant(p);
+  {
+    runtime::TeardownWatchdog bound(runtime::kTeardownBound, topics.empty() ? kNoAnswer : kOk);
+    factory->delete_participant(p);
+  }
   if (topics.empty()) {
     std::printf("no DDS endpoint discovered within %g s on %s\n", a.wait, g.where().c_str());
     return kNoAnswer;
@@ -212,7 +215,7 @@ std::string flat(const json& j) {
   return s;
 }
 
-int runEcho(const Global& g, const EchoArgs& a) {
+runtime::BoundedExit runEcho(const Global& g, const EchoArgs& a) {
   const EchoTopic* topic = nullptr;
   std::string names;
   for (const auto& t : echoTopics()) {
@@ -297,7 +300,7 @@ class ProgressSink final : public sim::SampleSink {
 
 }  // namespace
 
-int record(const Global& g, const RecordArgs& a, runtime::Waker& waker, bool quiet) {
+runtime::BoundedExit record(const Global& g, const RecordArgs& a, runtime::Waker& waker, bool quiet) {
   auto bad = [](const std::string& m) {
     std::fprintf(stderr, "uvmsctl record: %s\n", m.c_str());
     return kUsage;
@@ -354,7 +357,7 @@ int record(const Global& g, const RecordArgs& a, runtime::Waker& waker, bool qui
 
 namespace {
 
-int runRecord(const Global& g, const RecordArgs& a) {
+runtime::BoundedExit runRecord(const Global& g, const RecordArgs& a) {
   runtime::Waker waker;
   runtime::SignalWatcher signals([&waker] { waker.requestStop(); });  // Ctrl-C ends the recording and keeps what was joined
   return record(g, a, waker, false);

@@ -66,7 +66,7 @@ int runPlot(const Global& g, const PlotArgs& a) {
   ra.timeout = a.timeout;
   ra.vehicle_id = a.vehicle_id;
   std::atomic<int> record_rc{-1};
-  std::thread recorder([&] { record_rc = record(g, ra, waker, true); });
+  std::thread recorder([&] { record_rc = record(g, ra, waker, true).code(); });
 
   // The plotter waits for rows as long as the recorder does for a first state, plus discovery.
   const std::string wait = std::to_string(timeout + 5.0);

@@ -129,7 +129,7 @@ nlohmann::json snapshotJson(const Snapshot& s) {
   return j;
 }
 
-int runStatus(const Global& g, const StatusArgs& a) {
+runtime::BoundedExit runStatus(const Global& g, const StatusArgs& a) {
   const double timeout = timeoutOf(a.timeout);
   const std::uint32_t vehicle = vehicleOf(a.vehicle_id);
   const double period = a.watch_option->count() == 0 ? 0.0 : a.watch.empty() ? 1.0

@@ -15,6 +15,7 @@
 #include <uvms/runtime/endpoints.hpp>
 #include <uvms/runtime/exit_codes.hpp>
 #include <uvms/runtime/options.hpp>
+#include <uvms/runtime/teardown_watchdog.hpp>
 
 namespace uvms::ctl {
 
@@ -29,10 +30,11 @@ inline constexpr int kRejected = runtime::kExitRejected;
 /// Options every subcommand shares (runtime::CommandLine parses them).
 using Global = runtime::ToolOptions;
 
-/// A subcommand: its CLI11 sub-app and what runs when it was chosen.
+/// A subcommand: its CLI11 sub-app and what runs when it was chosen. A command using DDS
+/// returns runtime::BoundedExit: its entities are then deleted under a bound.
 struct Command {
   CLI::App* app = nullptr;
-  std::function<int(const Global&)> run;
+  std::function<runtime::BoundedExit(const Global&)> run;
 };
 
 Command addModeCommand(CLI::App& app);
@@ -55,7 +57,7 @@ struct RecordArgs {
 /// The code behind `uvmsctl record`: joins the vehicle's streams into a.out until the
 /// duration, the run's end or waker's stop; quiet: no progress and no summary line.
 /// Returns kOk, kNoAnswer (no plant state; nothing written) or kUsage (bad options).
-int record(const Global& g, const RecordArgs& a, runtime::Waker& waker, bool quiet);
+runtime::BoundedExit record(const Global& g, const RecordArgs& a, runtime::Waker& waker, bool quiet);
 
 /// Participant for a tool (domain/QoS from the globals). Throws on DDS errors.
 std::unique_ptr<runtime::Participant> makeParticipant(const Global& g, const std::string& name);

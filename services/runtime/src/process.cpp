@@ -22,9 +22,6 @@ namespace {
 constexpr std::int64_t kBeatPeriodNs = kNsPerSec / 4;   // Heartbeat: 4 Hz
 constexpr std::int64_t kStatsPeriodNs = kNsPerSec;      // LoopStats: 1 Hz
 constexpr std::int64_t kWatchPeriodNs = kNsPerSec / 10; // stuck report, plant gone, missed samples
-// Deleting the readers and the participant: 5 x the launcher's default --grace (2 s),
-// which a healthy process meets from SIGTERM to exit.
-constexpr std::chrono::milliseconds kTeardownBound{10000};
 constexpr std::chrono::milliseconds kFinalStatsBound{500};
 constexpr std::int64_t kStuckReportNs = 5 * kNsPerSec;  // lockstep "still waiting" lines
 constexpr std::int64_t kPlantGoneNs = 2 * kNsPerSec;    // run_end.hpp

@@ -28,13 +28,14 @@
 #include <uvms/conversions/conversions.hpp>
 #include <uvms/runtime/signals.hpp>
 #include <uvms/runtime/endpoints.hpp>
+#include <uvms/runtime/teardown_watchdog.hpp>
 
 namespace {
 using namespace std::chrono_literals;
 namespace d = uvms::runtime;
 namespace conv = uvms::conversions;
 
-int runCommand(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::uint64_t steps,
+d::BoundedExit runCommand(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::uint64_t steps,
                int delay_us, bool duplicate) {
   d::Reader<uvms::PlantState> states(p, d::kPlantStateTopic, d::ReaderOptions{64, &waker});
   d::Writer<uvms::ActuatorCommand> commands(p, d::kActuatorCommandTopic);
@@ -71,7 +72,7 @@ int runCommand(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::u
   return 1;
 }
 
-int runFlood(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::uint64_t steps,
+d::BoundedExit runFlood(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::uint64_t steps,
              const std::string& report) {
   d::Reader<uvms::PlantState> states(p, d::kPlantStateTopic, d::ReaderOptions{64, &waker});
   // One writer per vehicle and topic: a KEEP_ALL writer of two instances written unevenly
@@ -222,7 +223,7 @@ int runFlood(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::uin
   return ok ? 0 : 1;
 }
 
-int runRequests(d::Participant& p, d::Waker& waker, std::uint32_t vehicle) {
+d::BoundedExit runRequests(d::Participant& p, d::Waker& waker, std::uint32_t vehicle) {
   d::Writer<uvms::DisturbanceRequest> requests(p, d::kDisturbanceRequestTopic);
   d::Reader<uvms::RequestAck> acks(p, d::kRequestAckTopic, d::ReaderOptions{64, &waker});
   if (!requests.waitForMatched(1, 10000ms, &waker) || !acks.waitForMatched(1, 10000ms, &waker)) {
@@ -267,7 +268,7 @@ int runRequests(d::Participant& p, d::Waker& waker, std::uint32_t vehicle) {
   std::fflush(stdout);
   return answered == 4 ? 0 : 1;
 }
-int runStateReaders(d::Participant& p, d::Waker& waker, double seconds) {
+d::BoundedExit runStateReaders(d::Participant& p, d::Waker& waker, double seconds) {
   d::Writer<uvms::PlantState> states(p, d::kPlantStateTopic);
   const auto start = std::chrono::steady_clock::now();
   int last = -1;
@@ -286,7 +287,7 @@ int runStateReaders(d::Participant& p, d::Waker& waker, double seconds) {
 /// KEEP_ALL writer fills its history with unacknowledged commands for `instances` vehicles,
 /// and the writer is deleted; prints how long the deletion took. Fast DDS 2.9.1 can hang
 /// there (its heartbeat walking a half-released history); runtime::Writer must not.
-int runTeardown(d::Participant& p, d::Waker& waker, int stop_pid, std::uint32_t instances) {
+d::BoundedExit runTeardown(d::Participant& p, d::Waker& waker, int stop_pid, std::uint32_t instances) {
   auto commands = std::make_unique<d::Writer<uvms::ActuatorCommand>>(p, d::kActuatorCommandTopic);
   if (!commands->waitForMatched(1, 10000ms, &waker)) {
     std::printf("NO MATCH\n");
@@ -349,10 +350,15 @@ int main(int argc, char** argv) {
   popts.name = "uvms_test_peer";
   if (!qos.empty()) popts.qos = d::splitQosList(qos, "--qos");
   popts.vehicles = {vehicle};  // inside the vehicle's partition, where its services listen
-  d::Participant participant(popts);
-  if (mode == "flood") return runFlood(participant, waker, vehicle, steps, report);
-  if (mode == "teardown") return runTeardown(participant, waker, stop_pid, instances);
-  if (mode == "state-readers") return runStateReaders(participant, waker, seconds);
-  return mode == "command" ? runCommand(participant, waker, vehicle, steps, delay_us, duplicate)
-                           : runRequests(participant, waker, vehicle);
+  // The participant lives in here, so its deletion too runs under the bound the returned
+  // code arms (a test waits a few seconds for the peer, not forever).
+  auto serve = [&]() -> d::BoundedExit {
+    d::Participant participant(popts);
+    if (mode == "flood") return runFlood(participant, waker, vehicle, steps, report);
+    if (mode == "teardown") return runTeardown(participant, waker, stop_pid, instances);
+    if (mode == "state-readers") return runStateReaders(participant, waker, seconds);
+    if (mode == "command") return runCommand(participant, waker, vehicle, steps, delay_us, duplicate);
+    return runRequests(participant, waker, vehicle);
+  };
+  return serve().code();
 }

@@ -1,5 +1,6 @@
 // The bound on a process's DDS teardown (teardown_watchdog.hpp): a teardown that ends in
-// time leaves the process alone; one that hangs ends it with the code it was given.
+// time leaves the process alone; one that hangs ends it with the code it was given. A
+// command's BoundedExit is armed by its return, before its locals are destroyed.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -43,6 +44,25 @@ TEST(TeardownWatchdog, AHangingTeardownEndsTheProcessWithItsExitCode) {
             }),
             42);
   EXPECT_LT(std::chrono::steady_clock::now() - t0, 10s);
+}
+
+/// A local whose destructor stands for a deletion that hangs (or not).
+struct Entity {
+  std::chrono::milliseconds hang;
+  ~Entity() { std::this_thread::sleep_for(hang); }
+};
+
+uvms::runtime::BoundedExit command(std::chrono::milliseconds hang) {
+  const Entity reader{hang};
+  return {7, 200ms};
+}
+
+TEST(BoundedExit, ACommandsHangingLocalsEndTheProcessWithTheCodeItReturned) {
+  EXPECT_EQ(inChild([] { (void)command(30s).code(); }), 7);
+}
+
+TEST(BoundedExit, ACommandWhoseLocalsGoInTimeReturnsItsCode) {
+  EXPECT_EQ(inChild([] { _exit(command(20ms).code() == 7 ? 0 : 1); }), 0);
 }
 
 }  // namespace

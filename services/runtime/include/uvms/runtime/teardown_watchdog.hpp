@@ -7,10 +7,15 @@
 /// returned, instead of hanging the run.
 #include <chrono>
 #include <condition_variable>
+#include <memory>
 #include <mutex>
 #include <thread>
 
 namespace uvms::runtime {
+
+/// Deleting a process's readers, writers and participant: 5 x the launcher's default
+/// --grace (2 s), which a healthy process meets from SIGTERM to exit.
+inline constexpr std::chrono::milliseconds kTeardownBound{10000};
 
 class TeardownWatchdog {
  public:
@@ -25,6 +30,21 @@ class TeardownWatchdog {
   std::condition_variable cv_;
   bool done_ = false;
   std::thread thread_;
+};
+
+/// The exit code of a runtime client's command (uvmsctl, test tools). Made by the command's
+/// `return code;`, so before its locals (readers, writers, participant) are deleted: those
+/// deletions run under kTeardownBound with that code. Destroying it (in main) disarms it.
+class BoundedExit {
+ public:
+  BoundedExit(int code) : BoundedExit(code, kTeardownBound) {}  // NOLINT: implicit, `return code;`
+  BoundedExit(int code, std::chrono::milliseconds bound)
+      : code_(code), bound_(std::make_unique<TeardownWatchdog>(bound, code)) {}
+  int code() const { return code_; }
+
+ private:
+  int code_;
+  std::unique_ptr<TeardownWatchdog> bound_;
 };
 
 }  // namespace uvms::runtime
