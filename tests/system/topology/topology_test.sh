@@ -70,6 +70,9 @@ teardown() {
     for p in $(ip netns pids "$ns" 2>/dev/null); do kill -KILL "$p" 2>/dev/null; done
   done
   for p in "${pids[@]}"; do wait "$p" 2>/dev/null; done
+  # Namespaces share /dev/shm: the killed ones' Fast DDS ports (the discovery server's are
+  # domain 0's, outside the claimed domain) would stay. Only files no live process locks go.
+  command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1
   # Deleting a namespace destroys its veth ends (and with the last, the bridge's ports).
   for ns in "${namespaces[@]}"; do
     ip netns del "$ns" 2>/dev/null
