@@ -54,7 +54,7 @@ bool latestList(runtime::Reader<::uvms::DisturbanceList>& reader, runtime::Waker
 
 /// One request/ack exchange with the injector. Prints the outcome; returns the exit code.
 runtime::BoundedExit sendRequest(const Global& g, ::uvms::DisturbanceRequest& req, double timeout,
-                const std::function<int(const ::uvms::DisturbanceList&)>& precheck) {
+                                 const std::function<int(const ::uvms::DisturbanceList&)>& precheck) {
   const Deadline d(timeout);
   auto participant = makeParticipant(g, "disturbance");
   runtime::Waker waker;
