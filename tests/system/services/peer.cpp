@@ -36,7 +36,7 @@ namespace d = uvms::runtime;
 namespace conv = uvms::conversions;
 
 d::BoundedExit runCommand(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::uint64_t steps,
-               int delay_us, bool duplicate) {
+                          int delay_us, bool duplicate) {
   d::Reader<uvms::PlantState> states(p, d::kPlantStateTopic, d::ReaderOptions{64, &waker});
   d::Writer<uvms::ActuatorCommand> commands(p, d::kActuatorCommandTopic);
   d::Reader<uvms::Reference> references(p, d::kReferenceTopic);  // so uvms-reference has a reader
@@ -73,7 +73,7 @@ d::BoundedExit runCommand(d::Participant& p, d::Waker& waker, std::uint32_t vehi
 }
 
 d::BoundedExit runFlood(d::Participant& p, d::Waker& waker, std::uint32_t vehicle, std::uint64_t steps,
-             const std::string& report) {
+                        const std::string& report) {
   d::Reader<uvms::PlantState> states(p, d::kPlantStateTopic, d::ReaderOptions{64, &waker});
   // One writer per vehicle and topic: a KEEP_ALL writer of two instances written unevenly
   // frees samples out of sequence order, and Fast DDS 2.9 then sends every reader a GAP per
@@ -283,11 +283,16 @@ d::BoundedExit runStateReaders(d::Participant& p, d::Waker& waker, double second
   }
   return 0;
 }
+
 /// teardown: the reader process `stop_pid` stops acknowledging (SIGSTOP once matched), a
 /// KEEP_ALL writer fills its history with unacknowledged commands for `instances` vehicles,
 /// and the writer is deleted; prints how long the deletion took. Fast DDS 2.9.1 can hang
 /// there (its heartbeat walking a half-released history); runtime::Writer must not.
 d::BoundedExit runTeardown(d::Participant& p, d::Waker& waker, int stop_pid, std::uint32_t instances) {
+  if (stop_pid <= 0) {  // kill(0 or -1, SIGSTOP) would stop the caller's process group or everything
+    std::printf("teardown needs --stop-pid PID > 0\n");
+    return 2;
+  }
   auto commands = std::make_unique<d::Writer<uvms::ActuatorCommand>>(p, d::kActuatorCommandTopic);
   if (!commands->waitForMatched(1, 10000ms, &waker)) {
     std::printf("NO MATCH\n");
